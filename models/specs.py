@@ -160,8 +160,8 @@ class CellLayout:
     drop_bin_wall_height: float = 0.10  # [m]
     # Three calibration markers p_1..p_3 (centres of their top faces) [m].
     markers: tuple[tuple[float, float, float], ...] = field(
-        default=((0.16, 0.20, 0.06), (0.62, 0.20, 0.06), (0.62, -0.20, 0.06))
-    )
+        default=((0.18, 0.20, 0.04), (0.62, 0.20, 0.12), (0.62, -0.20, 0.20))
+    )  # at three heights, so that a depth bias and a depth scale are both observable
 
     @property
     def p_WC(self) -> np.ndarray:
@@ -170,7 +170,29 @@ class CellLayout:
         return np.array([x, y, self.bin_floor_top_z + self.camera_height_above_bin])
 
 
+@dataclass(frozen=True)
+class PistonRodSpec:
+    """The known part: a steel piston (connecting) rod (SPEC section 6).
+
+    Object frame O: origin at the big-end bore centre, mid-thickness; x from the big end
+    to the small end; z along the bore axes.
+    """
+
+    big_end_od: float = 0.056  # [m]
+    big_end_bore: float = 0.036  # [m]
+    small_end_od: float = 0.028  # [m]
+    small_end_bore: float = 0.014  # [m]
+    center_distance: float = 0.110  # big-end to small-end bore centres [m]
+    ring_thickness: float = 0.020  # along z [m]
+    shank_width: float = 0.014  # I-shank, along y [m]
+    shank_thickness: float = 0.012  # along z [m]
+    density: float = 7850.0  # steel [kg/m^3]
+
+
+DENSITY = {"steel": 7850.0, "aluminium": 2700.0, "abs": 1050.0, "beech": 700.0}  # [kg/m^3]
+
 RX60 = RX60Spec()
+PISTON_ROD = PistonRodSpec()
 FT_SENSOR = FTSensorSpec()
 IMU = ImuSpec()
 ENCODER = EncoderSpec()
