@@ -1,0 +1,106 @@
+"""The MultibodyPlant configuration and contact parameters every cell model uses.
+
+The contact model was chosen by measurement (``models/parts/README.md``, reproduced by
+``python -m diagrams.plant_config``): point contact with the SAP solver at 2 ms keeps
+piles of parts stable; the Hunt-Crossley approximations ("lagged", "similar") are
+compared there on the same pile.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pydrake.geometry import ProximityProperties
+from pydrake.multibody.plant import (
+    CoulombFriction,
+    MultibodyPlantConfig,
+)
+
+CELL_TIME_STEP = 0.002  # the cell's control cycle and plant step [s] (paper: 2 ms)
+CONTACT_MODEL = "point"  # chosen by measurement, see models/parts/README.md
+DISCRETE_CONTACT_APPROXIMATION = "sap"  # chosen by measurement, see models/parts/README.md
+
+
+@dataclass(frozen=True)
+class ContactParameters:
+    """Compliant point-contact parameters of one surface (all values (assumed)).
+
+    Drake combines the parameters of the two touching geometries (stiffnesses in series,
+    friction by the harmonic-mean-like rule ``2 mu1 mu2 / (mu1 + mu2)``).
+    """
+
+    mu_static: float = 0.5  # Coulomb static friction coefficient [-]
+    mu_dynamic: float = 0.5  # Coulomb dynamic friction coefficient [-]
+    point_stiffness: float = 2.0e5  # point-contact penetration stiffness [N/m]
+    hunt_crossley_dissipation: float = 20.0  # used by TAMSI/"lagged"/"similar" [s/m]
+    relaxation_time: float = 0.004  # linear dissipation used by SAP, ~2 time steps [s]
+
+    def __post_init__(self) -> None:
+        for name in ("mu_static", "mu_dynamic", "point_stiffness", "relaxation_time"):
+            value = getattr(self, name)
+            if not value > 0.0:
+                raise ContactParameterError(f"ContactParameters.{name} must be > 0, got {value}")
+        if self.hunt_crossley_dissipation < 0.0:
+            raise ContactParameterError(
+                "ContactParameters.hunt_crossley_dissipation must be >= 0 [s/m], got "
+                f"{self.hunt_crossley_dissipation}"
+            )
+        if self.mu_dynamic > self.mu_static:
+            raise ContactParameterError(
+                f"ContactParameters.mu_dynamic ({self.mu_dynamic}) must be <= mu_static "
+                f"({self.mu_static})"
+            )
+
+
+class ContactParameterError(ValueError):
+    """A contact parameter is out of its physical range."""
+
+
+PART_CONTACT = ContactParameters()  # parts (steel, aluminium, ABS, beech) [assumed]
+BIN_CONTACT = ContactParameters(mu_static=0.6, mu_dynamic=0.6)  # bin and drop bin walls
+
+
+def cell_plant_config(time_step: float = CELL_TIME_STEP) -> MultibodyPlantConfig:
+    """The plant configuration of the cell (and of the pile settling plant).
+
+    Args:
+        time_step: discrete plant period [s], > 0 (the paper's control cycle is 2 ms).
+    """
+    if not time_step > 0.0:
+        raise ContactParameterError(f"time_step must be > 0 [s], got {time_step}")
+    return MultibodyPlantConfig(
+        time_step=time_step,
+        contact_model=CONTACT_MODEL,
+        discrete_contact_approximation=DISCRETE_CONTACT_APPROXIMATION,
+        # Stiction tolerance only matters for TAMSI; penetration_allowance is unused
+        # because every geometry carries its own point stiffness.
+        stiction_tolerance=1.0e-4,
+    )
+
+
+def proximity_properties(params: ContactParameters = PART_CONTACT) -> ProximityProperties:
+    """Drake ``ProximityProperties`` for geometry registered from code."""
+    props = ProximityProperties()
+    props.AddProperty(
+        "material", "coulomb_friction", CoulombFriction(params.mu_static, params.mu_dynamic)
+    )
+    props.AddProperty("material", "point_contact_stiffness", params.point_stiffness)
+    props.AddProperty("material", "hunt_crossley_dissipation", params.hunt_crossley_dissipation)
+    props.AddProperty("material", "relaxation_time", params.relaxation_time)
+    return props
+
+
+def sdf_proximity_xml(params: ContactParameters = PART_CONTACT, indent: str = "  ") -> str:
+    """The ``<drake:proximity_properties>`` element for a generated SDF collision."""
+    i1, i2 = indent, indent * 2
+    return (
+        f"{i1}<drake:proximity_properties>\n"
+        f"{i2}<drake:mu_static>{params.mu_static:.6g}</drake:mu_static>\n"
+        f"{i2}<drake:mu_dynamic>{params.mu_dynamic:.6g}</drake:mu_dynamic>\n"
+        f"{i2}<drake:point_contact_stiffness>{params.point_stiffness:.6g}"
+        "</drake:point_contact_stiffness>\n"
+        f"{i2}<drake:hunt_crossley_dissipation>{params.hunt_crossley_dissipation:.6g}"
+        "</drake:hunt_crossley_dissipation>\n"
+        f"{i2}<drake:relaxation_time>{params.relaxation_time:.6g}</drake:relaxation_time>\n"
+        f"{i1}</drake:proximity_properties>\n"
+    )
