@@ -1,0 +1,92 @@
+"""Plots of a cell run: the cycle timeline (Gantt), J_KL convergence, placement errors."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from systems.supervisor.records import CycleRecord  # noqa: E402
+
+PHASE_COLOURS = {
+    "acquire": "#4e79a7",
+    "plan": "#59a14f",
+    "approach": "#f28e2b",
+    "grasp": "#e15759",
+    "depart": "#edc948",
+    "transfer": "#b07aa1",
+    "place": "#76b7b2",
+    "release": "#ff9da7",
+    "retreat": "#9c755f",
+    "wait": "#222222",
+}
+
+
+def plot_timeline(cycles: list[CycleRecord], path: Path) -> Path:
+    """Gantt chart: one lane for the robot, one for vision, bars per phase."""
+    fig, ax = plt.subplots(figsize=(11, 2.8))
+    lanes = {"robot": 1, "vision": 0}
+    seen: set[str] = set()
+    for c in cycles:
+        for p in c.phases:
+            colour = PHASE_COLOURS.get(p.name, "#bab0ac")
+            label = p.name if p.name not in seen else None
+            seen.add(p.name)
+            ax.barh(lanes.get(p.resource, 1), p.duration, left=p.t_start, height=0.6,
+                    color=colour, edgecolor="white", label=label)
+        ax.axvline(c.t_start, color="0.6", lw=0.6, ls=":")
+    ax.set_yticks(list(lanes.values()), list(lanes.keys()))
+    ax.set_xlabel("simulated time [s]")
+    ax.set_title("Cycle timeline (paper Fig. 6): dotted lines start pick attempts")
+    if seen:
+        ax.legend(ncol=min(len(seen), 6), fontsize=7, loc="upper center",
+                  bbox_to_anchor=(0.5, -0.35))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_jkl(cycles: list[CycleRecord], threshold: float, path: Path) -> Path:
+    """J_KL against time since the start of each transfer (log scale)."""
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for c in cycles:
+        if not c.jkl_trace:
+            continue
+        t0 = c.jkl_trace[0][0]
+        ts = [t - t0 for t, j in c.jkl_trace if math.isfinite(j) and j > 0]
+        js = [j for _, j in c.jkl_trace if math.isfinite(j) and j > 0]
+        ax.semilogy(ts, js, lw=1, label=f"pick {c.index}")
+    if math.isfinite(threshold):
+        ax.axhline(threshold, color="k", ls="--", lw=1, label="switch threshold")
+    ax.set_xlabel("time since transfer start [s]")
+    ax.set_ylabel("J_KL (Eq. 7)")
+    ax.set_title("Symmetric KL divergence during the estimation trajectory")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_placement(cycles: list[CycleRecord], path: Path) -> Path:
+    """Placement position and angle errors per successful pick."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3))
+    idx = [c.index for c in cycles if math.isfinite(c.placement_error_mm)]
+    a1.bar(idx, [c.placement_error_mm for c in cycles if math.isfinite(c.placement_error_mm)])
+    a1.set_xlabel("pick")
+    a1.set_ylabel("position error [mm]")
+    idx2 = [c.index for c in cycles if math.isfinite(c.angle_error_deg)]
+    a2.bar(idx2, [c.angle_error_deg for c in cycles if math.isfinite(c.angle_error_deg)],
+           color="#e15759")
+    a2.set_xlabel("pick")
+    a2.set_ylabel("grasp angle error [deg]")
+    fig.suptitle("Placement errors")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

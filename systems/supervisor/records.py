@@ -1,0 +1,116 @@
+"""What the cell supervisor logs: phases, pick attempts and their totals.
+
+Plain dataclasses so that a run's log can be written to ``summary.json`` and read back
+by the campaign runner without Drake.  Times are simulated seconds unless named ``_ms``
+(wall-clock milliseconds of a computation).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+
+@dataclass
+class PhaseRecord:
+    """One phase of the cycle of paper Fig. 6 (a bar of the Gantt chart)."""
+
+    name: str  # e.g. "acquire", "plan", "approach", "grasp", "transfer", "place"
+    t_start: float  # [s]
+    t_end: float  # [s]
+    resource: str = "robot"  # "robot" or "vision": which lane of the timeline
+
+    @property
+    def duration(self) -> float:
+        return self.t_end - self.t_start
+
+
+@dataclass
+class CycleRecord:
+    """One pick attempt: from the start of its approach to the next attempt's start."""
+
+    index: int
+    part: str = ""  # name of the part the gripper closed on ("" if none)
+    success: bool = False
+    retries: int = 0  # attempts before this one that failed for the same pick
+    failure: str = ""  # "" on success, else the detected cause
+    t_start: float = 0.0  # [s]
+    t_end: float = 0.0  # [s]
+    dead_time_s: float = 0.0  # robot idle waiting for vision [s]
+    planner_ms: float = 0.0  # measured wall-clock time of Algorithm 1 [ms]
+    grasp: str = "outer"  # "outer" or "inner"
+    d_a: float = math.nan  # approach depth of the planned pose [m]
+    switch_time_s: float = math.nan  # transfer start to the SKLD switch [s]
+    angle_est_deg: float = math.nan  # estimated grasp angle about the approach axis
+    angle_true_deg: float = math.nan  # the true one, from the simulation
+    angle_error_deg: float = math.nan  # wrapped |est - true| (mod the part's symmetry)
+    placement_error_mm: float = math.nan  # final part position vs its target
+    placement_angle_error_deg: float = math.nan
+    destination: str = ""  # "feeder", "drop_bin", "bin", "lost"
+    phases: list[PhaseRecord] = field(default_factory=list)
+    jkl_trace: list[tuple[float, float]] = field(default_factory=list)  # (t [s], J_KL)
+
+    @property
+    def cycle_s(self) -> float:
+        return self.t_end - self.t_start
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["cycle_s"] = self.cycle_s
+        return _finite_or_none(d)
+
+
+def _finite_or_none(obj):
+    """JSON has no NaN: write missing numbers as null, never as a silent NaN."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite_or_none(v) for v in obj]
+    return obj
+
+
+def _median(values: list[float]) -> float:
+    vals = sorted(v for v in values if v is not None and math.isfinite(v))
+    if not vals:
+        return math.nan
+    n = len(vals)
+    return vals[n // 2] if n % 2 else 0.5 * (vals[n // 2 - 1] + vals[n // 2])
+
+
+def summarize(cycles: list[CycleRecord], sim_time_s: float) -> dict:
+    """Totals over a run: picks, successes, cycle times, picks per hour."""
+    successes = [c for c in cycles if c.success]
+    cycle_times = [c.cycle_s for c in successes]
+    mean_cycle = sum(cycle_times) / len(cycle_times) if cycle_times else math.nan
+    angle_errors = [c.angle_error_deg for c in successes if math.isfinite(c.angle_error_deg)]
+    return _finite_or_none(
+        {
+            "attempts": len(cycles),
+            "picks": len(successes),
+            "successes": len(successes),
+            "success_rate": len(successes) / len(cycles) if cycles else math.nan,
+            "retries": sum(1 for c in cycles if not c.success),
+            "mean_cycle_s": mean_cycle,
+            "median_cycle_s": _median(cycle_times),
+            "picks_per_hour": 3600.0 / mean_cycle if cycle_times else 0.0,
+            "dead_time_s_total": sum(c.dead_time_s for c in cycles),
+            "dead_time_s_median": _median([c.dead_time_s for c in cycles]),
+            "angle_error_deg_mean": (
+                sum(angle_errors) / len(angle_errors) if angle_errors else math.nan
+            ),
+            "placement_error_mm_median": _median([c.placement_error_mm for c in successes]),
+            "switch_time_s_median": _median([c.switch_time_s for c in successes]),
+            "planner_ms_median": _median([c.planner_ms for c in cycles]),
+            "sim_time_s": sim_time_s,
+            "failures": _count(c.failure for c in cycles if c.failure),
+        }
+    )
+
+
+def _count(items) -> dict[str, int]:
+    out: dict[str, int] = {}
+    for it in items:
+        out[it] = out.get(it, 0) + 1
+    return out
