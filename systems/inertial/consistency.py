@@ -1,0 +1,78 @@
+"""Physical consistency and observability of an estimate phi-hat (with Sigma-phi).
+
+An estimate is passed on only if it is observable (the data reduced every parameter's
+standard deviation below an absolute bound: no excitation leaves the inertia at its prior)
+and physical: m > 0, the inertia about the COM positive definite and its principal moments
+satisfying the triangle inequality (I1 + I2 >= I3 for every ordering).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from systems.inertial.data_matrix import inertia_matrix
+
+
+class EstimateStatus(enum.IntEnum):
+    NOT_STARTED = 0  # no data yet
+    UNOBSERVABLE = 1  # excitation insufficient: some parameter still near its prior
+    INCONSISTENT = 2  # observable but not a physical body
+    CONSISTENT = 3
+
+
+class ConsistencyConfigError(ValueError):
+    """A non-positive observability bound."""
+
+
+@dataclass(frozen=True)
+class ObservabilityBounds:
+    max_std_mass: float = 0.05  # [kg]
+    max_std_first_moment: float = 5e-3  # std of m c [kg m]
+    max_std_inertia: float = 2e-4  # std of the inertia entries about S [kg m^2]
+    triangle_tolerance: float = 0.02  # relative slack of I1 + I2 >= I3 [-]
+
+    def __post_init__(self):
+        for k, v in self.__dict__.items():
+            if not v > 0.0:
+                raise ConsistencyConfigError(f"{k} must be positive, got {v!r}")
+
+
+def com_and_central_inertia(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """COM p_SC [m] and the inertia about the COM in S (parallel-axis theorem)."""
+    m = float(phi[0])
+    c = np.asarray(phi[1:4]) / m
+    I_C = inertia_matrix(phi) - m * (c @ c * np.eye(3) - np.outer(c, c))
+    return c, 0.5 * (I_C + I_C.T)
+
+
+def is_observable(Sigma_phi: np.ndarray, bounds: ObservabilityBounds) -> bool:
+    std = np.sqrt(np.clip(np.diag(Sigma_phi), 0.0, None))
+    return bool(
+        std[0] <= bounds.max_std_mass
+        and np.all(std[1:4] <= bounds.max_std_first_moment)
+        and np.all(std[4:10] <= bounds.max_std_inertia)
+    )
+
+
+def is_physical(phi: np.ndarray, triangle_tolerance: float = 0.02) -> bool:
+    if not np.all(np.isfinite(phi)) or phi[0] <= 0.0:
+        return False
+    _, I_C = com_and_central_inertia(phi)
+    ev = np.linalg.eigvalsh(I_C)
+    if ev[0] <= 0.0:
+        return False
+    return bool(ev[0] + ev[1] >= ev[2] * (1.0 - triangle_tolerance))
+
+
+def classify(phi: np.ndarray, Sigma_phi: np.ndarray, n_samples: int,
+             bounds: ObservabilityBounds) -> EstimateStatus:
+    if n_samples == 0:
+        return EstimateStatus.NOT_STARTED
+    if not is_observable(Sigma_phi, bounds):
+        return EstimateStatus.UNOBSERVABLE
+    if not is_physical(phi, bounds.triangle_tolerance):
+        return EstimateStatus.INCONSISTENT
+    return EstimateStatus.CONSISTENT

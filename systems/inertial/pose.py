@@ -1,0 +1,223 @@
+"""Grasp-pose hypotheses from inertial parameters (Eqs. 5-6) and their disambiguation.
+
+``S_P = T R M``: T = Trans(COM), R the eigenvectors of the inertia about the COM sorted by
+ascending principal moment (made right-handed), M in {E, Rot(x,pi), Rot(y,pi), Rot(z,pi)}.
+A hypothesis for the object frame is ``X_GO = X_GS X_SP X_PO``, with ``X_PO`` the object's
+own principal frame from its model (CAD).
+
+Disambiguation (paper Sec. III-B, Fig. 5) scores each hypothesis with the gripper geometry:
+the object's model points must not penetrate the jaws or the palm, and both jaws must
+touch the object (the jaw distance is known) -- this holds for outer grasps (jaws closed on
+the object) and inner grasps (jaws opened inside a hole) alike.  Hypotheses that put the
+object's points in the same place (the object's own symmetries, e.g. the rod's
+Rot(x, pi)) are merged.  Where two distinct classes remain within ``ambiguity_margin``, an
+optional image clue decides: object pixels near the grasp from the depth image, projected
+into the gripper's x-y plane (chamfer distance to the projected model points).
+For INNER grasps the chosen pose is snapped to the constraint the jaws impose (the hole
+axis along the approach axis z_G), keeping the in-plane angle and the COM.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+from models.specs import GRIPPER, GripperSpec
+from systems.inertial.consistency import com_and_central_inertia
+
+M_SET = (
+    ("E", RotationMatrix()),
+    ("Rx", RotationMatrix.MakeXRotation(np.pi)),
+    ("Ry", RotationMatrix.MakeYRotation(np.pi)),
+    ("Rz", RotationMatrix.MakeZRotation(np.pi)),
+)
+
+
+class GraspType(enum.IntEnum):
+    OUTER = 0
+    INNER = 1
+
+
+class PoseStatus(enum.IntEnum):
+    UNIQUE = 0  # one hypothesis class fits the gripper geometry
+    RESOLVED_BY_IMAGE = 1  # the image clue decided between remaining classes
+    AMBIGUOUS = 2  # more than one class fits and no clue decided
+    INVALID_INPUT = 3  # phi not physical
+
+
+class PoseArgumentError(ValueError):
+    """Bad object model or grasp description."""
+
+
+def principal_frame(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(p_SC, R_SP, I_p): COM, right-handed eigenvector matrix (ascending), moments."""
+    c, I_C = com_and_central_inertia(phi)
+    ev, R = np.linalg.eigh(I_C)
+    if np.linalg.det(R) < 0.0:
+        R[:, 2] *= -1.0
+    return c, R, ev
+
+
+def pose_hypotheses(phi: np.ndarray) -> list[RigidTransform]:
+    """The four X_SP = T R M of Eq. 6."""
+    c, R, _ = principal_frame(phi)
+    R_SP = RotationMatrix(R)
+    return [RigidTransform(R_SP @ M, c) for _, M in M_SET]
+
+
+@dataclass(frozen=True)
+class ObjectModel:
+    """An object's principal frame P in O (X_OP) and points of its solid (in O) [m]."""
+
+    X_OP: RigidTransform
+    points_O: np.ndarray  # (N, 3)
+
+    @staticmethod
+    def from_inertia(p_OC, I_C_O, points_O) -> ObjectModel:
+        ev, R = np.linalg.eigh(np.asarray(I_C_O, dtype=float))
+        if np.linalg.det(R) < 0.0:
+            R[:, 2] *= -1.0
+        pts = np.asarray(points_O, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 4:
+            raise PoseArgumentError("points_O must be an (N >= 4, 3) array of object points")
+        return ObjectModel(RigidTransform(RotationMatrix(R), np.asarray(p_OC, float)), pts)
+
+
+@dataclass(frozen=True)
+class GraspGeometry:
+    opening: float  # current distance between the inner jaw faces [m]
+    grasp_type: GraspType
+    gripper: GripperSpec = GRIPPER
+    jaw_contact_width: float | None = None  # y extent of the jaw tips [m]; None: jaw_size
+
+    def __post_init__(self):
+        g = self.gripper
+        if not g.opening_min - 1e-9 <= self.opening <= g.opening_max + 1e-9:
+            raise PoseArgumentError(
+                f"opening must lie in [{g.opening_min}, {g.opening_max}] m, got {self.opening}"
+            )
+
+
+@dataclass(frozen=True)
+class DisambiguationParams:
+    contact_tolerance: float = 0.004  # a jaw "touches" within this gap [m]
+    symmetry_tolerance: float = 0.002  # hypotheses closer than this are one class [m]
+    ambiguity_margin: float = 0.003  # cost difference below which classes compete [m]
+
+
+@dataclass(frozen=True)
+class PoseResult:
+    status: PoseStatus
+    X_GO: RigidTransform  # chosen grasp pose G_P_O
+    hypotheses_X_GO: tuple  # all four, order of M_SET
+    costs: np.ndarray  # geometric cost per hypothesis [m]
+    chosen: int  # index into M_SET
+    confidence: float  # [0, 1]
+
+
+def _jaw_and_palm_boxes_G(geo: GraspGeometry):
+    """Axis-aligned boxes (centre, half size) in G of the two jaws and the palm."""
+    g = geo.gripper
+    jx, jy, jz = g.jaw_size
+    zc_jaw = -0.5 * jz  # G at the jaw tips, jaws extend towards -z (the palm)
+    x = 0.5 * geo.opening + 0.5 * jx
+    jy = jy if geo.jaw_contact_width is None else geo.jaw_contact_width
+    half_jaw = np.array([0.5 * jx, 0.5 * jy, 0.5 * jz])
+    palm_c = np.array([0.0, 0.0, -jz - 0.5 * g.palm_size[2]])
+    return (
+        [(np.array([x, 0.0, zc_jaw]), half_jaw), (np.array([-x, 0.0, zc_jaw]), half_jaw)],
+        (palm_c, 0.5 * np.array(g.palm_size)),
+    )
+
+
+def _penetration(pts, centre, half):
+    d = half - np.abs(pts - centre)  # > 0 on every axis inside
+    inside = np.all(d > 0.0, axis=1)
+    return np.where(inside, d.min(axis=1), 0.0)
+
+
+def _gap(pts, centre, half):
+    out = np.clip(np.abs(pts - centre) - half, 0.0, None)
+    return float(np.min(np.linalg.norm(out, axis=1)))
+
+
+def geometric_cost(points_G: np.ndarray, geo: GraspGeometry, tol: float) -> float:
+    jaws, (pc, ph) = _jaw_and_palm_boxes_G(geo)
+    pen = _penetration(points_G, pc, ph)
+    cost = 0.0
+    for c, h in jaws:
+        pen = np.maximum(pen, _penetration(points_G, c, h))
+        cost += max(0.0, _gap(points_G, c, h) - tol)
+    return cost + float(pen.max())
+
+
+def _snap_inner(X_GO: RigidTransform, p_GC: np.ndarray, p_OC: np.ndarray) -> RigidTransform:
+    R = X_GO.rotation().matrix()
+    x = R[:, 0].copy()
+    x[2] = 0.0
+    x /= np.linalg.norm(x)
+    z = np.array([0.0, 0.0, 1.0 if R[2, 2] >= 0.0 else -1.0])
+    R_new = RotationMatrix(np.column_stack([x, np.cross(z, x), z]))
+    return RigidTransform(R_new, p_GC - R_new @ p_OC)
+
+
+def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
+                        X_SG: RigidTransform | None = None, clue_points_G=None,
+                        params: DisambiguationParams = DisambiguationParams()) -> PoseResult:
+    """Hypotheses, disambiguation and the chosen G_P_O for an object estimate phi (in S)."""
+    X_SG = X_SG if X_SG is not None else RigidTransform(GRIPPER.p_SG)
+    X_GS = X_SG.inverse()
+    X_PO = model.X_OP.inverse()
+    phi = np.asarray(phi, dtype=float)
+    if not np.all(np.isfinite(phi)) or phi[0] <= 0.0:
+        return PoseResult(PoseStatus.INVALID_INPUT, RigidTransform(), (), np.full(4, np.inf),
+                          -1, 0.0)
+    hyps = [X_GS @ X_SP @ X_PO for X_SP in pose_hypotheses(phi)]
+    clouds = [(X @ model.points_O.T).T for X in hyps]
+    costs = np.array([geometric_cost(p, geo, params.contact_tolerance) for p in clouds])
+    # Merge hypotheses related by the object's symmetry (same point cloud).
+    classes: list[list[int]] = []
+    for i in np.argsort(costs):
+        for cl in classes:
+            if np.max(np.linalg.norm(clouds[i] - clouds[cl[0]], axis=1)) < \
+                    params.symmetry_tolerance:
+                cl.append(int(i))
+                break
+        else:
+            classes.append([int(i)])
+    best = [cl[0] for cl in classes]
+    status = PoseStatus.UNIQUE
+    competing = [b for b in best if costs[b] - costs[best[0]] < params.ambiguity_margin]
+    chosen = best[0]
+    if len(competing) > 1:
+        if clue_points_G is not None and len(clue_points_G) > 0:
+            clue = np.asarray(clue_points_G, dtype=float)[:, :2]
+            def chamfer(i):
+                d = np.linalg.norm(clue[:, None, :] - clouds[i][None, :, :2], axis=2)
+                return float(d.min(axis=1).mean())
+            chosen = min(competing, key=chamfer)
+            status = PoseStatus.RESOLVED_BY_IMAGE
+        else:
+            status = PoseStatus.AMBIGUOUS
+    second = min((costs[b] for b in best if b != chosen), default=np.inf)
+    margin = second - costs[chosen]
+    confidence = float(np.clip(margin / (margin + params.ambiguity_margin), 0.0, 1.0)) \
+        if np.isfinite(margin) else 1.0
+    if status == PoseStatus.AMBIGUOUS:
+        confidence = min(confidence, 0.5)
+    X_GO = hyps[chosen]
+    if geo.grasp_type == GraspType.INNER:
+        X_GO = _snap_inner(X_GO, (X_GS @ pose_hypotheses(phi)[0]).translation(),
+                           model.X_OP.translation())
+    return PoseResult(status, X_GO, tuple(hyps), costs, chosen, confidence)
+
+
+def angle_about_approach(X_GO_a: RigidTransform, X_GO_b: RigidTransform) -> float:
+    """Signed angle [rad] between the objects' x axes projected on the G x-y plane."""
+    xa = X_GO_a.rotation().matrix()[:2, 0]
+    xb = X_GO_b.rotation().matrix()[:2, 0]
+    return float(np.arctan2(xa[0] * xb[1] - xa[1] * xb[0], xa @ xb))
+

@@ -1,0 +1,89 @@
+"""Invariant features f = [m, I1, I2, I3], the scaled unscented transform (Julier 2002)
+and the symmetric Kullback-Leibler divergence J_KL of Eq. 7.
+
+``Sigma_fQ`` of the reference (documented choice): independent manufacturing
+tolerances, ``sigma_m = rel_sigma_mass * m`` and ``sigma_Ii = rel_sigma_inertia * Ii``
+(defaults 1 % and 2 %: forged steel rods within a few per cent of their CAD mass).
+Because Eq. 7 contains ``tr(Sigma_fo^-1 Sigma_fQ)``, J_KL is small only when the estimate's
+spread is comparable to the reference's: the switch latches the first time it falls below
+the threshold.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from systems.inertial.consistency import com_and_central_inertia
+
+
+class UnscentedArgumentError(ValueError):
+    """Bad unscented-transform parameters or a non-square / non-PSD covariance."""
+
+
+@dataclass(frozen=True)
+class UnscentedParams:
+    alpha: float = 0.5  # spread of the sigma points (0, 1] [-]
+    beta: float = 2.0  # prior-knowledge parameter, 2 is optimal for Gaussians [-]
+    kappa: float = 0.0  # secondary scaling [-]
+
+    def __post_init__(self):
+        if not 0.0 < self.alpha <= 1.0:
+            raise UnscentedArgumentError(f"alpha must lie in (0, 1], got {self.alpha!r}")
+
+
+def inertial_features(phi: np.ndarray) -> np.ndarray:
+    """f = [m, I1, I2, I3] with the principal moments about the COM sorted ascending."""
+    _, I_C = com_and_central_inertia(phi)
+    return np.concatenate([[phi[0]], np.linalg.eigvalsh(I_C)])
+
+
+def _sqrt_psd(S: np.ndarray) -> np.ndarray:
+    w, U = np.linalg.eigh(0.5 * (S + S.T))
+    if w[0] < -1e-9 * max(1.0, abs(w[-1])):
+        raise UnscentedArgumentError("covariance must be positive semi-definite")
+    return U * np.sqrt(np.clip(w, 0.0, None))
+
+
+def scaled_unscented_transform(fn, mean, cov, params: UnscentedParams = UnscentedParams()):
+    """Mean and covariance of fn(x) for x ~ N(mean, cov) by the scaled UT (2n+1 points)."""
+    mean = np.asarray(mean, dtype=float)
+    cov = np.asarray(cov, dtype=float)
+    n = mean.size
+    if cov.shape != (n, n):
+        raise UnscentedArgumentError(f"cov must be {n}x{n}, got {cov.shape}")
+    lam = params.alpha**2 * (n + params.kappa) - n
+    L = _sqrt_psd((n + lam) * cov)
+    pts = np.vstack([mean, mean + L.T, mean - L.T])
+    wm = np.full(2 * n + 1, 0.5 / (n + lam))
+    wc = wm.copy()
+    wm[0] = lam / (n + lam)
+    wc[0] = wm[0] + 1.0 - params.alpha**2 + params.beta
+    Y = np.array([fn(p) for p in pts])
+    mu = wm @ Y
+    d = Y - mu
+    return mu, (wc[:, None] * d).T @ d
+
+
+def feature_distribution(phi, Sigma_phi, params: UnscentedParams = UnscentedParams()):
+    """(f_o, Sigma_fo) of the estimate by the scaled unscented transform."""
+    return scaled_unscented_transform(inertial_features, phi, Sigma_phi, params)
+
+
+def reference_covariance(f_Q, rel_sigma_mass: float = 0.01,
+                         rel_sigma_inertia: float = 0.02) -> np.ndarray:
+    f_Q = np.asarray(f_Q, dtype=float)
+    rel = np.array([rel_sigma_mass] + [rel_sigma_inertia] * (f_Q.size - 1))
+    return np.diag((rel * f_Q) ** 2)
+
+
+def symmetric_kl(f_o, Sigma_fo, f_Q, Sigma_fQ) -> float:
+    """J_KL of Eq. 7 for two Gaussians N(f_o, Sigma_fo) and N(f_Q, Sigma_fQ)."""
+    df = np.asarray(f_o, dtype=float) - np.asarray(f_Q, dtype=float)
+    Io = np.linalg.inv(Sigma_fo)
+    IQ = np.linalg.inv(Sigma_fQ)
+    n = df.size
+    return 0.5 * float(
+        df @ (IQ + Io) @ df + np.trace(IQ @ Sigma_fo + Io @ Sigma_fQ - 2.0 * np.eye(n))
+    )
