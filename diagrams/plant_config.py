@@ -1,24 +1,34 @@
 """The MultibodyPlant configuration and contact parameters every cell model uses.
 
 The contact model was chosen by measurement (``models/parts/README.md``, reproduced by
-``python -m diagrams.plant_config``): point contact with the SAP solver at 2 ms keeps
-piles of parts stable; the Hunt-Crossley approximations ("lagged", "similar") are
-compared there on the same pile.
+``python -m diagrams.pile --compare-contact``): with point contact a box resting on a
+box face gets one contact point at a time and chatters (about 1 rad/s) with every
+discrete approximation (SAP, lagged, similar), so a pile never reaches 1 mm/s;
+hydroelastic contact (compliant parts, rigid bins) with SAP at 2 ms settles.  Geometry
+without hydroelastic properties (e.g. a gripper model that declares none) falls back to
+point contact.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydrake.geometry import ProximityProperties
+from pydrake.geometry import (
+    AddCompliantHydroelasticProperties,
+    AddRigidHydroelasticProperties,
+    ProximityProperties,
+)
 from pydrake.multibody.plant import (
     CoulombFriction,
     MultibodyPlantConfig,
 )
 
 CELL_TIME_STEP = 0.002  # the cell's control cycle and plant step [s] (paper: 2 ms)
-CONTACT_MODEL = "point"  # chosen by measurement, see models/parts/README.md
+CONTACT_MODEL = "hydroelastic_with_fallback"  # chosen by measurement, see models/parts/README.md
 DISCRETE_CONTACT_APPROXIMATION = "sap"  # chosen by measurement, see models/parts/README.md
+
+
+HYDROELASTIC_KINDS = ("compliant", "rigid", "none")
 
 
 @dataclass(frozen=True)
@@ -34,6 +44,9 @@ class ContactParameters:
     point_stiffness: float = 2.0e5  # point-contact penetration stiffness [N/m]
     hunt_crossley_dissipation: float = 20.0  # used by TAMSI/"lagged"/"similar" [s/m]
     relaxation_time: float = 0.004  # linear dissipation used by SAP, ~2 time steps [s]
+    # Hydroelastic: "compliant" (with the modulus below), "rigid" or "none" (point only).
+    hydroelastic: str = "compliant"
+    hydroelastic_modulus: float = 1.0e7  # [Pa] (assumed), for "compliant"
 
     def __post_init__(self) -> None:
         for name in ("mu_static", "mu_dynamic", "point_stiffness", "relaxation_time"):
@@ -44,6 +57,16 @@ class ContactParameters:
             raise ContactParameterError(
                 "ContactParameters.hunt_crossley_dissipation must be >= 0 [s/m], got "
                 f"{self.hunt_crossley_dissipation}"
+            )
+        if self.hydroelastic not in HYDROELASTIC_KINDS:
+            raise ContactParameterError(
+                f"ContactParameters.hydroelastic must be one of {HYDROELASTIC_KINDS}, got "
+                f"{self.hydroelastic!r}"
+            )
+        if not self.hydroelastic_modulus > 0.0:
+            raise ContactParameterError(
+                "ContactParameters.hydroelastic_modulus must be > 0 [Pa], got "
+                f"{self.hydroelastic_modulus}"
             )
         if self.mu_dynamic > self.mu_static:
             raise ContactParameterError(
@@ -57,7 +80,7 @@ class ContactParameterError(ValueError):
 
 
 PART_CONTACT = ContactParameters()  # parts (steel, aluminium, ABS, beech) [assumed]
-BIN_CONTACT = ContactParameters(mu_static=0.6, mu_dynamic=0.6)  # bin and drop bin walls
+BIN_CONTACT = ContactParameters(mu_static=0.6, mu_dynamic=0.6, hydroelastic="rigid")  # bins
 
 
 def cell_plant_config(time_step: float = CELL_TIME_STEP) -> MultibodyPlantConfig:
@@ -78,9 +101,19 @@ def cell_plant_config(time_step: float = CELL_TIME_STEP) -> MultibodyPlantConfig
     )
 
 
-def proximity_properties(params: ContactParameters = PART_CONTACT) -> ProximityProperties:
-    """Drake ``ProximityProperties`` for geometry registered from code."""
+def proximity_properties(
+    params: ContactParameters = PART_CONTACT, resolution_hint: float = 0.005
+) -> ProximityProperties:
+    """Drake ``ProximityProperties`` for geometry registered from code.
+
+    Args:
+        resolution_hint: hydroelastic mesh edge length for curved compliant shapes [m].
+    """
     props = ProximityProperties()
+    if params.hydroelastic == "compliant":
+        AddCompliantHydroelasticProperties(resolution_hint, params.hydroelastic_modulus, props)
+    elif params.hydroelastic == "rigid":
+        AddRigidHydroelasticProperties(resolution_hint, props)
     props.AddProperty(
         "material", "coulomb_friction", CoulombFriction(params.mu_static, params.mu_dynamic)
     )
@@ -90,11 +123,28 @@ def proximity_properties(params: ContactParameters = PART_CONTACT) -> ProximityP
     return props
 
 
-def sdf_proximity_xml(params: ContactParameters = PART_CONTACT, indent: str = "  ") -> str:
-    """The ``<drake:proximity_properties>`` element for a generated SDF collision."""
+def sdf_proximity_xml(
+    params: ContactParameters = PART_CONTACT, indent: str = "  ", resolution_hint: float = 0.005
+) -> str:
+    """The ``<drake:proximity_properties>`` element for a generated SDF collision.
+
+    Args:
+        resolution_hint: hydroelastic mesh edge length for curved compliant shapes [m].
+    """
     i1, i2 = indent, indent * 2
+    hydro = ""
+    if params.hydroelastic == "compliant":
+        hydro = (
+            f"{i2}<drake:compliant_hydroelastic/>\n"
+            f"{i2}<drake:hydroelastic_modulus>{params.hydroelastic_modulus:.6g}"
+            "</drake:hydroelastic_modulus>\n"
+            f"{i2}<drake:mesh_resolution_hint>{resolution_hint:.6g}</drake:mesh_resolution_hint>\n"
+        )
+    elif params.hydroelastic == "rigid":
+        hydro = f"{i2}<drake:rigid_hydroelastic/>\n"
     return (
         f"{i1}<drake:proximity_properties>\n"
+        f"{hydro}"
         f"{i2}<drake:mu_static>{params.mu_static:.6g}</drake:mu_static>\n"
         f"{i2}<drake:mu_dynamic>{params.mu_dynamic:.6g}</drake:mu_dynamic>\n"
         f"{i2}<drake:point_contact_stiffness>{params.point_stiffness:.6g}"
