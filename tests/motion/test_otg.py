@@ -1,0 +1,223 @@
+"""OTG: limits under randomised target sequences, instant switching, reproducibility."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from ruckig import InputParameter, Ruckig, Trajectory
+
+from systems.motion.otg import OtgConfigError, OtgController
+from systems.motion.otg_core import (
+    JointTarget,
+    MotionLimits,
+    OtgPlanner,
+    OtgState,
+    OtgStatus,
+    validate_target,
+)
+
+DT = 0.002
+L = MotionLimits.from_spec()
+TOL = 1e-6  # relative tolerance on v, a (ruckig's own numerical slack is ~1e-12)
+
+
+def _random_q(rng, margin=0.1):
+    span = L.q_upper - L.q_lower
+    return rng.uniform(L.q_lower + margin * span, L.q_upper - margin * span)
+
+
+def _run_random_sequence(seed, n_cycles=1500):
+    rng = np.random.default_rng(seed)
+    planner = OtgPlanner(L, DT)
+    s = OtgState.hold(_random_q(rng))
+    hist, switches, seq = [np.r_[s.p, s.v, s.a]], [], 0
+    target = JointTarget.position(_random_q(rng), seq)
+    next_switch = rng.integers(20, 300)
+    for k in range(n_cycles):
+        if k == next_switch:
+            seq += 1
+            if rng.random() < 0.3:
+                v = rng.uniform(-0.5, 0.5, 6) * L.v_max
+                target = JointTarget.velocity(v, seq)
+            else:
+                target = JointTarget.position(_random_q(rng), seq)
+            switches.append(k)
+            next_switch = k + rng.integers(5, 300)
+        s = planner.step(s, target)
+        hist.append(np.r_[s.p, s.v, s.a])
+    return np.array(hist), switches
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_random_sequences_respect_all_limits(seed):
+    H, switches = _run_random_sequence(seed)
+    assert len(switches) > 4
+    p, v, a = H[:, :6], H[:, 6:12], H[:, 12:]
+    assert np.all(p >= L.q_lower - 1e-9) and np.all(p <= L.q_upper + 1e-9)
+    assert np.all(np.abs(v) <= L.v_max * (1 + TOL))
+    assert np.all(np.abs(a) <= L.a_max * (1 + TOL))
+    jerk = np.diff(a, axis=0) / DT  # mean jerk over each cycle: bounded by j_max
+    assert np.all(np.abs(jerk) <= L.j_max * (1 + TOL))
+    # continuity across every cycle, switches included: increments bounded by the limits
+    assert np.all(np.abs(np.diff(v, axis=0)) <= L.a_max * DT * (1 + TOL))
+    assert np.all(np.abs(np.diff(p, axis=0)) <= L.v_max * DT * (1 + TOL))
+
+
+def _fresh_sample(p, v, a, target_q, dt=DT):
+    otg, inp, traj = Ruckig(6, dt), InputParameter(6), Trajectory(6)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = p, v, a
+    inp.target_position, inp.target_velocity, inp.target_acceleration = target_q, [0] * 6, [0] * 6
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = L.v_max, L.a_max, L.j_max
+    otg.calculate(inp, traj)
+    return np.array(traj.at_time(dt)[0])
+
+
+def test_first_sample_after_switch_follows_new_trajectory():
+    rng = np.random.default_rng(5)
+    planner = OtgPlanner(L, DT)
+    q_a, q_b = _random_q(rng), _random_q(rng)
+    s = OtgState.hold(np.zeros(6))
+    for _ in range(int(rng.integers(50, 200))):
+        s = planner.step(s, JointTarget.position(q_a, 0))
+    assert s.status is OtgStatus.MOVING and np.linalg.norm(s.v) > 0.1
+    continued = planner.step(s, JointTarget.position(q_a, 0))
+    switched = planner.step(s, JointTarget.position(q_b, 1))
+    expected = _fresh_sample(s.p, s.v, s.a, q_b)
+    np.testing.assert_allclose(switched.p, expected, atol=1e-12)
+    assert np.linalg.norm(switched.p - continued.p) > 1e-7  # it did change course at once
+    assert switched.seq_accepted == 1 and switched.k == 1
+    # continuity: the jump in v and a over that cycle is bounded by a_max dt and j_max dt
+    assert np.all(np.abs(switched.v - s.v) <= L.a_max * DT * (1 + TOL))
+    assert np.all(np.abs(switched.a - s.a) <= L.j_max * DT * (1 + TOL))
+
+
+def test_reaches_position_target_and_reports_it():
+    planner = OtgPlanner(L, DT)
+    q_t = np.array([0.5, -0.3, 0.8, 1.0, -0.5, 2.0])
+    s = OtgState.hold(np.zeros(6))
+    assert s.reached  # holding still counts as reached
+    s = planner.step(s, JointTarget.position(q_t, 3))
+    steps = 1
+    while not s.reached:
+        s = planner.step(s, JointTarget.position(q_t, 3))
+        steps += 1
+        assert steps < 2000
+    np.testing.assert_allclose(s.p, q_t, atol=1e-9)
+    np.testing.assert_allclose(s.v, 0, atol=1e-9)
+    assert s.status is OtgStatus.REACHED
+    assert steps == pytest.approx(s.duration / DT, abs=1.0)
+
+
+def test_velocity_target_is_reached_and_braked_before_joint_limit():
+    planner = OtgPlanner(L, DT)
+    s = OtgState.hold(np.zeros(6))
+    v_t = np.array([0.0, 0.0, 0.0, 0.0, 2.0, 0.0])
+    for _ in range(100):
+        s = planner.step(s, JointTarget.velocity(v_t, 0))
+    np.testing.assert_allclose(s.v, v_t, atol=1e-9)
+    for _ in range(1000):
+        s = planner.step(s, JointTarget.velocity(v_t, 0))
+    assert s.status is OtgStatus.LIMIT_STOP and "joint limit" in s.message
+    assert s.p[4] <= L.q_upper[4] + 1e-9
+    np.testing.assert_allclose(s.v, 0, atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "target, fragment",
+    [
+        (JointTarget.position([4.0, 0, 0, 0, 0, 0], 1), "J1"),
+        (JointTarget.position([0, 0, 0, 0, 2.5, 0], 1), "J5"),
+        (JointTarget.velocity([0, 0, 10.0, 0, 0, 0], 1), "velocity of J3"),
+        (JointTarget.position([0, np.nan, 0, 0, 0, 0], 1), "finite"),
+        (JointTarget.position([0, 0, 0], 1), "6 finite"),
+    ],
+)
+def test_out_of_limit_targets_are_refused_and_motion_continues(target, fragment):
+    assert fragment in validate_target(target, L)
+    planner = OtgPlanner(L, DT)
+    s = OtgState.hold(np.zeros(6))
+    good = JointTarget.position(np.full(6, 0.3), 0)
+    for _ in range(50):
+        s = planner.step(s, good)
+    ref = planner.step(s, good)
+    refused = planner.step(s, target)
+    assert refused.last_target_rejected and fragment in refused.message
+    np.testing.assert_array_equal(refused.p, ref.p)  # the previous motion went on unchanged
+    assert refused.seq_accepted == 0
+
+
+def test_target_whose_trajectory_overshoots_a_limit_is_refused():
+    planner = OtgPlanner(L, DT)
+    # J5 moving at 4 rad/s towards its upper limit, 0.3 rad away: braking needs > 0.3 rad
+    p = np.array([0, 0, 0, 0, L.q_upper[4] - 0.3, 0])
+    s = replace(OtgState.hold(p), v=np.array([0, 0, 0, 0, 4.0, 0]))
+    near_limit = np.array([0, 0, 0, 0, L.q_upper[4] - 0.01, 0])
+    out = planner.step(s, JointTarget.position(near_limit, 0))
+    assert out.last_target_rejected and "J5" in out.message and "limits" in out.message
+
+
+def _simulate(otg, context, schedule, t_end):
+    """schedule: list of (time, JointTarget); returns samples of q, v, a at each cycle."""
+    sim = Simulator(otg, context)
+    port = otg.get_target_input_port()
+    rows = []
+    times = [t for t, _ in schedule] + [t_end]
+    for (t0, target), t1 in zip(schedule, times[1:]):
+        port.FixValue(context, target)
+        for k in range(round(t0 / DT), round(t1 / DT)):
+            sim.AdvanceTo((k + 1) * DT)
+            rows.append(np.r_[otg.q_desired_port.Eval(context), otg.v_desired_port.Eval(context),
+                              otg.a_desired_port.Eval(context)])
+    return np.array(rows)
+
+
+def test_leaf_system_reset_and_context_copy_reproduce_exactly():
+    otg = OtgController(q0=np.zeros(6))
+    schedule = [(0.0, JointTarget.position([1.0, 0.5, -0.5, 1.0, 0.5, -1.0], 0)),
+                (0.21, JointTarget.position([-0.5, 0.2, 0.4, -1.0, 0.0, 1.0], 1)),
+                (0.37, JointTarget.velocity([0.5, 0, 0, 0, 0, -1.0], 2))]
+    ctx = otg.CreateDefaultContext()
+    first = _simulate(otg, ctx, schedule, 0.6)
+    second = _simulate(otg, otg.CreateDefaultContext(), schedule, 0.6)
+    np.testing.assert_array_equal(first, second)
+    # a copy of a mid-run context continues exactly like the original
+    ctx = otg.CreateDefaultContext()
+    _simulate(otg, ctx, schedule[:1], 0.1)
+    copy = ctx.Clone()
+    a = _simulate(otg, ctx, [(0.1, schedule[0][1]), *schedule[1:]], 0.6)
+    b = _simulate(otg, copy, [(0.1, schedule[0][1]), *schedule[1:]], 0.6)
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(a, first[-len(a):])
+
+
+def test_leaf_system_outputs_and_status():
+    otg = OtgController(q0=np.zeros(6))
+    ctx = otg.CreateDefaultContext()
+    assert otg.target_reached_port.Eval(ctx)[0] == 1.0  # holding at q0
+    otg.get_target_input_port().FixValue(ctx, JointTarget.position(np.full(6, 0.2), 0))
+    sim = Simulator(otg, ctx)
+    sim.AdvanceTo(0.05)
+    x = otg.state_desired_port.Eval(ctx)
+    np.testing.assert_array_equal(x[:6], otg.q_desired_port.Eval(ctx))
+    np.testing.assert_array_equal(x[6:], otg.v_desired_port.Eval(ctx))
+    assert otg.target_reached_port.Eval(ctx)[0] == 0.0
+    assert otg.status_port.Eval(ctx).status is OtgStatus.MOVING
+    sim.AdvanceTo(2.0)
+    assert otg.target_reached_port.Eval(ctx)[0] == 1.0
+    np.testing.assert_allclose(otg.q_desired_port.Eval(ctx), 0.2, atol=1e-9)
+    otg.set_position(ctx, np.full(6, -0.1))
+    np.testing.assert_array_equal(otg.q_desired_port.Eval(ctx), np.full(6, -0.1))
+
+
+def test_constructor_errors():
+    with pytest.raises(OtgConfigError, match="dt"):
+        OtgController(dt=-0.002)
+    with pytest.raises(OtgConfigError, match="q0"):
+        OtgController(q0=np.zeros(5))
+    with pytest.raises(OtgConfigError, match="limits"):
+        OtgController(q0=np.array([5.0, 0, 0, 0, 0, 0]))
+    with pytest.raises(OtgConfigError, match="MotionLimits"):
+        OtgController(limits="fast")
+    with pytest.raises(ValueError, match="scale"):
+        MotionLimits.from_spec(scale=1.5)
