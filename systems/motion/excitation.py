@@ -40,11 +40,11 @@ class ExcitationParams:
         min_duration: the excitation lasts at least this long [s], >= 2 ramp_time.
     """
 
-    amplitude: tuple[float, float, float] = (0.20, 0.20, 0.25)
-    frequency: tuple[float, float, float] = (1.1, 1.45, 1.8)
+    amplitude: tuple[float, float, float] = (0.5, 0.5, 0.5)
+    frequency: tuple[float, float, float] = (0.88, 1.16, 1.44)
     phase: tuple[float, float, float] = (0.0, 2.1, 4.2)
     ramp_time: float = 0.4
-    min_duration: float = 2.0
+    min_duration: float = 0.8
 
     def __post_init__(self):
         for name in ("amplitude", "frequency", "phase"):
@@ -144,3 +144,10 @@ def scale_to_limits(
     A = tuple(float(x) for x in np.asarray(params.amplitude) * k)
     return ExcitationParams(A, params.frequency, params.phase, params.ramp_time,
                             params.min_duration)
+
+
+def default_excitation(v_max, a_max, j_max, share: float = 0.7) -> ExcitationParams:
+    """The default sinusoids (incommensurate 0.88/1.16/1.44 Hz, spread phases) scaled so
+    that they take ``share`` of the hand joints' v/a/j limits (chosen by measuring the
+    data-matrix condition number over a bin-to-feeder transfer, see benchmarks.motion)."""
+    return scale_to_limits(ExcitationParams(), v_max, a_max, j_max, share)

@@ -102,3 +102,37 @@ def pose_error(X_a: np.ndarray, X_b: np.ndarray) -> tuple[float, float]:
     c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
     s = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) / 2.0
     return dp, float(np.arctan2(s, c))
+
+
+def joint_axes_W(q: np.ndarray) -> np.ndarray:
+    """(6, 3): the unit axes of J1..J6 expressed in W at configuration q."""
+    e_y, e_z = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    R1 = rot_z(q[0])
+    R3 = R_W3(q)
+    R4 = R3 @ rot_z(q[3])
+    R5 = R4 @ rot_y(q[4])
+    return np.array([e_z, R1 @ e_y, R1 @ e_y, R3 @ e_z, R4 @ e_y, R5 @ e_z])
+
+
+def sensor_kinematics(q, v, a, g_W=(0.0, 0.0, -9.81), h: float = 1e-4):
+    """(a_S, g_S, w_S, alpha_S) of the sensor frame S, all expressed in S.
+
+    a_S is the acceleration of the S origin in W; w_S, alpha_S the angular velocity and
+    acceleration of S.  Angular terms are analytic (joint axes); the linear acceleration
+    is the central second difference of p_WS along q(t +- h) = q +- h v + h^2/2 a (the
+    odd jerk terms cancel, so it is second-order accurate).
+    """
+    q, v, a = (np.asarray(x, dtype=float) for x in (q, v, a))
+    z = joint_axes_W(q)
+    w_W = z.T @ v
+    alpha_W = z.T @ a
+    w_prev = np.zeros(3)
+    for i in range(6):
+        alpha_W += np.cross(w_prev, z[i]) * v[i]
+        w_prev = w_prev + z[i] * v[i]
+    X_WS = fk_sensor(q)
+    p_plus = fk_sensor(q + h * v + 0.5 * h * h * a)[:3, 3]
+    p_minus = fk_sensor(q - h * v + 0.5 * h * h * a)[:3, 3]
+    a_W = (p_plus - 2.0 * X_WS[:3, 3] + p_minus) / (h * h)
+    R_SW = X_WS[:3, :3].T
+    return R_SW @ a_W, R_SW @ np.asarray(g_W, dtype=float), R_SW @ w_W, R_SW @ alpha_W

@@ -1,0 +1,184 @@
+"""Motion primitives (approach, close, depart, transfer, place, open, retreat) as data.
+
+Each primitive is a pure function of poses and the current configuration that returns a
+``Primitive``: joint waypoints (from the analytic IK) for the OTG, and/or a gripper
+command.  Straight-line primitives (approach, depart, place, retreat) sample the Cartesian
+segment of G every ``line_step`` metres; consecutive waypoints keep the IK branch of the
+previous one and carry a via velocity (central difference at ``line_speed``), so the OTG
+flows through them and G stays near the line.  The supervisor sequences the primitives:
+it sends the next waypoint when ``target_reached`` rises (``Primitive.targets``).
+
+Poses: the planner's gripper pose X_WG_pick has G on the picked surface, z_G along the
+camera axis (world -z, ``R_WG = RotZ(phi) RotX(pi)``); the approach ends ``d_grasp`` below
+it along z_G.  The place pose X_WG_place is where G must be when the part is released.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from models.specs import GRIPPER
+from systems.motion.excitation import ExcitationParams
+from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
+from systems.motion.kinematics import make_pose, rot_z
+from systems.motion.otg_core import JointTarget
+
+R_DOWN = np.diag([1.0, -1.0, -1.0])  # RotX(pi): z_G along world -z
+
+
+class GripperCommand(enum.Enum):
+    NONE = "none"
+    CLOSE = "close"
+    OPEN = "open"
+
+
+class PrimitiveConfigError(ValueError):
+    """A primitive parameter (height, depth, speed) has the wrong sign or size."""
+
+
+@dataclass(frozen=True)
+class PrimitiveConfig:
+    pregrasp_height: float = 0.10  # start of the approach above X_WG_pick [m]
+    depth_clearance: float = 0.003  # stay this far short of the planned d_a [m]
+    depart_height: float = 0.12  # lift after the grasp [m]
+    preplace_height: float = 0.06  # start of the place descent above X_WG_place [m]
+    retreat_height: float = 0.10  # lift after the release [m]
+    line_step: float = 0.01  # waypoint spacing along straight lines [m]
+    line_speed: float = 0.25  # nominal speed of G along straight lines [m/s]
+
+    def __post_init__(self):
+        for name in ("pregrasp_height", "depart_height", "preplace_height", "retreat_height",
+                     "line_step", "line_speed"):
+            if not getattr(self, name) > 0:
+                raise PrimitiveConfigError(f"primitive {name} must be > 0 (metres or m/s)")
+        if self.depth_clearance < 0:
+            raise PrimitiveConfigError("primitive depth_clearance [m] must be >= 0")
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    q: np.ndarray  # (6,) [rad]
+    v: np.ndarray  # (6,) via velocity [rad/s], zero at the end of a primitive
+    X_WG: np.ndarray  # (4, 4) pose of G at q
+
+
+@dataclass(frozen=True)
+class Primitive:
+    name: str
+    waypoints: list[Waypoint] = field(default_factory=list)
+    gripper: GripperCommand = GripperCommand.NONE
+    excitation: ExcitationParams | None = None
+
+    @property
+    def q_end(self) -> np.ndarray | None:
+        return self.waypoints[-1].q if self.waypoints else None
+
+    def targets(self, seq0: int) -> list[JointTarget]:
+        """OTG targets, sequence numbers seq0, seq0 + 1, ..."""
+        return [JointTarget.position(w.q, seq0 + i, w.v, self.excitation)
+                for i, w in enumerate(self.waypoints)]
+
+
+def gripper_pose(p_WG, phi: float) -> np.ndarray:
+    """X_WG with G at p_WG, z_G along world -z and the jaw axis x_G at angle phi."""
+    return make_pose(rot_z(phi) @ R_DOWN, np.asarray(p_WG, dtype=float))
+
+
+def _ik(X_WG: np.ndarray, q_ref: np.ndarray, what: str) -> np.ndarray:
+    res = solve_ik_gripper(X_WG, q_ref)
+    if not res.ok:
+        p = np.round(X_WG[:3, 3], 4).tolist()
+        raise UnreachablePoseError(f"{what} at p_WG = {p} m: {res.status.value}: {res.message}")
+    return res.q
+
+
+def line_waypoints(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
+                   cfg: PrimitiveConfig, what: str) -> list[Waypoint]:
+    """Waypoints along the straight segment X_start -> X_end (same rotation), excluding
+    the start; via velocities by central differences at ``cfg.line_speed``."""
+    d = X_end[:3, 3] - X_start[:3, 3]
+    length = float(np.linalg.norm(d))
+    n = max(1, int(np.ceil(length / cfg.line_step)))
+    poses = [make_pose(X_end[:3, :3], X_start[:3, 3] + d * i / n) for i in range(n + 1)]
+    qs = [np.asarray(q_start, dtype=float)]
+    for X in poses[1:]:
+        qs.append(_ik(X, qs[-1], what))
+    dt = (length / n) / cfg.line_speed
+    wps = []
+    for i in range(1, n + 1):
+        v = np.zeros(6) if i == n else (qs[i + 1] - qs[i - 1]) / (2 * dt)
+        wps.append(Waypoint(qs[i], v, poses[i]))
+    return wps
+
+
+def _shift(X: np.ndarray, dz_W: float) -> np.ndarray:
+    Y = X.copy()
+    Y[2, 3] += dz_W
+    return Y
+
+
+def approach(X_WG_pick: np.ndarray, d_a: float, q_now: np.ndarray,
+             cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+    """Joint move to the pre-grasp pose, then straight along z_G to the grasp depth."""
+    if not d_a > cfg.depth_clearance:
+        raise PrimitiveConfigError(f"approach depth d_a = {d_a} m must exceed the clearance "
+                                   f"{cfg.depth_clearance} m")
+    z_G = X_WG_pick[:3, 2]
+    d_grasp = min(d_a - cfg.depth_clearance, GRIPPER.jaw_size[2])
+    X_pre = X_WG_pick.copy()
+    X_pre[:3, 3] -= cfg.pregrasp_height * z_G
+    X_grasp = X_WG_pick.copy()
+    X_grasp[:3, 3] += d_grasp * z_G
+    q_pre = _ik(X_pre, q_now, "pre-grasp pose")
+    first = Waypoint(q_pre, np.zeros(6), X_pre)
+    return Primitive("approach", [first, *line_waypoints(X_pre, X_grasp, q_pre, cfg,
+                                                         "approach")])
+
+
+def close() -> Primitive:
+    return Primitive("close", gripper=GripperCommand.CLOSE)
+
+
+def open_gripper() -> Primitive:
+    return Primitive("open", gripper=GripperCommand.OPEN)
+
+
+def vertical(name: str, X_WG_now: np.ndarray, q_now: np.ndarray, height: float,
+             cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+    """Straight up by ``height`` (world +z)."""
+    return Primitive(name, line_waypoints(X_WG_now, _shift(X_WG_now, height), q_now, cfg, name))
+
+
+def depart(X_WG_now, q_now, cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+    return vertical("depart", X_WG_now, q_now, cfg.depart_height, cfg)
+
+
+def retreat(X_WG_now, q_now, cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+    return vertical("retreat", X_WG_now, q_now, cfg.retreat_height, cfg)
+
+
+def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,
+             excitation: ExcitationParams | None = None,
+             cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+    """One time-optimal joint move to the pre-place pose (with or without excitation)."""
+    X_pre = _shift(X_WG_place, cfg.preplace_height)
+    q_pre = _ik(X_pre, q_now, "pre-place pose")
+    name = "transfer_excited" if excitation is not None else "transfer"
+    return Primitive(name, [Waypoint(q_pre, np.zeros(6), X_pre)], excitation=excitation)
+
+
+def place(X_WG_place: np.ndarray, q_now: np.ndarray,
+          cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+    """Straight down from the pre-place pose to X_WG_place."""
+    X_pre = _shift(X_WG_place, cfg.preplace_height)
+    return Primitive("place", line_waypoints(X_pre, X_WG_place, q_now, cfg, "place"))
+
+
+def place_pose_from_grasp(X_WO_target: np.ndarray, X_GO: np.ndarray) -> np.ndarray:
+    """X_WG_place that puts the object (grasped at X_GO) at X_WO_target."""
+    R, p = X_GO[:3, :3], X_GO[:3, 3]
+    X_OG = make_pose(R.T, -R.T @ p)
+    return X_WO_target @ X_OG
