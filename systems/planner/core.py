@@ -1,0 +1,208 @@
+"""Algorithm 1 of the paper: gripper pose estimation by matched filtering of the depth image.
+
+``plan(depth, intrinsics, X_WC, gripper, params)`` returns a ``PlanResult`` whose status is
+FOUND (ranked valid poses), NO_CANDIDATE or INVALID_INPUT; it never raises on bad image data.
+
+Steps (paper Sec. II-B/C): global minimum M_d of I_D -> pixel size s = M_d / f (intercept
+theorem) -> kernel K'_G from the gripper geometry -> C = correlation of the height -I_D with
+K'_G -> extrema of C (maxima for outer grasps, minima for inner grasps) in the region of
+interest, best first -> for each: z, patch -> binary -> skeleton -> line -> Phi, d_a from the
+jaw footprints, palm check; accept or delete the local area of C and continue -> pixel to world.
+
+Speed: C is computed only on the ROI plus the kernel's margin, at 1/k resolution
+(``params.correlation_downsample``); every hypothesis is then evaluated at full resolution,
+so the downsampling only affects which extrema are proposed, not the pose accuracy.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import time
+
+import cv2
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+
+from models.specs import GRIPPER, GripperSpec
+from systems.planner.evaluate import Scene, evaluate
+from systems.planner.kernel import kernel_radii, make_kernel
+from systems.planner.types import (
+    CameraIntrinsics,
+    GraspMode,
+    GraspPose,
+    Hypothesis,
+    PlanDebug,
+    PlannerParams,
+    PlanResult,
+    PlanStatus,
+    Verdict,
+)
+
+
+def as_depth_array(depth) -> tuple[np.ndarray | None, str]:
+    """Validate a depth image: (H, W) or (H, W, 1) floating array [m] -> float32 (H, W)."""
+    if hasattr(depth, "data") and not isinstance(depth, np.ndarray):
+        depth = depth.data  # a Drake ImageDepth32F
+    if not isinstance(depth, np.ndarray):
+        return None, f"depth must be a numpy array or ImageDepth32F, got {type(depth).__name__}"
+    if depth.ndim == 3 and depth.shape[2] == 1:
+        depth = depth[:, :, 0]
+    if depth.ndim != 2 or depth.shape[0] < 3 or depth.shape[1] < 3:
+        return None, f"depth must have shape (H, W) or (H, W, 1), got {depth.shape}"
+    if not np.issubdtype(depth.dtype, np.floating):
+        return None, (f"depth must be floating point in metres, got dtype {depth.dtype} "
+                      "(convert 16-bit millimetre images first)")
+    return np.ascontiguousarray(depth, dtype=np.float32), ""
+
+
+def _roi_bounds(params: PlannerParams, w: int, h: int) -> tuple[int, int, int, int]:
+    if params.roi is None:
+        return 0, 0, w, h
+    u0, v0, u1, v1 = params.roi
+    return max(u0, 0), max(v0, 0), min(u1, w), min(v1, h)
+
+
+def _pose(ev, intrinsics, X_WC, score) -> GraspPose:
+    R_CG = RotationMatrix.MakeZRotation(ev.phi)
+    X_CG = RigidTransform(R_CG, ev.p_CG)
+    X_WG = X_WG_grasp = None
+    if X_WC is not None:
+        X_WG = X_WC @ X_CG
+        X_WG_grasp = X_WG @ RigidTransform([0.0, 0.0, ev.approach_depth])
+    return GraspPose(u=ev.u, v=ev.v, phi=ev.phi, z=float(ev.p_CG[2]), d_a=ev.d_a,
+                     approach_depth=ev.approach_depth, score=score, width=ev.width,
+                     p_CG=ev.p_CG, X_WG=X_WG, X_WG_grasp=X_WG_grasp)
+
+
+def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None,
+         gripper: GripperSpec = GRIPPER, params: PlannerParams | None = None) -> PlanResult:
+    """Algorithm 1 on one depth image [m]; see the module docstring."""
+    t_start = time.perf_counter()
+    params = params or PlannerParams()
+    D, msg = as_depth_array(depth)
+    if D is None:
+        return PlanResult(PlanStatus.INVALID_INPUT, message=msg)
+    h, w = D.shape
+    if (w, h) != (intrinsics.width, intrinsics.height):
+        return PlanResult(PlanStatus.INVALID_INPUT, message=(
+            f"depth is {w}x{h} px but the intrinsics say {intrinsics.width}x{intrinsics.height}"))
+    u0, v0, u1, v1 = _roi_bounds(params, w, h)
+    if u1 <= u0 or v1 <= v0:
+        return PlanResult(PlanStatus.INVALID_INPUT, message="roi lies outside the image")
+    radii = kernel_radii(gripper, params.mode)
+    roi_raw = D[v0:v1, u0:u1]
+    roi_raw = roi_raw[np.isfinite(roi_raw) & (roi_raw > 0)]
+    if roi_raw.size == 0:
+        return PlanResult(PlanStatus.INVALID_INPUT, message="no valid depth pixel in the roi",
+                          total_s=time.perf_counter() - t_start)
+    # Working crop: the roi plus every pixel a footprint or the kernel can reach (bounded
+    # with the raw depth range, before despiking); all later steps run on this crop.
+    z_lo, z_hi = float(roi_raw.min()), float(roi_raw.max())
+    growth = max(z_hi / z_lo - 1.0, 0.0)
+    off_u = max(abs(u0 - intrinsics.cx), abs(u1 - intrinsics.cx))
+    off_v = max(abs(v0 - intrinsics.cy), abs(v1 - intrinsics.cy))
+    margin_u = math.ceil(radii.support * intrinsics.fx / z_lo + off_u * growth) + 2
+    margin_v = math.ceil(radii.support * intrinsics.fy / z_lo + off_v * growth) + 2
+    wu0, wv0 = max(u0 - margin_u, 0), max(v0 - margin_v, 0)
+    wu1, wv1 = min(u1 + margin_u, w), min(v1 + margin_v, h)
+    Dw = D[wv0:wv1, wu0:wu1]
+    valid = np.isfinite(Dw) & (Dw > 0)
+    z_far = float(Dw[valid].max())
+    filled = np.where(valid, Dw, np.float32(z_far))
+    filled = cv2.medianBlur(filled, 3)  # removes single-pixel spikes before M_d and C
+    ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
+    M_d = float(filled[rv0:rv1, ru0:ru1][valid[rv0:rv1, ru0:ru1]].min())  # global minimum
+    crop = CameraIntrinsics(intrinsics.fx, intrinsics.fy, intrinsics.cx - wu0,
+                            intrinsics.cy - wv0, wu1 - wu0, wv1 - wv0)
+
+    # Correlation at 1/k resolution; s = M_d / f by the intercept theorem (M_d in 1 mm bins
+    # so that the generated kernel can be cached).
+    k = params.correlation_downsample
+    hk, wk = max(1, (wv1 - wv0) // k), max(1, (wu1 - wu0) // k)
+    small = filled[:hk * k, :wk * k]
+    if k > 1:
+        small = cv2.resize(small, (wk, hk), interpolation=cv2.INTER_AREA)
+    M_q = max(round(M_d, 3), 1e-3)
+    px_x, px_y = M_q * k / intrinsics.fx, M_q * k / intrinsics.fy
+    kernel = _kernel(gripper, params.mode, px_x, px_y)
+    # C = K'_G correlated with the height -I_D (filter2D correlates, it does not flip).
+    C = -cv2.filter2D(small, cv2.CV_32F, kernel, borderType=cv2.BORDER_REPLICATE)
+    S = -C if params.mode is GraspMode.INNER else C  # inner grasps: the minima of C
+    # Hypotheses: centre in the roi and valid, local maximum of S, S > min_score.
+    mask = np.zeros(S.shape, dtype=bool)
+    mask[rv0 // k:-(-rv1 // k), ru0 // k:-(-ru1 // k)] = True
+    valid_small = valid[:hk * k, :wk * k]
+    if k > 1:
+        valid_small = cv2.resize(valid_small.astype(np.float32), (wk, hk),
+                                 interpolation=cv2.INTER_AREA) > 0.5
+    mask &= valid_small
+    r_nms = max(1, int(round(params.suppression_radius / px_x)))
+    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r_nms + 1, 2 * r_nms + 1))
+    is_max = (S >= cv2.dilate(S, disc)) & mask & (S > params.min_score)
+    rows, cols = np.nonzero(is_max)
+    order = np.argsort(-S[rows, cols], kind="stable")
+    rows, cols = rows[order], cols[order]
+    t_corr = time.perf_counter()
+
+    scene = Scene(filled, valid, crop, gripper, params, radii, M_d, z_far)
+    rng = np.random.default_rng(params.random_seed)
+    debug = None
+    if params.keep_debug:
+        debug = PlanDebug(C, (wu0, wv0), k, kernel, M_d, (u0, v0, u1, v1))
+    result = PlanResult(PlanStatus.NO_CANDIDATE, debug=debug)
+    taken: list[tuple[int, int]] = []
+    r2 = r_nms * r_nms
+    for rr, cc in zip(rows.tolist(), cols.tolist()):
+        if len(result.hypotheses) >= params.max_hypotheses:
+            break
+        if any((rr - a) ** 2 + (cc - b) ** 2 <= r2 for a, b in taken):
+            continue  # inside a deleted local area of C
+        taken.append((rr, cc))
+        du, dv = _subpixel(S, rr, cc)
+        u = (cc + du + 0.5) * k - 0.5  # crop pixel coordinates
+        v = (rr + dv + 0.5) * k - 0.5
+        score = float(S[rr, cc])
+        ev = evaluate(scene, u, v, rng, want_patch=params.keep_debug)
+        if ev.patch is not None and debug is not None:
+            ev.patch.origin = (ev.patch.origin[0] + wu0, ev.patch.origin[1] + wv0)
+            debug.patches.append(ev.patch)
+        result.hypotheses.append(Hypothesis(u + wu0, v + wv0, score, ev.verdict, ev.phi,
+                                            ev.d_a))
+        if ev.verdict is Verdict.ACCEPTED:
+            ev.u, ev.v = ev.u + wu0, ev.v + wv0
+            result.poses.append(_pose(ev, intrinsics, X_WC, score))
+            if len(result.poses) >= params.max_poses:
+                break
+    t_end = time.perf_counter()
+    if result.poses:
+        result.status = PlanStatus.FOUND
+    else:
+        result.message = (f"no valid pose among {len(result.hypotheses)} hypotheses"
+                          if result.hypotheses else "no extremum of C above min_score in the roi")
+    result.correlation_s = t_corr - t_start
+    result.evaluation_s = t_end - t_corr
+    result.total_s = t_end - t_start
+    return result
+
+
+@functools.lru_cache(maxsize=64)
+def _kernel(gripper: GripperSpec, mode: GraspMode, px_x: float, px_y: float) -> np.ndarray:
+    kernel = make_kernel(gripper, mode, px_x, px_y)
+    kernel.setflags(write=False)
+    return kernel
+
+
+def _subpixel(S: np.ndarray, r: int, c: int) -> tuple[float, float]:
+    """Quadratic interpolation of the extremum's position in S [px of S]."""
+    out = []
+    for dr, dc, n, i in ((0, 1, S.shape[1], c), (1, 0, S.shape[0], r)):
+        if 0 < i < n - 1:
+            a = float(S[r - dr, c - dc])
+            b = float(S[r, c])
+            e = float(S[r + dr, c + dc])
+            den = a - 2.0 * b + e
+            out.append(0.0 if den >= 0 else float(np.clip(0.5 * (a - e) / den, -0.5, 0.5)))
+        else:
+            out.append(0.0)
+    return out[0], out[1]

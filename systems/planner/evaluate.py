@@ -1,0 +1,240 @@
+"""Evaluation of one hypothesis (inner loop of Algorithm 1): Phi, d_a, palm check.
+
+Footprints are tested exactly, in metric camera coordinates: every pixel of a window around
+the hypothesis is back-projected with its own depth, (X, Y) = ((u - cx) Z / fx,
+(v - cy) Z / fy), and expressed in the gripper frame at angle phi.  Because the gripper
+approaches along C_z, a pixel lies under a footprint if its (X, Y) does, whatever its depth
+(no perspective error for off-axis hypotheses).  Invalid pixels are ignored (not surfaces).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from models.specs import GripperSpec
+from systems.planner.kernel import KernelRadii
+from systems.planner.skeleton import fit_line_lstsq, fit_line_ransac, skeletonize
+from systems.planner.types import (
+    CameraIntrinsics,
+    GraspMode,
+    PatchDebug,
+    PlannerParams,
+    Verdict,
+)
+
+
+@dataclass
+class Scene:
+    """Per-frame data shared by all hypotheses."""
+
+    depth: np.ndarray  # despiked depth, invalid pixels filled with the far level [m]
+    valid: np.ndarray  # bool mask of valid pixels
+    intrinsics: CameraIntrinsics
+    gripper: GripperSpec
+    params: PlannerParams
+    radii: KernelRadii
+    M_d: float  # global minimum depth [m]
+    z_far: float  # maximum valid depth [m]
+
+
+@dataclass
+class Evaluation:
+    verdict: Verdict
+    phi: float = float("nan")
+    d_a: float = float("nan")
+    approach_depth: float = float("nan")
+    width: float = float("nan")
+    p_CG: np.ndarray | None = None  # reference point in C [m]
+    u: float = float("nan")  # refined centre [px]
+    v: float = float("nan")
+    patch: PatchDebug | None = None
+
+
+def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
+    """The 8-connected component of ``mask`` containing (r, c), or one within 2 px."""
+    if not mask[r, c]:
+        r0, r1, c0, c1 = max(r - 2, 0), r + 3, max(c - 2, 0), c + 3
+        rr, cc = np.nonzero(mask[r0:r1, c0:c1])
+        if len(rr) == 0:
+            return None
+        k = int(np.argmin((rr + r0 - r) ** 2 + (cc + c0 - c) ** 2))
+        r, c = int(rr[k] + r0), int(cc[k] + c0)
+    _, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
+    return labels == labels[r, c]
+
+
+def _wrap_phi(phi: float) -> float:
+    phi = math.remainder(phi, math.pi)  # in [-pi/2, pi/2]
+    return math.pi / 2 if phi <= -math.pi / 2 else phi
+
+
+def _footprint_min(depth: np.ndarray, valid: np.ndarray, footprint: np.ndarray,
+                   min_fraction: float) -> float | None:
+    """Minimum valid depth under a footprint, None if it has too few valid pixels."""
+    n = int(footprint.sum())
+    if n == 0:
+        return None
+    inside = footprint & valid
+    if inside.sum() < max(1, min_fraction * n):
+        return None
+    return float(depth[inside].min())
+
+
+def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
+             want_patch: bool) -> Evaluation:
+    g, p, k, intr = scene.gripper, scene.params, scene.radii, scene.intrinsics
+    h_img, w_img = scene.depth.shape
+    ui = min(max(int(round(u)), 0), w_img - 1)
+    vi = min(max(int(round(v)), 0), h_img - 1)
+    c3 = scene.depth[max(vi - 1, 0):vi + 2, max(ui - 1, 0):ui + 2]
+    m3 = scene.valid[max(vi - 1, 0):vi + 2, max(ui - 1, 0):ui + 2]
+    if not m3.any():
+        return Evaluation(Verdict.NO_DATA)
+    z0 = float(np.median(c3[m3]))
+
+    # Window covering every pixel whose back-projection may lie within the kernel support.
+    growth = max(z0 / scene.M_d - 1.0, 1.0 - z0 / scene.z_far, 0.0)
+    hu = math.ceil(k.support * intr.fx / scene.M_d + abs(u - intr.cx) * growth) + 1
+    hv = math.ceil(k.support * intr.fy / scene.M_d + abs(v - intr.cy) * growth) + 1
+    u0, u1 = max(ui - hu, 0), min(ui + hu + 1, w_img)
+    v0, v1 = max(vi - hv, 0), min(vi + hv + 1, h_img)
+    D = scene.depth[v0:v1, u0:u1]
+    valid = scene.valid[v0:v1, u0:u1]
+    uu = np.arange(u0, u1, dtype=np.float32)[None, :]
+    vv = np.arange(v0, v1, dtype=np.float32)[:, None]
+    X = (uu - intr.cx) * D / intr.fx
+    Y = (vv - intr.cy) * D / intr.fy
+    xc, yc = (u - intr.cx) * z0 / intr.fx, (v - intr.cy) * z0 / intr.fy
+    r = np.hypot(X - xc, Y - yc)
+    ring = valid & (r >= k.annulus_in) & (r < k.annulus_out)
+    if ring.sum() < 3:
+        return Evaluation(Verdict.NO_DATA)
+    outer = p.mode is GraspMode.OUTER
+    if outer:
+        z_s = float(np.median(D[ring]))
+        z_ref = z0
+        step = z_s - z0
+    else:
+        z_s = float(np.percentile(D[ring], 25.0))
+        z_ref = z_s
+        step = z0 - z_s
+    if step <= p.depth_tolerance:
+        return Evaluation(Verdict.FLAT)
+    thr = 0.5 * (z0 + z_s)
+    structure = (valid & (D < thr)) if outer else (D > thr)
+    comp = _component_at(structure, vi - v0, ui - u0)
+    if comp is None:
+        return Evaluation(Verdict.FLAT)
+
+    # Orientation: skeleton of the kernel-sized patch, line fit, Phi = its normal.
+    hp_u = math.ceil(k.support * intr.fx / z0)
+    hp_v = math.ceil(k.support * intr.fy / z0)
+    pu0, pv0 = max(ui - hp_u - u0, 0), max(vi - hp_v - v0, 0)
+    patch = comp[pv0:vi - v0 + hp_v + 1, pu0:ui - u0 + hp_u + 1]
+    skel = skeletonize(patch)
+    pts = np.argwhere(skel)[:, ::-1].astype(float)  # (u, v) in patch coordinates
+    if len(pts) < 3:
+        pts = np.argwhere(patch)[:, ::-1].astype(float)
+    if p.line_fit == "ransac":
+        point, direction = fit_line_ransac(pts, rng, p.ransac_iterations, p.ransac_inlier_px)
+    else:
+        point, direction = fit_line_lstsq(pts)
+    theta = math.atan2(direction[1] / intr.fy, direction[0] / intr.fx)  # metric direction
+    phi = _wrap_phi(theta + math.pi / 2.0)
+    patch_dbg = None
+    if want_patch:
+        patch_dbg = PatchDebug((u0 + pu0, v0 + pv0), D[pv0:pv0 + patch.shape[0],
+                               pu0:pu0 + patch.shape[1]].copy(), patch.copy(), skel,
+                               point, direction)
+
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    dX, dY = X - xc, Y - yc
+    xg = cphi * dX + sphi * dY
+    yg = -sphi * dX + cphi * dY
+    strip = np.abs(yg) <= g.jaw_size[1] / 2.0
+    px = z_ref * 2.0 / (intr.fx + intr.fy)
+    jaw_x, jaw_z = g.jaw_size[0], g.jaw_size[2]
+    d_max = jaw_z - p.palm_clearance
+
+    def shift(delta: float) -> None:
+        nonlocal xc, yc, xg
+        xc, yc = xc + cphi * delta, yc + sphi * delta
+        xg = xg - delta
+
+    # Along the line (G_y): centre on the structure if it lies wholly inside the window.
+    if not (comp[0, :].any() or comp[-1, :].any() or comp[:, 0].any() or comp[:, -1].any()):
+        delta = 0.5 * (float(yg[comp].min()) + float(yg[comp].max()))
+        xc, yc = xc - sphi * delta, yc + cphi * delta
+        yg = yg - delta
+        strip = np.abs(yg) <= g.jaw_size[1] / 2.0
+    sel = comp & strip
+    if not sel.any():
+        return Evaluation(Verdict.FLAT, phi=phi)
+    a, b = float(xg[sel].min()), float(xg[sel].max())
+    if outer and b - a + px > g.opening_max:
+        return Evaluation(Verdict.TOO_WIDE, phi=phi)
+    shift(0.5 * (a + b))  # provisional centring on the structure (along G_x)
+
+    if outer:
+        lo, hi = g.opening_max / 2.0, g.opening_max / 2.0 + jaw_x  # open jaws
+    else:
+        lo, hi = g.opening_min / 2.0, g.opening_min / 2.0 + jaw_x  # closed jaws
+
+    def approach() -> float | None:
+        fp = strip & (np.abs(xg) >= lo) & (np.abs(xg) <= hi)
+        m = _footprint_min(D, valid, fp, p.min_valid_fraction)
+        return None if m is None else m - z_ref
+
+    d_a = approach()
+    if d_a is None:
+        return Evaluation(Verdict.NO_DATA, phi=phi)
+    if d_a <= p.epsilon_p:
+        return Evaluation(Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
+    d = min(d_a, d_max)
+    above = valid & (D < z_ref + d - p.depth_tolerance)  # what the jaw tips would hit
+    if outer:
+        band = above & strip & (np.abs(xg) < lo)
+        if not band.any():
+            return Evaluation(Verdict.FLAT, phi=phi, d_a=d_a)
+        a, b = float(xg[band].min()), float(xg[band].max())
+        conn = _component_at(above, vi - v0, ui - u0)
+        held = band if conn is None else band & conn
+        if not held.any() or xg[held].min() > a + px or xg[held].max() < b - px:
+            return Evaluation(Verdict.SWEEP_BLOCKED, phi=phi, d_a=d_a)
+        width = b - a + px
+        if width < g.opening_min:
+            return Evaluation(Verdict.TOO_NARROW, phi=phi, d_a=d_a)
+    else:
+        reach = g.opening_max / 2.0 + jaw_x
+        right = above & strip & (xg > lo) & (xg <= reach)
+        left = above & strip & (xg < -lo) & (xg >= -reach)
+        if not right.any() or not left.any():
+            return Evaluation(Verdict.TOO_WIDE, phi=phi, d_a=d_a)
+        a, b = float(xg[left].max()), float(xg[right].min())
+        width = b - a - px
+        if width < g.opening_min + 2.0 * jaw_x:
+            return Evaluation(Verdict.TOO_NARROW, phi=phi, d_a=d_a)
+    shift(0.5 * (a + b))  # centre between the contacts: both jaws touch together
+    d_a = approach()
+    if d_a is None:
+        return Evaluation(Verdict.NO_DATA, phi=phi)
+    if d_a <= p.epsilon_p:
+        return Evaluation(Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
+    d = min(d, d_a)
+
+    # Palm: its bottom is jaw_z above the tips; keep palm_clearance above every obstacle.
+    palm = valid & (np.abs(xg) <= g.palm_size[0] / 2.0) & (np.abs(yg) <= g.palm_size[1] / 2.0)
+    if palm.any():
+        d_palm = float(D[palm].min()) - p.palm_clearance - z_ref + jaw_z
+        if d_palm < d:
+            if d_palm <= p.epsilon_p:
+                return Evaluation(Verdict.PALM_COLLISION, phi=phi, d_a=d_a)
+            d = d_palm
+    u_ref = xc * intr.fx / z_ref + intr.cx
+    v_ref = yc * intr.fy / z_ref + intr.cy
+    return Evaluation(Verdict.ACCEPTED, phi=phi, d_a=d_a, approach_depth=d, width=width,
+                      p_CG=np.array([xc, yc, z_ref]), u=u_ref, v=v_ref, patch=patch_dbg)

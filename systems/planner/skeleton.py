@@ -1,0 +1,78 @@
+"""Topological skeleton (Zhang-Suen thinning) and line fits for the orientation Phi.
+
+``cv2.ximgproc`` is not in opencv-python-headless, so the thinning is implemented here:
+each sub-iteration computes every pixel's 8-neighbour code with one ``cv2.filter2D`` and
+looks the deletion decision up in a 256-entry table (vectorised, fast on small patches).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+# Neighbour weights: P2 (N) = 1, P3 (NE) = 2, P4 (E) = 4, P5 (SE) = 8, P6 (S) = 16,
+# P7 (SW) = 32, P8 (W) = 64, P9 (NW) = 128 (filter2D correlates: K[dy + 1, dx + 1]).
+_CODE_KERNEL = np.array([[128, 1, 2], [64, 0, 4], [32, 16, 8]], dtype=np.float32)
+
+
+def _zhang_suen_tables() -> tuple[np.ndarray, np.ndarray]:
+    first = np.zeros(256, dtype=bool)
+    second = np.zeros(256, dtype=bool)
+    for code in range(256):
+        p = [(code >> k) & 1 for k in range(8)]  # p[0] = P2 ... p[7] = P9
+        b = sum(p)
+        a = sum(1 for k in range(8) if p[k] == 0 and p[(k + 1) % 8] == 1)
+        p2, p4, p6, p8 = p[0], p[2], p[4], p[6]
+        base = 2 <= b <= 6 and a == 1
+        first[code] = base and p2 * p4 * p6 == 0 and p4 * p6 * p8 == 0
+        second[code] = base and p2 * p4 * p8 == 0 and p2 * p6 * p8 == 0
+    return first, second
+
+
+_DELETE_FIRST, _DELETE_SECOND = _zhang_suen_tables()
+
+
+def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
+    """Zhang-Suen thinning of a 2-D binary image; returns a bool array of the same shape."""
+    img = np.zeros((binary.shape[0] + 2, binary.shape[1] + 2), dtype=np.float32)
+    img[1:-1, 1:-1] = binary.astype(bool)
+    for _ in range(max_iterations):
+        changed = False
+        for table in (_DELETE_FIRST, _DELETE_SECOND):
+            codes = cv2.filter2D(img, -1, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT)
+            delete = table[codes.astype(np.uint8)] & (img > 0)
+            if delete.any():
+                img[delete] = 0.0
+                changed = True
+        if not changed:
+            break
+    return img[1:-1, 1:-1] > 0
+
+
+def fit_line_lstsq(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Total least squares line through (N, 2) points: (point, unit direction)."""
+    centre = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
+    return centre, vt[0]
+
+
+def fit_line_ransac(points: np.ndarray, rng: np.random.Generator, iterations: int,
+                    inlier_distance: float) -> tuple[np.ndarray, np.ndarray]:
+    """RANSAC line (Fischler and Bolles) through (N, 2) points, refined by total least
+    squares on the inliers of the best sample: (point, unit direction)."""
+    n = len(points)
+    if n < 3:
+        return fit_line_lstsq(points)
+    i = rng.integers(0, n, size=iterations)
+    j = (i + rng.integers(1, n, size=iterations)) % n  # j != i
+    d = points[j] - points[i]
+    norm = np.linalg.norm(d, axis=1, keepdims=True)
+    d = d / np.maximum(norm, 1e-12)
+    normal = np.stack([-d[:, 1], d[:, 0]], axis=1)  # (iterations, 2)
+    dist = np.abs((points[None, :, :] - points[i][:, None, :]) @ normal[:, :, None])[..., 0]
+    inliers = dist <= inlier_distance
+    best = int(np.argmax(inliers.sum(axis=1)))
+    chosen = points[inliers[best]]
+    if len(chosen) < 2:
+        return fit_line_lstsq(points)
+    return fit_line_lstsq(chosen)

@@ -1,0 +1,233 @@
+"""Data types of the gripper-pose planner (paper Sec. II, Algorithm 1).
+
+Conventions (see ``models/specs.py``):
+  * Depth images are in metres along the camera's view axis (camera frame C, Drake
+    convention: x right, y down in the image, z = view axis).  NaN, +-inf and 0 are
+    invalid pixels ("no data") and are never treated as surfaces.
+  * Pixel coordinates: ``u`` = column, ``v`` = row, pixel centres at integers.
+  * The gripper approaches along C's z axis.  ``phi`` [rad] is the angle of the jaw
+    (closing) axis G_x in the image plane, measured from C_x towards C_y, so
+    ``R_CG = RotZ(phi)`` and G_z = C_z (the view direction).  A parallel gripper is
+    symmetric under phi -> phi + pi, so phi is reported in (-pi/2, pi/2].  With the cell's
+    Kinect (R_WC = RotX(pi)) the jaw axis in the world points at yaw -phi.
+  * ``X_WG`` puts G (the centre between the jaw tips) at the reference surface point:
+    the object's top at the grasp centre (outer grasps) or the rim level of the hole
+    (inner grasps).  ``d_a`` is how far the jaw tips may travel beyond it along G_z
+    (paper Fig. 4); ``approach_depth`` = the recommended travel (<= d_a, palm-checked), and
+    ``X_WG_grasp`` is ``X_WG`` moved by ``approach_depth`` along G_z.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from models.specs import GRIPPER, KINECT
+
+
+class PlannerInputError(ValueError):
+    """A planner configuration value is out of range or malformed."""
+
+
+class PlannerTypeError(TypeError):
+    """A planner configuration value has the wrong type."""
+
+
+class GraspMode(enum.Enum):
+    OUTER = "outer"  # maxima of C: high regions with low surroundings, jaws close from outside
+    INNER = "inner"  # minima of C: closed jaws enter a hole and open against its wall
+
+
+class PlanStatus(enum.Enum):
+    FOUND = "found"
+    NO_CANDIDATE = "no_candidate"
+    INVALID_INPUT = "invalid_input"
+    NOT_REQUESTED = "not_requested"  # LeafSystem only: no plan has been requested yet
+
+
+class Verdict(enum.Enum):
+    """Outcome of evaluating one hypothesis (a maximum or minimum of C)."""
+
+    ACCEPTED = "accepted"
+    NO_DATA = "no_data"  # too few valid pixels at the centre or in a footprint
+    FLAT = "flat"  # no height step between centre and surroundings
+    TOO_WIDE = "too_wide"  # object wider than the open jaws, or hole wall out of reach
+    TOO_NARROW = "too_narrow"  # object thinner than the closed jaws, or hole too small
+    SWEEP_BLOCKED = "sweep_blocked"  # a separate obstacle between the jaws and the object
+    APPROACH_TOO_SHALLOW = "approach_too_shallow"  # d_a <= epsilon_p
+    PALM_COLLISION = "palm_collision"  # palm footprint hits something at every depth > eps
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics [px] and image size [px]."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+
+    def __post_init__(self) -> None:
+        for name in ("fx", "fy", "cx", "cy"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float, np.floating, np.integer)):
+                raise PlannerTypeError(f"intrinsics.{name} must be a number [px], got {value!r}")
+            if not np.isfinite(value):
+                raise PlannerInputError(f"intrinsics.{name} must be finite [px], got {value}")
+        if self.fx <= 0 or self.fy <= 0:
+            raise PlannerInputError(
+                f"intrinsics fx, fy must be > 0 [px], got fx={self.fx}, fy={self.fy}")
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or value <= 0:
+                raise PlannerInputError(f"intrinsics.{name} must be a positive int [px], "
+                                        f"got {value!r}")
+
+    @staticmethod
+    def kinect() -> CameraIntrinsics:
+        """The cell's Kinect model (specs.KINECT), principal point at the image centre."""
+        return CameraIntrinsics(KINECT.focal_px, KINECT.focal_px, (KINECT.width - 1) / 2.0,
+                                (KINECT.height - 1) / 2.0, KINECT.width, KINECT.height)
+
+    @staticmethod
+    def from_camera_info(info) -> CameraIntrinsics:
+        """From a Drake ``CameraInfo``."""
+        return CameraIntrinsics(info.focal_x(), info.focal_y(), info.center_x(),
+                                info.center_y(), info.width(), info.height())
+
+
+@dataclass
+class PlannerParams:
+    """Tunable parameters of Algorithm 1.  Values marked (assumed) are not in the paper."""
+
+    mode: GraspMode = GraspMode.OUTER
+    epsilon_p: float = GRIPPER.epsilon_p  # min approach depth d_a of a valid pose [m]
+    min_score: float = 0.004  # (assumed) min height step C of a hypothesis [m]
+    max_hypotheses: int = 40  # (assumed) extrema of C evaluated at most
+    max_poses: int = 1  # valid poses to collect (1 = Algorithm 1: stop at the first)
+    suppression_radius: float = 0.015  # (assumed) local area deleted in C around a maximum [m]
+    correlation_downsample: int = 2  # (assumed) C computed at 1/k resolution, evaluation at full
+    line_fit: str = "ransac"  # "ransac" (paper) or "lstsq" (deterministic total least squares)
+    ransac_iterations: int = 64  # (assumed)
+    ransac_inlier_px: float = 1.0  # (assumed) inlier distance to the line [px]
+    palm_clearance: float = 0.005  # (assumed) free space kept under the palm [m]
+    depth_tolerance: float = 0.004  # (assumed) depth noise margin (~Kinect step at 1.09 m) [m]
+    min_valid_fraction: float = 0.3  # (assumed) valid pixels needed in a footprint [-]
+    roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
+    keep_debug: bool = False  # keep C, kernel and patches in the result
+    random_seed: int = 0  # seeds RANSAC
+
+    def __post_init__(self) -> None:
+        if isinstance(self.mode, str):
+            self.mode = GraspMode(self.mode)
+        if not isinstance(self.mode, GraspMode):
+            raise PlannerTypeError(f"mode must be a GraspMode or 'outer'/'inner', "
+                                   f"got {self.mode!r}")
+        for name in ("epsilon_p", "min_score", "suppression_radius", "palm_clearance",
+                     "depth_tolerance"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
+                raise PlannerInputError(f"{name} must be a finite number >= 0 [m], got {value!r}")
+        for name in ("max_hypotheses", "max_poses", "correlation_downsample",
+                     "ransac_iterations"):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise PlannerInputError(f"{name} must be an int >= 1, got {value!r}")
+        if self.line_fit not in ("ransac", "lstsq"):
+            raise PlannerInputError(f"line_fit must be 'ransac' or 'lstsq', got {self.line_fit!r}")
+        if not 0.0 <= self.min_valid_fraction <= 1.0:
+            raise PlannerInputError(
+                f"min_valid_fraction must be in [0, 1], got {self.min_valid_fraction!r}")
+        if self.roi is not None:
+            roi = tuple(self.roi)
+            if len(roi) != 4 or not all(isinstance(x, (int, np.integer)) for x in roi):
+                raise PlannerInputError(f"roi must be 4 ints (u0, v0, u1, v1) [px], got {roi!r}")
+            if roi[2] <= roi[0] or roi[3] <= roi[1]:
+                raise PlannerInputError(f"roi must have u1 > u0 and v1 > v0, got {roi!r}")
+            self.roi = tuple(int(x) for x in roi)
+
+
+@dataclass(frozen=True)
+class GraspPose:
+    """One valid gripper pose {x_g, y_g, z_g, Phi} with d_a (conventions: module docstring)."""
+
+    u: float  # grasp centre, pixel column [px]
+    v: float  # grasp centre, pixel row [px]
+    phi: float  # jaw axis angle about C_z, from C_x towards C_y, in (-pi/2, pi/2] [rad]
+    z: float  # depth of the reference surface point along C_z [m]
+    d_a: float  # free approach depth beyond the reference point (paper Fig. 4) [m]
+    approach_depth: float  # recommended travel beyond the reference point, <= d_a [m]
+    score: float  # value of the correlation extremum (height step) [m]
+    width: float  # grasped width: object (outer) or hole at the contacts (inner) [m]
+    p_CG: np.ndarray  # reference point in the camera frame [m]
+    X_WG: RigidTransform | None  # at the reference point; None without a camera pose
+    X_WG_grasp: RigidTransform | None  # moved by approach_depth along G_z
+
+    def as_dict(self) -> dict:
+        out = {"u": float(self.u), "v": float(self.v), "phi": float(self.phi),
+               "z": float(self.z), "d_a": float(self.d_a),
+               "approach_depth": float(self.approach_depth), "score": float(self.score),
+               "width": float(self.width), "p_CG": [float(x) for x in self.p_CG]}
+        if self.X_WG is not None:
+            out["X_WG"] = self.X_WG.GetAsMatrix4().tolist()
+            out["X_WG_grasp"] = self.X_WG_grasp.GetAsMatrix4().tolist()
+        return out
+
+
+@dataclass(frozen=True)
+class Hypothesis:
+    """An evaluated extremum of C and what became of it."""
+
+    u: float  # [px]
+    v: float  # [px]
+    score: float  # [m]
+    verdict: Verdict
+    phi: float = float("nan")  # [rad]
+    d_a: float = float("nan")  # [m]
+
+
+@dataclass
+class PatchDebug:
+    """What Fig. 3 shows for one hypothesis (all arrays in full-resolution pixels)."""
+
+    origin: tuple[int, int]  # (u, v) of the patch's top-left pixel
+    depth: np.ndarray  # depth patch [m]
+    binary: np.ndarray  # thresholded structure (object for outer, hole for inner)
+    skeleton: np.ndarray  # its topological skeleton
+    line_point: np.ndarray  # (u, v) on the fitted line, patch coordinates [px]
+    line_dir: np.ndarray  # unit direction of the line in pixels
+
+
+@dataclass
+class PlanDebug:
+    """Intermediate results: C, the kernel, hypotheses and patches (paper Figs. 2, 3)."""
+
+    correlation: np.ndarray  # C (height step, high = outer candidates), at 1/k resolution [m]
+    origin: tuple[int, int]  # full-res (u, v) of S[0, 0]'s block corner
+    downsample: int
+    kernel: np.ndarray  # K'_G as used (at 1/k resolution)
+    M_d: float  # global minimum depth [m]
+    roi: tuple[int, int, int, int]
+    patches: list[PatchDebug] = field(default_factory=list)
+
+
+@dataclass
+class PlanResult:
+    status: PlanStatus
+    poses: list[GraspPose] = field(default_factory=list)  # ranked, best first
+    hypotheses: list[Hypothesis] = field(default_factory=list)
+    message: str = ""
+    correlation_s: float = 0.0  # correlation and extremum search [s]
+    evaluation_s: float = 0.0  # evaluation of hypotheses [s]
+    total_s: float = 0.0  # whole plan() call [s]
+    debug: PlanDebug | None = None
+    request_seq: int = 0  # LeafSystem: the request this result answers
+
+    @property
+    def best(self) -> GraspPose | None:
+        return self.poses[0] if self.poses else None
