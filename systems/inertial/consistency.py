@@ -32,7 +32,9 @@ class ObservabilityBounds:
     max_std_mass: float = 0.05  # [kg]
     max_std_first_moment: float = 5e-3  # std of m c [kg m]
     max_std_inertia: float = 2e-4  # std of the inertia entries about S [kg m^2]
-    triangle_tolerance: float = 0.02  # relative slack of I1 + I2 >= I3 [-]
+    # relative slack of I1 + I2 >= I3 [-]; flat parts are near the bound (the piston rod's
+    # margin is 2.4 %), so the slack must exceed the estimate's relative error of I3
+    triangle_tolerance: float = 0.05
 
     def __post_init__(self):
         for k, v in self.__dict__.items():
@@ -57,7 +59,7 @@ def is_observable(Sigma_phi: np.ndarray, bounds: ObservabilityBounds) -> bool:
     )
 
 
-def is_physical(phi: np.ndarray, triangle_tolerance: float = 0.02) -> bool:
+def is_physical(phi: np.ndarray, triangle_tolerance: float = 0.05) -> bool:
     if not np.all(np.isfinite(phi)) or phi[0] <= 0.0:
         return False
     _, I_C = com_and_central_inertia(phi)

@@ -41,6 +41,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+RESIDUAL_WINDOW = 250  # samples of the running mean of the residual level
+
+
+def _resid_mean(state: EstimatorState, e2: float) -> float:
+    k = min(state.n + 1, RESIDUAL_WINDOW)
+    return state.resid_sum + (e2 / 6.0 - state.resid_sum) / k
+
 
 class EstimatorMethod(enum.IntEnum):
     RIV = 0
@@ -61,7 +68,7 @@ class EstimatorState:
     S_zz: np.ndarray  # (10, 10) sum Z^T W Z (IV sandwich)
     info: np.ndarray  # (10, 10) sum V^T W V
     A: np.ndarray  # (11, 11) RTLS augmented information
-    resid_sum: float  # sum of whitened squared a-posteriori residuals
+    resid_sum: float  # running mean (window RESIDUAL_WINDOW) of whitened squared residuals
     n: int  # number of samples
     col_scale: np.ndarray  # (10,) RTLS column scaling (1 / column noise)
 
@@ -132,7 +139,7 @@ def update(state: EstimatorState, V, Z, y, sigma) -> EstimatorState:
         P = np.linalg.inv(state.P0_inv + info)
         e = y - V @ phi
         return replace(state, phi=phi, P=P, info=info, A=A, n=state.n + 1,
-                       resid_sum=state.resid_sum + float(e @ (w * e)))
+                       resid_sum=_resid_mean(state, float(e @ (w * e))))
     if method == EstimatorMethod.RLS:
         Z = V
     P = state.P
@@ -142,12 +149,12 @@ def update(state: EstimatorState, V, Z, y, sigma) -> EstimatorState:
     S_zz = state.S_zz + Z.T @ (w[:, None] * Z)
     e = y - V @ phi
     return replace(state, phi=phi, P=P, S_zz=S_zz, info=info, n=state.n + 1,
-                   resid_sum=state.resid_sum + float(e @ (w * e)))
+                   resid_sum=_resid_mean(state, float(e @ (w * e))))
 
 
 def covariance(state: EstimatorState) -> np.ndarray:
     """Sigma_phi (10 x 10), scaled by the observed residual level (>= 1)."""
-    s2 = max(1.0, state.resid_sum / max(1, 6 * state.n))
+    s2 = max(1.0, state.resid_sum)
     if state.method == EstimatorMethod.RIV:
         C = state.P @ state.S_zz @ state.P.T
     else:

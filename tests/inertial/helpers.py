@@ -27,3 +27,12 @@ def random_motion(rng, scale=3.0):
     g = random_rotation(rng) @ np.array([0.0, 0.0, -9.81])
     return (rng.normal(scale=scale, size=3), g, rng.normal(scale=scale, size=3),
             rng.normal(scale=5 * scale, size=3))
+
+
+def rod_phi_S(X_SO):
+    """phi (in S) of the piston rod held with its object frame O at X_SO."""
+    from systems.inertial.reference import rod_mass_properties
+
+    mp = rod_mass_properties()
+    R = X_SO.rotation().matrix()
+    return phi_from_parts(mp.mass, X_SO @ mp.p_OC, R @ mp.I_C_O @ R.T)
