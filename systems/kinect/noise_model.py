@@ -1,0 +1,302 @@
+"""Kinect v1 depth noise as pure numpy / OpenCV functions (SPEC section 7).
+
+One noisy frame from an ideal depth image ``z`` (H x W, metres, NaN = invalid), in order:
+  1. range limits: outside [z_min, z_max] -> NaN;
+  2. IR shadows, computed geometrically: the projector sits ``baseline`` along image +x,
+     so a pixel is dark when a nearer surface hides it from the projector (scan of each
+     row in projector coordinates ``u_p = u - f b / z``);
+  3. lateral noise: pixels in a band around depth edges take the depth of a neighbour
+     displaced by N(0, sigma_l) px in u and v;
+  4. thermal drift: ``z (1 + scale) + bias``;
+  5. axial noise (Nguyen, Izadi, Lovell 2012): sigma_z(z, theta) = 0.0012 +
+     0.0019 (z - 0.4)^2 + 0.0001 / sqrt(z) theta^2 / (pi/2 - theta)^2 with theta the angle
+     between the surface normal and the view ray.  The measured sigma of Nguyen et al.
+     includes the quantisation, so the Gaussian part is sqrt(sigma_z^2 - step^2 / 12);
+  6. disparity quantisation to 1/8 px: step = z^2 / (8 f b);
+  7. dropouts (NaN): grazing surfaces (probability ramping with theta) and speckle in the
+     band around depth edges.
+The random numbers come from the ``numpy.random.Generator`` passed in, drawn in a fixed
+order, so a Generator seeded with ``(random_seed, frame)`` reproduces a frame exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from models.specs import KINECT
+from systems.kinect.camera import CameraIntrinsics
+from systems.kinect.errors import (
+    KinectValueError,
+    require_int_at_least,
+    require_positive,
+    require_probability,
+)
+
+DEG = math.pi / 180.0
+GRAZING_NEGLIGIBLE = 45.0 * DEG  # below this angle the grazing term is neglected [rad]
+
+
+@dataclass
+class ThermalDriftConfig:
+    """Slow depth bias and scale of a warming-up Kinect (Fiedler & Mueller 2012), (assumed).
+
+    Each frame, bias and scale relax towards their end values with ``time_constant`` and
+    take a random-walk step; they start from the ``*_start`` values at time 0.
+    """
+
+    enabled: bool = True
+    bias_start: float = 0.003  # depth bias at power-on [m]
+    bias_end: float = 0.0  # depth bias after warm-up [m]
+    scale_start: float = 0.002  # relative depth scale error at power-on [-]
+    scale_end: float = 0.0  # relative depth scale error after warm-up [-]
+    time_constant: float = 1200.0  # warm-up time constant [s]
+    bias_walk: float = 2e-5  # random-walk density of the bias [m/sqrt(s)]
+    scale_walk: float = 2e-5  # random-walk density of the scale [1/sqrt(s)]
+
+    def validate(self) -> None:
+        require_positive("drift.time_constant", self.time_constant, "s")
+        for name in ("bias_walk", "scale_walk"):
+            if not getattr(self, name) >= 0.0:
+                raise KinectValueError(f"drift.{name} must be >= 0, got {getattr(self, name)}")
+
+
+@dataclass
+class KinectNoiseConfig:
+    """Switches and parameters of every noise effect (the switches turn an effect off)."""
+
+    axial: bool = True  # axial Gaussian noise
+    quantization: bool = True  # disparity quantisation
+    lateral: bool = True  # lateral jitter at depth edges
+    shadows: bool = True  # IR projector shadows
+    dropouts: bool = True  # grazing-surface and edge speckle dropouts
+    z_min: float = KINECT.z_min  # nearest valid depth [m]
+    z_max: float = KINECT.z_max  # farthest valid depth [m]
+    baseline: float = KINECT.baseline  # projector offset along image +x [m]
+    disparity_subpixel: float = KINECT.disparity_subpixel  # disparity steps per px [1/px]
+    sigma_z0: float = 0.0012  # constant term of sigma_z [m]
+    sigma_z2: float = 0.0019  # quadratic coefficient of sigma_z [1/m]
+    sigma_z_ref: float = 0.4  # reference depth of the quadratic term [m]
+    sigma_grazing: float = 0.0001  # grazing term coefficient [m^1.5]
+    lateral_sigma_px: float = KINECT.lateral_edge_noise_px  # lateral jitter at edges [px]
+    edge_jump: float = 0.01  # depth jump between neighbours that makes an edge [m]
+    edge_band_px: int = 2  # half-width of the band around depth edges [px]
+    edge_dropout_probability: float = 0.15  # speckle dropout probability in the band [-]
+    grazing_angle_start: float = 70.0 * DEG  # dropout probability 0 below this [rad]
+    grazing_angle_full: float = 85.0 * DEG  # dropout probability 1 above this [rad]
+    drift: ThermalDriftConfig = field(default_factory=ThermalDriftConfig)
+
+    def validate(self) -> None:
+        require_positive("z_min", self.z_min, "m")
+        require_positive("z_max", self.z_max, "m")
+        if not self.z_min < self.z_max:
+            raise KinectValueError(f"z_min < z_max required [m], got {self.z_min}, {self.z_max}")
+        require_positive("baseline", self.baseline, "m")
+        require_positive("disparity_subpixel", self.disparity_subpixel, "1/px")
+        require_positive("sigma_z0", self.sigma_z0, "m")
+        require_positive("edge_jump", self.edge_jump, "m")
+        require_int_at_least("edge_band_px", self.edge_band_px, 0)
+        require_probability("edge_dropout_probability", self.edge_dropout_probability)
+        if not 0.0 < self.grazing_angle_start < self.grazing_angle_full <= math.pi / 2:
+            raise KinectValueError("grazing angles must satisfy 0 < start < full <= pi/2 [rad], "
+                                   f"got {self.grazing_angle_start}, {self.grazing_angle_full}")
+        if self.lateral_sigma_px < 0 or self.sigma_z2 < 0 or self.sigma_grazing < 0:
+            raise KinectValueError("lateral_sigma_px, sigma_z2 and sigma_grazing must be >= 0")
+        self.drift.validate()
+
+
+def sanitize_depth(z: np.ndarray, z_min: float, z_max: float) -> np.ndarray:
+    """float32 copy with NaN wherever z is not finite or outside [z_min, z_max]."""
+    out = np.array(z, dtype=np.float32, copy=True)
+    with np.errstate(invalid="ignore"):
+        out[~((out >= z_min) & (out <= z_max))] = np.nan
+    return out
+
+
+def _nan_to(z: np.ndarray, value: float) -> np.ndarray:
+    out = np.array(z, dtype=np.float32, copy=True)
+    cv2.patchNaNs(out, value)
+    return out
+
+
+def axial_sigma(z, theta, cfg: KinectNoiseConfig):
+    """Axial standard deviation sigma_z(z, theta) [m] (Nguyen et al. 2012)."""
+    z = np.asarray(z, dtype=np.float32)
+    theta = np.minimum(np.asarray(theta, dtype=np.float32), np.float32(89.0 * DEG))
+    graze = theta * theta / (np.float32(math.pi / 2) - theta) ** 2
+    return (np.float32(cfg.sigma_z0) + np.float32(cfg.sigma_z2) * (z - np.float32(
+        cfg.sigma_z_ref)) ** 2 + np.float32(cfg.sigma_grazing) / np.sqrt(z) * graze)
+
+
+def quantization_step(z, focal_px: float, cfg: KinectNoiseConfig):
+    """Depth step of one disparity step, z^2 / (subpixel f b) [m]."""
+    return np.asarray(z) ** 2 / (cfg.disparity_subpixel * focal_px * cfg.baseline)
+
+
+def quantize_depth(z: np.ndarray, focal_px: float, cfg: KinectNoiseConfig) -> np.ndarray:
+    """Rounds depth to the nearest 1/subpixel disparity step (disparity d = f b / z [px])."""
+    fb = np.float32(focal_px * cfg.baseline)
+    k = np.float32(cfg.disparity_subpixel)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return fb * k / np.rint(fb * k / z)
+
+
+def incidence_cosine(z: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarray:
+    """cos of the angle between the surface normal (from the depth image) and the view ray.
+
+    With r = ((u - cx) / fx, (v - cy) / fy, 1), P = z r, a = fx dz/du, b = fy dz/dv
+    (central differences), the normal is n = (-a, -b, a r_x + b r_y + z) and n . r = z.
+    """
+    z = np.asarray(z, dtype=np.float32)
+    xn, yn = intrinsics.pixel_grid()
+    a = np.zeros_like(z)
+    b = np.zeros_like(z)
+    np.subtract(z[:, 2:], z[:, :-2], out=a[:, 1:-1])
+    np.subtract(z[2:], z[:-2], out=b[1:-1])
+    a *= np.float32(0.5 * intrinsics.fx)
+    b *= np.float32(0.5 * intrinsics.fy)
+    n2 = a * xn
+    n2 += b * yn
+    n2 += z
+    n2 *= n2
+    a *= a
+    b *= b
+    n2 += a
+    n2 += b
+    with np.errstate(invalid="ignore", divide="ignore"):
+        np.sqrt(n2, out=n2)
+        c = z * intrinsics.inverse_ray_norm
+        c /= n2
+    return c
+
+
+def incidence_angle(z: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarray:
+    """Angle between the surface normal and the view ray [rad] (NaN where invalid)."""
+    return np.arccos(np.clip(incidence_cosine(z, intrinsics), 0.0, 1.0))
+
+
+def depth_edges(z: np.ndarray, jump: float, band_px: int = 0) -> np.ndarray:
+    """Pixels within ``band_px`` of a depth edge: a jump of more than ``jump`` [m] between
+    neighbouring pixels, or between a valid and an invalid (NaN) pixel."""
+    k = 2 * int(band_px) + 1
+    big = np.float32(1e3)
+    kernel = cv2.getStructuringElement(cv2.MORPH_CROSS if k == 1 else cv2.MORPH_RECT,
+                                       (k + 2, k + 2) if k > 1 else (3, 3))
+    zb = _nan_to(z, big)
+    hi = cv2.dilate(zb, kernel)
+    lo = cv2.erode(zb, kernel)
+    return (hi - lo) > np.float32(jump)
+
+
+def ir_shadow_mask(z: np.ndarray, intrinsics: CameraIntrinsics, baseline: float) -> np.ndarray:
+    """Pixels the projector (at +baseline along image x) cannot light: hidden by a nearer
+    surface on their +x side.  In projector coordinates u_p = u - f b / z a lit row is
+    increasing; a pixel is shadowed when some pixel to its right maps to u_p at or left of it.
+    Occluders lie within the largest disparity difference of the image, so the minimum over
+    the pixels to the right is a one-sided erosion of that width.
+    """
+    fb = np.float32(intrinsics.fx * baseline)
+    if not np.isfinite(z).any():
+        return np.zeros(z.shape, dtype=bool)
+    width = int(math.ceil(fb * (1.0 / np.nanmin(z) - 1.0 / np.nanmax(z)))) + 1
+    u = np.arange(z.shape[1], dtype=np.float32)[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u_p = _nan_to(u - fb / z, float("inf"))
+    kernel = np.ones((1, min(width, z.shape[1])), np.uint8)
+    right_min = cv2.erode(u_p, kernel, anchor=(0, 0), borderType=cv2.BORDER_CONSTANT,
+                          borderValue=float("inf"))
+    m = np.full(z.shape, np.inf, dtype=np.float32)
+    m[:, :-1] = right_min[:, 1:]
+    return u_p >= m
+
+
+def lateral_jitter(z: np.ndarray, band: np.ndarray, sigma_px: float,
+                   rng: np.random.Generator) -> np.ndarray:
+    """Pixels in ``band`` take the depth at a neighbour displaced by N(0, sigma_px) px."""
+    out = z.copy()
+    v, u = np.nonzero(band)
+    if v.size == 0 or sigma_px <= 0:
+        return out
+    d = np.rint(rng.standard_normal((2, v.size), dtype=np.float32) * sigma_px).astype(np.intp)
+    src_u = np.clip(u + d[0], 0, z.shape[1] - 1)
+    src_v = np.clip(v + d[1], 0, z.shape[0] - 1)
+    out[v, u] = z[src_v, src_u]
+    return out
+
+
+def standard_normal_image(rng: np.random.Generator, shape: tuple[int, int]) -> np.ndarray:
+    """float32 N(0, 1) image: OpenCV's generator (3x faster than numpy's) seeded from rng."""
+    out = np.empty(shape, dtype=np.float32)
+    cv2.setRNGSeed(int(rng.integers(1, 2**31 - 1)))
+    cv2.randn(out, 0.0, 1.0)
+    return out
+
+
+def kinect_frame(z_ideal: np.ndarray, intrinsics: CameraIntrinsics, cfg: KinectNoiseConfig,
+                 rng: np.random.Generator, bias: float = 0.0, scale: float = 0.0) -> np.ndarray:
+    """One noisy Kinect frame (H x W float32 [m], NaN = invalid) from an ideal depth image."""
+    z = sanitize_depth(z_ideal, cfg.z_min, cfg.z_max)
+    if z.shape != (intrinsics.height, intrinsics.width):
+        raise KinectValueError(f"depth must be {intrinsics.height} x {intrinsics.width} px, "
+                               f"got {z.shape}")
+    gauss = standard_normal_image(rng, z.shape)
+    band = depth_edges(z, cfg.edge_jump, cfg.edge_band_px) if (cfg.lateral or cfg.dropouts) \
+        else None
+    out = z
+    if cfg.shadows:
+        out = np.where(ir_shadow_mask(z, intrinsics, cfg.baseline), np.float32(np.nan), z)
+    if cfg.lateral:
+        out = lateral_jitter(out, band, cfg.lateral_sigma_px, rng)
+    if bias != 0.0 or scale != 0.0:
+        out = out * np.float32(1.0 + scale) + np.float32(bias)
+    theta = None
+    if cfg.axial or cfg.dropouts:
+        # Only steep pixels need the angle: below GRAZING_NEGLIGIBLE the grazing term of
+        # sigma_z is < 0.1 mm and no dropout occurs.
+        c = incidence_cosine(z, intrinsics)
+        steep = c < np.float32(math.cos(min(GRAZING_NEGLIGIBLE, cfg.grazing_angle_start)))
+        theta = np.zeros_like(z)
+        theta[steep] = np.arccos(np.clip(c[steep], 0.0, 1.0))
+    if cfg.axial:
+        sigma = np.float32(cfg.sigma_z0) + np.float32(cfg.sigma_z2) * (
+            out - np.float32(cfg.sigma_z_ref)) ** 2
+        sigma[steep] = axial_sigma(out[steep], theta[steep], cfg)
+        if cfg.quantization:
+            c_q = np.float32(1.0 / (12.0 * (cfg.disparity_subpixel * intrinsics.fx
+                                           * cfg.baseline) ** 2))
+            sigma *= sigma
+            sigma -= (out * out) ** 2 * c_q
+            np.sqrt(np.maximum(sigma, 0.0, out=sigma), out=sigma)
+        sigma *= gauss
+        out = out + sigma
+    if cfg.quantization:
+        out = quantize_depth(out, intrinsics.fx, cfg)
+    if cfg.dropouts:
+        span = np.float32(cfg.grazing_angle_full - cfg.grazing_angle_start)
+        cand = steep | band
+        p_drop = np.clip((theta[cand] - np.float32(cfg.grazing_angle_start)) / span, 0.0, 1.0)
+        p_drop = np.maximum(p_drop, band[cand] * np.float32(cfg.edge_dropout_probability))
+        drop = np.zeros(z.shape, dtype=bool)
+        drop[cand] = rng.random(p_drop.shape, dtype=np.float32) < p_drop
+        out[drop] = np.nan
+    return sanitize_depth(out, cfg.z_min, cfg.z_max)
+
+
+def drift_step(bias: float, scale: float, dt: float, cfg: ThermalDriftConfig,
+               rng: np.random.Generator) -> tuple[float, float]:
+    """Advances the thermal drift (bias [m], scale [-]) by ``dt`` [s]."""
+    if not cfg.enabled:
+        return 0.0, 0.0
+    a = math.exp(-dt / cfg.time_constant)
+    xi = rng.standard_normal(2)
+    bias = cfg.bias_end + (bias - cfg.bias_end) * a + cfg.bias_walk * math.sqrt(dt) * xi[0]
+    scale = cfg.scale_end + (scale - cfg.scale_end) * a + cfg.scale_walk * math.sqrt(dt) * xi[1]
+    return float(bias), float(scale)
+
+
+def frame_rng(random_seed: int, frame: int, stream: int = 0) -> np.random.Generator:
+    """The Generator of one frame: PCG64 seeded with (random_seed, frame, stream)."""
+    return np.random.Generator(np.random.PCG64([int(random_seed), int(frame), int(stream)]))
