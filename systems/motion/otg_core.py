@@ -16,7 +16,7 @@ from collections import OrderedDict
 from dataclasses import dataclass, replace
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, Result, Ruckig, Trajectory
+from ruckig import ControlInterface, InputParameter, Result, Ruckig, Synchronization, Trajectory
 
 from models.specs import RX60, RX60Spec
 from systems.motion.excitation import (
@@ -51,12 +51,14 @@ class JointTarget:
     v: np.ndarray  # (6,) target velocity [rad/s]
     seq: int
     excitation: ExcitationParams | None = None  # hand-joint sinusoids (position mode)
+    straight: bool = False  # straight line in joint space (ruckig phase synchronisation)
 
     @staticmethod
-    def position(q, seq: int, v=None, excitation: ExcitationParams | None = None):
+    def position(q, seq: int, v=None, excitation: ExcitationParams | None = None,
+                 straight: bool = False):
         v = np.zeros(N) if v is None else np.asarray(v, dtype=float).copy()
         return JointTarget(TargetMode.POSITION, np.asarray(q, dtype=float).copy(), v, seq,
-                           excitation)
+                           excitation, straight)
 
     @staticmethod
     def velocity(v, seq: int):
@@ -159,7 +161,7 @@ class OtgPlanner:
         """The (memoised) ruckig trajectory from ``origin`` (p, v, a) to ``target``."""
         exc = target.excitation
         key = (origin.tobytes() + target.q.tobytes() + target.v.tobytes()
-               + target.mode.value.encode() + repr(exc).encode())
+               + target.mode.value.encode() + repr(exc).encode() + bytes([target.straight]))
         hit = self._cache.get(key)
         if hit is not None:
             self._cache.move_to_end(key)
@@ -177,6 +179,8 @@ class OtgPlanner:
         inp.max_jerk = j
         if target.mode is TargetMode.VELOCITY:
             inp.control_interface = ControlInterface.Velocity
+        if target.straight:
+            inp.synchronization = Synchronization.Phase  # falls back to Time if impossible
         traj = Trajectory(N)
         result = self._otg.calculate(inp, traj)
         self._cache[key] = (traj, result)

@@ -2,10 +2,10 @@
 
 Each primitive is a pure function of poses and the current configuration that returns a
 ``Primitive``: joint waypoints (from the analytic IK) for the OTG, and/or a gripper
-command.  Straight-line primitives (approach, depart, place, retreat) sample the Cartesian
-segment of G every ``line_step`` metres; consecutive waypoints keep the IK branch of the
-previous one and carry a via velocity (central difference at ``line_speed``), so the OTG
-flows through them and G stays near the line.  The supervisor sequences the primitives:
+command.  Straight-line primitives (approach, depart, place, retreat) split the Cartesian
+segment of G into rest-to-rest pieces, each a straight joint-space move (ruckig phase
+synchronisation), short enough that G stays within ``line_tol`` of the line; consecutive
+waypoints keep the IK branch of the previous one.  The supervisor sequences the primitives:
 it sends the next waypoint when ``target_reached`` rises (``Primitive.targets``).
 
 Poses: the planner's gripper pose X_WG_pick has G on the picked surface, z_G along the
@@ -23,7 +23,7 @@ import numpy as np
 from models.specs import GRIPPER
 from systems.motion.excitation import ExcitationParams
 from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
-from systems.motion.kinematics import make_pose, rot_z
+from systems.motion.kinematics import fk_gripper, make_pose, rot_z
 from systems.motion.otg_core import JointTarget
 
 R_DOWN = np.diag([1.0, -1.0, -1.0])  # RotX(pi): z_G along world -z
@@ -46,12 +46,11 @@ class PrimitiveConfig:
     depart_height: float = 0.12  # lift after the grasp [m]
     preplace_height: float = 0.06  # start of the place descent above X_WG_place [m]
     retreat_height: float = 0.10  # lift after the release [m]
-    line_step: float = 0.01  # waypoint spacing along straight lines [m]
-    line_speed: float = 0.25  # nominal speed of G along straight lines [m/s]
+    line_tol: float = 1e-3  # max deviation of G from a straight-line primitive [m]
 
     def __post_init__(self):
         for name in ("pregrasp_height", "depart_height", "preplace_height", "retreat_height",
-                     "line_step", "line_speed"):
+                     "line_tol"):
             if not getattr(self, name) > 0:
                 raise PrimitiveConfigError(f"primitive {name} must be > 0 (metres or m/s)")
         if self.depth_clearance < 0:
@@ -71,6 +70,7 @@ class Primitive:
     waypoints: list[Waypoint] = field(default_factory=list)
     gripper: GripperCommand = GripperCommand.NONE
     excitation: ExcitationParams | None = None
+    straight: bool = False  # Cartesian straight line: pieces are straight joint moves
 
     @property
     def q_end(self) -> np.ndarray | None:
@@ -78,7 +78,7 @@ class Primitive:
 
     def targets(self, seq0: int) -> list[JointTarget]:
         """OTG targets, sequence numbers seq0, seq0 + 1, ..."""
-        return [JointTarget.position(w.q, seq0 + i, w.v, self.excitation)
+        return [JointTarget.position(w.q, seq0 + i, w.v, self.excitation, self.straight)
                 for i, w in enumerate(self.waypoints)]
 
 
@@ -95,22 +95,39 @@ def _ik(X_WG: np.ndarray, q_ref: np.ndarray, what: str) -> np.ndarray:
     return res.q
 
 
+def joint_line_deviation(q0: np.ndarray, q1: np.ndarray, X0: np.ndarray,
+                         X1: np.ndarray, n: int = 21) -> float:
+    """Largest distance of G from the segment X0 -> X1 while q moves linearly q0 -> q1."""
+    p0, p1 = X0[:3, 3], X1[:3, 3]
+    d = p1 - p0
+    dd = float(d @ d)
+    worst = 0.0
+    for s in np.linspace(0.0, 1.0, n):
+        p = fk_gripper(q0 + s * (q1 - q0))[:3, 3]
+        u = 0.0 if dd == 0 else np.clip((p - p0) @ d / dd, 0.0, 1.0)
+        worst = max(worst, float(np.linalg.norm(p - p0 - u * d)))
+    return worst
+
+
 def line_waypoints(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
                    cfg: PrimitiveConfig, what: str) -> list[Waypoint]:
-    """Waypoints along the straight segment X_start -> X_end (same rotation), excluding
-    the start; via velocities by central differences at ``cfg.line_speed``."""
+    """Rest-to-rest waypoints along the straight segment X_start -> X_end (same rotation),
+    excluding the start.  Each piece is a straight joint-space move (the OTG's phase
+    synchronisation), split until G deviates from the line by at most ``cfg.line_tol``
+    (the deviation grows with the square of the piece length)."""
     d = X_end[:3, 3] - X_start[:3, 3]
-    length = float(np.linalg.norm(d))
-    n = max(1, int(np.ceil(length / cfg.line_step)))
-    poses = [make_pose(X_end[:3, :3], X_start[:3, 3] + d * i / n) for i in range(n + 1)]
-    qs = [np.asarray(q_start, dtype=float)]
-    for X in poses[1:]:
-        qs.append(_ik(X, qs[-1], what))
-    dt = (length / n) / cfg.line_speed
-    wps = []
-    for i in range(1, n + 1):
-        v = np.zeros(6) if i == n else (qs[i + 1] - qs[i - 1]) / (2 * dt)
-        wps.append(Waypoint(qs[i], v, poses[i]))
+    wps: list[Waypoint] = []
+    s0, q0, X0 = 0.0, np.asarray(q_start, dtype=float), X_start
+    while s0 < 1.0 - 1e-12:
+        s1 = 1.0
+        while True:
+            X1 = make_pose(X_end[:3, :3], X_start[:3, 3] + s1 * d)
+            q1 = _ik(X1, q0, what)
+            if joint_line_deviation(q0, q1, X0, X1) <= cfg.line_tol or s1 - s0 < 1e-3:
+                break
+            s1 = s0 + 0.5 * (s1 - s0)
+        wps.append(Waypoint(q1, np.zeros(6), X1))
+        s0, q0, X0 = s1, q1, X1
     return wps
 
 
@@ -121,8 +138,8 @@ def _shift(X: np.ndarray, dz_W: float) -> np.ndarray:
 
 
 def approach(X_WG_pick: np.ndarray, d_a: float, q_now: np.ndarray,
-             cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
-    """Joint move to the pre-grasp pose, then straight along z_G to the grasp depth."""
+             cfg: PrimitiveConfig = PrimitiveConfig()) -> tuple[Primitive, Primitive]:
+    """(joint move to the pre-grasp pose, straight line along z_G to the grasp depth)."""
     if not d_a > cfg.depth_clearance:
         raise PrimitiveConfigError(f"approach depth d_a = {d_a} m must exceed the clearance "
                                    f"{cfg.depth_clearance} m")
@@ -134,8 +151,8 @@ def approach(X_WG_pick: np.ndarray, d_a: float, q_now: np.ndarray,
     X_grasp[:3, 3] += d_grasp * z_G
     q_pre = _ik(X_pre, q_now, "pre-grasp pose")
     first = Waypoint(q_pre, np.zeros(6), X_pre)
-    return Primitive("approach", [first, *line_waypoints(X_pre, X_grasp, q_pre, cfg,
-                                                         "approach")])
+    return Primitive("approach_joint", [first]), Primitive(
+        "approach", line_waypoints(X_pre, X_grasp, q_pre, cfg, "approach"), straight=True)
 
 
 def close() -> Primitive:
@@ -149,7 +166,8 @@ def open_gripper() -> Primitive:
 def vertical(name: str, X_WG_now: np.ndarray, q_now: np.ndarray, height: float,
              cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
     """Straight up by ``height`` (world +z)."""
-    return Primitive(name, line_waypoints(X_WG_now, _shift(X_WG_now, height), q_now, cfg, name))
+    X_up = _shift(X_WG_now, height)
+    return Primitive(name, line_waypoints(X_WG_now, X_up, q_now, cfg, name), straight=True)
 
 
 def depart(X_WG_now, q_now, cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
@@ -174,7 +192,8 @@ def place(X_WG_place: np.ndarray, q_now: np.ndarray,
           cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
     """Straight down from the pre-place pose to X_WG_place."""
     X_pre = _shift(X_WG_place, cfg.preplace_height)
-    return Primitive("place", line_waypoints(X_pre, X_WG_place, q_now, cfg, "place"))
+    return Primitive("place", line_waypoints(X_pre, X_WG_place, q_now, cfg, "place"),
+                     straight=True)
 
 
 def place_pose_from_grasp(X_WO_target: np.ndarray, X_GO: np.ndarray) -> np.ndarray:

@@ -1,0 +1,125 @@
+"""Motion primitives: geometry of each unit, and the OTG following them."""
+
+import numpy as np
+import pytest
+
+from models.specs import GRIPPER, LAYOUT
+from systems.motion.excitation import default_excitation
+from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
+from systems.motion.kinematics import fk_gripper, make_pose, pose_error, rot_z
+from systems.motion.otg_core import MotionLimits, OtgPlanner, OtgState
+from systems.motion.primitives import (
+    GripperCommand,
+    PrimitiveConfig,
+    PrimitiveConfigError,
+    approach,
+    close,
+    depart,
+    gripper_pose,
+    open_gripper,
+    place,
+    place_pose_from_grasp,
+    retreat,
+    transfer,
+)
+
+L = MotionLimits.from_spec()
+Q_HOME = np.array([0.0, 0.3, 1.5, 0.0, 1.3, 0.0])
+CFG = PrimitiveConfig()
+BIN_X, BIN_Y = LAYOUT.bin_center_xy
+FEEDER = np.array(LAYOUT.feeder_xyz)
+
+
+def _follow(planner, q0, primitive):
+    """Run the OTG through the primitive's targets (next one when reached); G samples."""
+    s = OtgState.hold(q0)
+    targets = primitive.targets(0)
+    i, p_G = 0, []
+    for _ in range(20000):
+        s = planner.step(s, targets[i])
+        p_G.append(fk_gripper(s.p)[:3, 3])
+        if s.reached and s.seq_accepted == targets[i].seq:
+            if i == len(targets) - 1:
+                return s, np.array(p_G)
+            i += 1
+    raise AssertionError("primitive did not finish")
+
+
+@pytest.mark.parametrize("dx, dy, phi", [(0.0, 0.0, 0.0), (0.1, 0.08, 1.2), (-0.1, -0.08, -2.5)])
+def test_approach_moves_G_along_camera_axis_only(dx, dy, phi):
+    z_surface = LAYOUT.bin_floor_top_z + 0.05
+    X_pick = gripper_pose((BIN_X + dx, BIN_Y + dy, z_surface), phi)
+    d_a = 0.03
+    pre, line = approach(X_pick, d_a, Q_HOME)
+    assert pre.gripper is GripperCommand.NONE and len(pre.waypoints) == 1
+    assert pose_error(fk_gripper(pre.q_end), pre.waypoints[0].X_WG)[0] < 1e-9
+    np.testing.assert_allclose(fk_gripper(pre.q_end)[:3, 3],
+                               X_pick[:3, 3] + [0, 0, CFG.pregrasp_height], atol=1e-9)
+    s, p_G = _follow(OtgPlanner(L), pre.q_end, line)
+    lateral = np.hypot(p_G[:, 0] - X_pick[0, 3], p_G[:, 1] - X_pick[1, 3])
+    assert lateral.max() <= CFG.line_tol * 1.05  # camera axis = world -z
+    assert np.all(np.diff(p_G[:, 2]) <= 1e-12)  # monotonically down
+    X_end = fk_gripper(s.p)
+    assert X_end[2, 3] == pytest.approx(z_surface - (d_a - CFG.depth_clearance), abs=1e-9)
+    np.testing.assert_allclose(X_end[:3, :3], X_pick[:3, :3], atol=1e-9)
+
+
+def test_approach_depth_is_capped_by_the_jaw_length():
+    X_pick = gripper_pose((BIN_X, BIN_Y, 0.12), 0.3)
+    _, line = approach(X_pick, 0.5, Q_HOME)
+    assert line.waypoints[-1].X_WG[2, 3] == pytest.approx(0.12 - GRIPPER.jaw_size[2])
+
+
+def test_depart_and_retreat_go_straight_up():
+    X_grasp = gripper_pose((BIN_X, BIN_Y, 0.03), 0.4)
+    q = solve_ik_gripper(X_grasp, Q_HOME).q
+    for prim, h in ((depart(X_grasp, q), CFG.depart_height),
+                    (retreat(X_grasp, q), CFG.retreat_height)):
+        assert prim.straight
+        s, p_G = _follow(OtgPlanner(L), q, prim)
+        assert np.hypot(p_G[:, 0] - BIN_X, p_G[:, 1] - BIN_Y).max() <= CFG.line_tol * 1.05
+        assert fk_gripper(s.p)[2, 3] == pytest.approx(0.03 + h, abs=1e-9)
+
+
+def test_transfer_and_place_put_G_at_the_place_pose():
+    X_place = gripper_pose(FEEDER + [0, 0, 0.02], LAYOUT.feeder_yaw + 0.2)
+    X_grasp = gripper_pose((BIN_X, BIN_Y, 0.15), 0.0)
+    q0 = solve_ik_gripper(X_grasp, Q_HOME).q
+    for exc in (None, default_excitation(L.v_max, L.a_max, L.j_max)):
+        tr = transfer(X_place, q0, excitation=exc)
+        assert len(tr.waypoints) == 1 and tr.excitation is exc
+        assert all(t.excitation is exc for t in tr.targets(5))
+        s, _ = _follow(OtgPlanner(L), q0, tr)
+        np.testing.assert_allclose(fk_gripper(s.p)[:3, 3],
+                                   X_place[:3, 3] + [0, 0, CFG.preplace_height], atol=1e-9)
+        pl = place(X_place, s.p)
+        s2, p_G = _follow(OtgPlanner(L), s.p, pl)
+        dp, dr = pose_error(fk_gripper(s2.p), X_place)
+        assert dp < 1e-9 and dr < 1e-9
+        assert np.hypot(p_G[:, 0] - X_place[0, 3], p_G[:, 1] - X_place[1, 3]).max() \
+            <= CFG.line_tol * 1.05
+
+
+def test_gripper_primitives():
+    assert close().gripper is GripperCommand.CLOSE and not close().waypoints
+    assert open_gripper().gripper is GripperCommand.OPEN and open_gripper().q_end is None
+
+
+def test_place_pose_from_grasp_composes_to_the_object_target():
+    X_WO = make_pose(rot_z(0.4), np.array([0.05, 0.42, 0.05]))
+    X_GO = make_pose(rot_z(-0.1), np.array([0.004, -0.002, 0.01]))
+    X_WG = place_pose_from_grasp(X_WO, X_GO)
+    dp, dr = pose_error(X_WG @ X_GO, X_WO)
+    assert dp < 1e-12 and dr < 1e-12
+
+
+def test_errors():
+    X_pick = gripper_pose((BIN_X, BIN_Y, 0.05), 0.0)
+    with pytest.raises(PrimitiveConfigError, match="d_a"):
+        approach(X_pick, 0.001, Q_HOME)
+    with pytest.raises(UnreachablePoseError, match="pre-place"):
+        transfer(gripper_pose((1.5, 0.0, 0.1), 0.0), Q_HOME)
+    with pytest.raises(PrimitiveConfigError, match="line_tol"):
+        PrimitiveConfig(line_tol=0.0)
+    with pytest.raises(PrimitiveConfigError, match="depth_clearance"):
+        PrimitiveConfig(depth_clearance=-0.01)
