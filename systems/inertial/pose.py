@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
+from scipy.spatial import cKDTree
 
 from models.specs import GRIPPER, GripperSpec
 from systems.inertial.consistency import com_and_central_inertia
@@ -73,17 +74,21 @@ class ObjectModel:
     """An object's principal frame P in O (X_OP) and points of its solid (in O) [m]."""
 
     X_OP: RigidTransform
-    points_O: np.ndarray  # (N, 3)
+    points_O: np.ndarray  # (N, 3), filling the solid
+    point_volume: float  # solid volume each point stands for [m^3]
 
     @staticmethod
-    def from_inertia(p_OC, I_C_O, points_O) -> ObjectModel:
+    def from_inertia(p_OC, I_C_O, points_O, point_volume: float) -> ObjectModel:
         ev, R = np.linalg.eigh(np.asarray(I_C_O, dtype=float))
         if np.linalg.det(R) < 0.0:
             R[:, 2] *= -1.0
         pts = np.asarray(points_O, dtype=float)
         if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 4:
             raise PoseArgumentError("points_O must be an (N >= 4, 3) array of object points")
-        return ObjectModel(RigidTransform(RotationMatrix(R), np.asarray(p_OC, float)), pts)
+        if not point_volume > 0.0:
+            raise PoseArgumentError(f"point_volume must be positive [m^3], got {point_volume}")
+        return ObjectModel(RigidTransform(RotationMatrix(R), np.asarray(p_OC, float)), pts,
+                           float(point_volume))
 
 
 @dataclass(frozen=True)
@@ -105,7 +110,7 @@ class GraspGeometry:
 class DisambiguationParams:
     contact_tolerance: float = 0.004  # a jaw "touches" within this gap [m]
     symmetry_tolerance: float = 0.002  # hypotheses closer than this are one class [m]
-    ambiguity_margin: float = 0.003  # cost difference below which classes compete [m]
+    ambiguity_margin: float = 0.002  # cost difference below which classes compete [m]
 
 
 @dataclass(frozen=True)
@@ -133,10 +138,8 @@ def _jaw_and_palm_boxes_G(geo: GraspGeometry):
     )
 
 
-def _penetration(pts, centre, half):
-    d = half - np.abs(pts - centre)  # > 0 on every axis inside
-    inside = np.all(d > 0.0, axis=1)
-    return np.where(inside, d.min(axis=1), 0.0)
+def _inside(pts, centre, half):
+    return np.all(np.abs(pts - centre) < half, axis=1)
 
 
 def _gap(pts, centre, half):
@@ -144,14 +147,30 @@ def _gap(pts, centre, half):
     return float(np.min(np.linalg.norm(out, axis=1)))
 
 
-def geometric_cost(points_G: np.ndarray, geo: GraspGeometry, tol: float) -> float:
+def geometric_cost(points_G: np.ndarray, point_volume: float, geo: GraspGeometry,
+                   tol: float) -> float:
+    """[m]: jaw gaps beyond ``tol`` plus the object volume inside the gripper's keep-out
+    region (jaws and palm; for inner grasps the whole span between the outer jaw faces)
+    divided by the jaw face area (a mean penetration depth)."""
     jaws, (pc, ph) = _jaw_and_palm_boxes_G(geo)
-    pen = _penetration(points_G, pc, ph)
-    cost = 0.0
+    inside = _inside(points_G, pc, ph)
+    if geo.grasp_type == GraspType.INNER:
+        c, h = jaws[0]
+        span = np.array([c[0] + h[0], h[1], h[2]])
+        inside |= _inside(points_G, np.array([0.0, 0.0, c[2]]), span)
+    else:
+        for c, h in jaws:
+            inside |= _inside(points_G, c, h)
+    c, h = jaws[0]
+    cost = float(np.count_nonzero(inside)) * point_volume / (4.0 * h[1] * h[2])
     for c, h in jaws:
-        pen = np.maximum(pen, _penetration(points_G, c, h))
         cost += max(0.0, _gap(points_G, c, h) - tol)
-    return cost + float(pen.max())
+    return cost
+
+
+def cloud_distance(points: np.ndarray, tree: cKDTree) -> float:
+    """Largest distance from a point to the other cloud (symmetric for equal-size sets)."""
+    return float(np.max(tree.query(points)[0]))
 
 
 def _snap_inner(X_GO: RigidTransform, p_GC: np.ndarray, p_OC: np.ndarray) -> RigidTransform:
@@ -177,13 +196,14 @@ def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
                           -1, 0.0)
     hyps = [X_GS @ X_SP @ X_PO for X_SP in pose_hypotheses(phi)]
     clouds = [(X @ model.points_O.T).T for X in hyps]
-    costs = np.array([geometric_cost(p, geo, params.contact_tolerance) for p in clouds])
+    costs = np.array([geometric_cost(p, model.point_volume, geo, params.contact_tolerance)
+                      for p in clouds])
     # Merge hypotheses related by the object's symmetry (same point cloud).
     classes: list[list[int]] = []
+    trees = [cKDTree(c) for c in clouds]
     for i in np.argsort(costs):
         for cl in classes:
-            if np.max(np.linalg.norm(clouds[i] - clouds[cl[0]], axis=1)) < \
-                    params.symmetry_tolerance:
+            if cloud_distance(clouds[i], trees[cl[0]]) < params.symmetry_tolerance:
                 cl.append(int(i))
                 break
         else:

@@ -116,20 +116,24 @@ def rod_f_Q(rod: PistonRodSpec = PISTON_ROD) -> np.ndarray:
     return np.concatenate([[mp.mass], np.sort(np.linalg.eigvalsh(mp.I_C_O))])
 
 
-def rod_surface_points(rod: PistonRodSpec = PISTON_ROD, n_ring: int = 24) -> np.ndarray:
-    """Points on the rod's solid (rings' inner and outer walls, shank) in O [m], (N, 3)."""
-    pts = []
-    for x0, r_in, r_out in (
-        (0.0, 0.5 * rod.big_end_bore, 0.5 * rod.big_end_od),
-        (rod.center_distance, 0.5 * rod.small_end_bore, 0.5 * rod.small_end_od),
-    ):
-        for ang in np.linspace(0.0, 2.0 * np.pi, n_ring, endpoint=False):
-            for r in np.linspace(r_in, r_out, 3):
-                for z in (-0.5 * rod.ring_thickness, 0.0, 0.5 * rod.ring_thickness):
-                    pts.append([x0 + r * np.cos(ang), r * np.sin(ang), z])
+def rod_solid_points(rod: PistonRodSpec = PISTON_ROD, spacing: float = 0.002) -> np.ndarray:
+    """Points filling the rod's solid on a grid of ``spacing`` [m], in O, (N, 3)."""
     rb, rs = 0.5 * rod.big_end_od, 0.5 * rod.small_end_od
-    for x in np.linspace(rb, rod.center_distance - rs, 8):
-        for y in (-0.5 * rod.shank_width, 0.5 * rod.shank_width):
-            for z in (-0.5 * rod.shank_thickness, 0.5 * rod.shank_thickness):
-                pts.append([x, y, z])
-    return np.array(pts)
+    def sym(half):  # grid symmetric about 0 (keeps the rod's symmetries exact)
+        n = int(np.floor(half / spacing + 1e-9))
+        return spacing * np.arange(-n, n + 1)
+
+    xs = spacing * np.arange(-int(rb / spacing), int((rod.center_distance + rs) / spacing) + 1)
+    ys = sym(rb)
+    zs = sym(0.5 * rod.ring_thickness)
+    X, Y, Z = np.meshgrid(xs, ys, zs, indexing="ij")
+    P = np.stack([X.ravel(), Y.ravel(), Z.ravel()], axis=1)
+    r_big = np.hypot(P[:, 0], P[:, 1])
+    r_small = np.hypot(P[:, 0] - rod.center_distance, P[:, 1])
+    big = (r_big <= rb) & (r_big >= 0.5 * rod.big_end_bore)
+    small = (r_small <= rs) & (r_small >= 0.5 * rod.small_end_bore)
+    shank = ((P[:, 0] > rb - spacing) & (P[:, 0] < rod.center_distance - rs + spacing)
+             & (np.abs(P[:, 1]) <= 0.5 * rod.shank_width)
+             & (np.abs(P[:, 2]) <= 0.5 * rod.shank_thickness)
+             & (r_big >= 0.5 * rod.big_end_bore) & (r_small >= 0.5 * rod.small_end_bore))
+    return P[big | small | shank]
