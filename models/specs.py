@@ -112,7 +112,9 @@ class GripperSpec:
 
     palm_size: tuple[float, float, float] = (0.080, 0.060, 0.080)  # x, y, z [m]
     palm_mass: float = 1.0  # [kg]
-    jaw_size: tuple[float, float, float] = (0.012, 0.024, 0.060)  # x, y, z [m]
+    # x, y, z [m]; y is 14 mm (not 24) so that the closed jaws (29 x 14 mm footprint at
+    # the min opening) fit the rod's 36 mm big-end bore for the inner grasp.
+    jaw_size: tuple[float, float, float] = (0.012, 0.014, 0.060)
     jaw_mass: float = 0.05  # (assumed) each [kg]
     opening_min: float = 0.005  # between the inner jaw faces [m]
     opening_max: float = 0.065  # [m]
