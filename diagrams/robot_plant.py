@@ -161,3 +161,10 @@ def set_jaw_opening(plant: MultibodyPlant, context, robot: RobotModel, opening: 
     """Set both jaws symmetrically to ``opening`` [m] (inner-face distance)."""
     for j in robot.jaw_joints:
         j.set_translation(context, opening / 2)
+
+
+def ft_wrench_S(plant: MultibodyPlant, context, robot: RobotModel):
+    """F_CJc_Jc of the F/T weld: the SpatialForce the sensor exerts on the tool side
+    (palm, jaws and anything they hold), at So, expressed in S [N, N m].  The reaction
+    port is indexed by JointIndex; with sampled output ports it is that of the last step."""
+    return plant.get_reaction_forces_output_port().Eval(context)[int(robot.ft_weld.index())]

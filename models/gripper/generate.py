@@ -35,6 +35,9 @@ SDF_PATH = Path(__file__).resolve().parent / "gripper.sdf"
 # (assumed) viscous damping of each jaw joint, the meter-out flow restriction of the
 # pneumatic cylinder [N s/m]; the discrete solver treats it implicitly.
 JAW_DAMPING = 40.0
+# (assumed) the jaws are compliant-hydroelastic (a pressure patch, not one point per
+# pair, so that grasps of boxes do not creep); the modulus of a stiff rubber pad [Pa].
+JAW_HYDROELASTIC_MODULUS = 1.0e7
 JAW_VELOCITY_MAX = 2.0  # (assumed) jaw speed limit [m/s]
 HOUSING_FRICTION = 0.5  # (assumed) friction of sensor and palm housings [-]
 ALU = (0.72, 0.74, 0.78, 1.0)
@@ -50,7 +53,8 @@ def _jaw(name: str, sign: float, g: GripperSpec) -> str:
         f'<link name="{name}">{pose(relative_to="palm")}'
         f"{inertial(g.jaw_mass, centre, box_inertia(g.jaw_mass, g.jaw_size))}"
         + visual(f"{name}_v", "box", g.jaw_size, centre, rgba=PAD)
-        + collision(f"{name}_c", "box", g.jaw_size, centre, mu=g.friction)
+        + collision(f"{name}_c", "box", g.jaw_size, centre, mu=g.friction,
+                    hydroelastic_modulus=JAW_HYDROELASTIC_MODULUS)
         + "</link>"
         f'<joint name="{name}_joint" type="prismatic"><parent>palm</parent>'
         f"<child>{name}</child><axis><xyz>{fmt(sign)} 0 0</xyz><limit>"

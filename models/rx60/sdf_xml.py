@@ -80,13 +80,18 @@ def visual(name: str, kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0),
 
 
 def collision(name: str, kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0),
-              mu: float = 0.5) -> str:
+              mu: float = 0.5, hydroelastic_modulus: float | None = None) -> str:
     """``<collision>`` with Coulomb friction ``mu`` (static = dynamic) and the cell's
-    point-contact stiffness and SAP relaxation time (``diagrams.plant_config``)."""
+    point-contact stiffness and SAP relaxation time (``diagrams.plant_config``); compliant
+    hydroelastic with ``hydroelastic_modulus`` [Pa] if given, else point contact only."""
     c = PART_CONTACT
+    hydro = "" if hydroelastic_modulus is None else (
+        "<drake:compliant_hydroelastic/><drake:hydroelastic_modulus>"
+        f"{fmt(hydroelastic_modulus)}</drake:hydroelastic_modulus>"
+    )
     return (
         f'<collision name="{name}">{pose(xyz, rpy)}{shape(kind, dims)}'
-        f"<drake:proximity_properties><drake:mu_dynamic>{fmt(mu)}</drake:mu_dynamic>"
+        f"<drake:proximity_properties>{hydro}<drake:mu_dynamic>{fmt(mu)}</drake:mu_dynamic>"
         f"<drake:mu_static>{fmt(mu)}</drake:mu_static>"
         f"<drake:point_contact_stiffness>{fmt(c.point_stiffness)}"
         f"</drake:point_contact_stiffness>"
