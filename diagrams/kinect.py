@@ -7,7 +7,6 @@ range-limited version with NaN is ``depth_ideal``.  Only the depth image is ever
 (nobody evaluates the colour and label ports), and only while the FrameAverager acquires.
 """
 
-from __future__ import annotations
 
 import math
 import time
@@ -70,7 +69,7 @@ class KinectConfig:
                                    f" got {self.min_valid_frames}")
         require_positive("rate_hz", self.rate_hz, "Hz")
         require_positive("clipping_near", self.clipping_near, "m")
-        if not self.clipping_near < self.noise.z_min and self.noise.z_max < self.clipping_far:
+        if not (self.clipping_near < self.noise.z_min and self.noise.z_max < self.clipping_far):
             raise KinectValueError("clipping range must contain [z_min, z_max] [m], got "
                                    f"[{self.clipping_near}, {self.clipping_far}]")
         self.noise.validate()

@@ -8,7 +8,6 @@ heights both are observable and the third marker checks the fit (its residual). 
 term is not fitted: with three markers it would leave no residual to check the model with.
 """
 
-from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
@@ -47,7 +46,7 @@ class FitStatus(enum.Enum):
 class MarkerCorrectionConfig:
     """Parameters of the marker measurement and fit."""
 
-    window_half_px: int = 2  # half-size of the square window on each marker top [px]
+    window_half_px: int = 3  # half-size of the square window on each marker top [px]
     min_valid_fraction: float = 0.5  # of the window's pixels that must be valid [-]
     inlier_gate: float = 0.01  # pixels within this of the window median are averaged [m]
     gate: float = 0.05  # largest |measured - expected| depth of a visible marker [m]

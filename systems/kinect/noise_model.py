@@ -19,7 +19,6 @@ The random numbers come from the ``numpy.random.Generator`` passed in, drawn in 
 order, so a Generator seeded with ``(random_seed, frame)`` reproduces a frame exactly.
 """
 
-from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field

@@ -1,0 +1,113 @@
+"""add_kinect: wiring, renderer, camera pose, config YAML, and a simulated acquisition."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from conftest import build_minimal
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from diagrams.kinect import KinectConfig, add_kinect, default_X_WC, time_depth_frame
+from models.specs import LAYOUT
+from systems.kinect.errors import KinectTypeError, KinectValueError
+from systems.kinect.marker_correction import FitStatus
+
+
+def test_default_pose_and_ports():
+    diagram, chain, _, scene_graph = build_minimal()
+    assert scene_graph.HasRenderer(KinectConfig().renderer_name)
+    X = default_X_WC()
+    np.testing.assert_allclose(X.translation(), LAYOUT.p_WC)
+    np.testing.assert_allclose(X.rotation().matrix(),
+                               RotationMatrix.MakeXRotation(math.pi).matrix())
+    ctx = diagram.CreateDefaultContext()
+    X_port = chain.X_WC.Eval(chain.pose_source.GetMyContextFromRoot(ctx))
+    np.testing.assert_allclose(X_port.GetAsMatrix4(), X.GetAsMatrix4())
+    assert chain.acquire.get_name() == "acquire"
+    assert chain.intrinsics.width == 640 and chain.intrinsics.height == 480
+
+
+def test_simulated_acquisition_is_corrected():
+    config = KinectConfig(random_seed=3)
+    builder = DiagramBuilder()
+    from diagrams.kinect import add_minimal_scene
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
+    add_minimal_scene(plant)
+    plant.Finalize()
+    chain = add_kinect(builder, plant, scene_graph, config)
+    trigger = builder.AddSystem(ConstantVectorSource([1.0]))
+    builder.Connect(trigger.get_output_port(), chain.acquire)
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(0.15)
+    root = simulator.get_context()
+    actx = chain.averager.GetMyContextFromRoot(root)
+    assert chain.sequence.Eval(actx)[0] == 1 and chain.ready.Eval(actx)[0] == 1
+    cctx = chain.correction.GetMyContextFromRoot(root)
+    fit = chain.marker_fit.Eval(cctx)
+    assert fit.status == FitStatus.BIAS_AND_SCALE
+    drift = config.noise.drift
+    assert fit.bias + fit.scale * 1.0 == pytest.approx(
+        drift.bias_start + drift.scale_start * 1.0, abs=1.5e-3)
+    ideal = chain.depth_ideal.Eval(chain.noise.GetMyContextFromRoot(root)).data[:, :, 0]
+    corrected = chain.depth_corrected.Eval(cctx).data[:, :, 0]
+    floor = np.zeros(ideal.shape, bool)
+    floor[40:140, 20:200] = True
+    assert abs(np.nanmean(corrected[floor] - ideal[floor])) < 2e-3
+    assert np.isnan(chain.depth_raw.Eval(chain.sensor.GetMyContextFromRoot(root)).data).sum() \
+        == 0  # Drake's raw image (0 / inf off range), NaN only from KinectNoise on
+
+
+def test_camera_pose_from_the_plants_kinect_frame():
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
+    from pydrake.multibody.tree import FixedOffsetFrame
+    X_WK = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [0.3, 0.1, 1.2])
+    plant.AddFrame(FixedOffsetFrame("kinect", plant.world_frame(), X_WK))
+    plant.Finalize()
+    chain = add_kinect(builder, plant, scene_graph)
+    np.testing.assert_allclose(chain.X_WC_value.GetAsMatrix4(), X_WK.GetAsMatrix4())
+    X_explicit = RigidTransform([0.0, 0.0, 2.0])
+    builder2 = DiagramBuilder()
+    plant2, sg2 = AddMultibodyPlantSceneGraph(builder2, 0.002)
+    plant2.Finalize()
+    assert add_kinect(builder2, plant2, sg2, X_WC=X_explicit).X_WC_value.IsExactlyEqualTo(
+        X_explicit)
+
+
+def test_config_yaml_and_errors():
+    text = """
+random_seed: 5
+n_average: 4
+noise: {shadows: false, drift: {enabled: false}}
+markers: {window_half_px: 2}
+"""
+    config = yaml_load_typed(schema=KinectConfig, data=text)
+    assert config.n_average == 4 and not config.noise.shadows
+    assert not config.noise.drift.enabled and config.markers.window_half_px == 2
+    config.validate()
+    with pytest.raises(KinectValueError, match="min_valid_frames"):
+        replace(KinectConfig(), n_average=1).validate()
+    with pytest.raises(KinectValueError, match="clipping"):
+        replace(KinectConfig(), clipping_far=3.0).validate()
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
+    plant.Finalize()
+    with pytest.raises(KinectTypeError, match="config"):
+        add_kinect(builder, plant, scene_graph, config={"n_average": 3})
+    with pytest.raises(KinectTypeError, match="X_WC"):
+        add_kinect(builder, plant, scene_graph, X_WC=np.eye(4))
+
+
+def test_time_depth_frame_reports_every_stage():
+    result = time_depth_frame(n_runs=1)
+    for key in ("render_ms", "noise_ms", "average_ms", "correction_ms", "total_ms"):
+        assert result[key] > 0
+    assert result["total_ms"] >= result["render_ms"] + result["noise_ms"]
+    with pytest.raises(KinectValueError, match="n_runs"):
+        time_depth_frame(n_runs=0)
