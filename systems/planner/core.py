@@ -166,6 +166,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         ev = evaluate(scene, u, v, rng, want_patch=params.keep_debug)
         if ev.patch is not None and debug is not None:
             ev.patch.origin = (ev.patch.origin[0] + wu0, ev.patch.origin[1] + wv0)
+            ev.patch.index = len(result.hypotheses)
             debug.patches.append(ev.patch)
         result.hypotheses.append(Hypothesis(u + wu0, v + wv0, score, ev.verdict, ev.phi,
                                             ev.d_a))

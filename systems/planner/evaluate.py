@@ -67,6 +67,33 @@ def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
     return labels == labels[r, c]
 
 
+def _quantile(values: np.ndarray, q: float) -> float:
+    """The q-quantile (0..1) by selection: cheaper than np.percentile on small arrays."""
+    i = min(int(q * (len(values) - 1) + 0.5), len(values) - 1)
+    return float(np.partition(values, i)[i])
+
+
+def _refine_direction(patch: np.ndarray, cu: int, cv: int, radius: int,
+                      direction: np.ndarray) -> np.ndarray:
+    """Principal axis of the structure inside the disc of ``radius`` around (cu, cv), if it
+    is elongated (eigenvalue ratio > 2) and within 20 deg of the skeleton line: removes the
+    pixel quantisation of short skeleton segments.  A centred strip clipped by a disc keeps
+    its axes as principal axes, so this is unbiased for straight parts."""
+    rows, cols = np.nonzero(patch)
+    keep = (cols - cu) ** 2 + (rows - cv) ** 2 <= radius * radius
+    if keep.sum() < 6:
+        return direction
+    pts = np.stack([cols[keep], rows[keep]], axis=1).astype(float)
+    pts -= pts.mean(axis=0)
+    evals, evecs = np.linalg.eigh(pts.T @ pts)
+    if evals[1] < 2.0 * max(evals[0], 1e-9):
+        return direction
+    axis = evecs[:, 1]
+    if abs(float(axis @ direction)) < math.cos(math.radians(20.0)):
+        return direction
+    return axis
+
+
 def _wrap_phi(phi: float) -> float:
     phi = math.remainder(phi, math.pi)  # in [-pi/2, pi/2]
     return math.pi / 2 if phi <= -math.pi / 2 else phi
@@ -94,7 +121,7 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     m3 = scene.valid[max(vi - 1, 0):vi + 2, max(ui - 1, 0):ui + 2]
     if not m3.any():
         return Evaluation(Verdict.NO_DATA)
-    z0 = float(np.median(c3[m3]))
+    z0 = _quantile(c3[m3], 0.5)
 
     # Window covering every pixel whose back-projection may lie within the kernel support.
     growth = max(z0 / scene.M_d - 1.0, 1.0 - z0 / scene.z_far, 0.0)
@@ -115,11 +142,11 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         return Evaluation(Verdict.NO_DATA)
     outer = p.mode is GraspMode.OUTER
     if outer:
-        z_s = float(np.median(D[ring]))
+        z_s = _quantile(D[ring], 0.5)
         z_ref = z0
         step = z_s - z0
     else:
-        z_s = float(np.percentile(D[ring], 25.0))
+        z_s = _quantile(D[ring], 0.25)
         z_ref = z_s
         step = z0 - z_s
     if step <= p.depth_tolerance:
@@ -129,20 +156,45 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     comp = _component_at(structure, vi - v0, ui - u0)
     if comp is None:
         return Evaluation(Verdict.FLAT)
+    touches = comp[0, :].any() or comp[-1, :].any() or comp[:, 0].any() or comp[:, -1].any()
+    if not outer and touches:
+        return Evaluation(Verdict.OPEN_HOLE)  # a gap between parts, not a bore
 
     # Orientation: skeleton of the kernel-sized patch, line fit, Phi = its normal.
     hp_u = math.ceil(k.support * intr.fx / z0)
     hp_v = math.ceil(k.support * intr.fy / z0)
     pu0, pv0 = max(ui - hp_u - u0, 0), max(vi - hp_v - v0, 0)
     patch = comp[pv0:vi - v0 + hp_v + 1, pu0:ui - u0 + hp_u + 1]
-    skel = skeletonize(patch)
-    pts = np.argwhere(skel)[:, ::-1].astype(float)  # (u, v) in patch coordinates
+    # The skeleton is computed at 1/q resolution (q = params.skeleton_downsample; the paper's
+    # 20-30 skeleton pixels) and mapped back to full-resolution patch pixels.
+    q = p.skeleton_downsample
+    rows, cols = np.nonzero(patch)
+    r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+    box = patch[r0:r1, c0:c1]
+    if q > 1:
+        hq, wq = max(1, -(-box.shape[0] // q)), max(1, -(-box.shape[1] // q))
+        padded = np.zeros((hq * q, wq * q), np.float32)
+        padded[:box.shape[0], :box.shape[1]] = box
+        small = cv2.resize(padded, (wq, hq), interpolation=cv2.INTER_AREA) >= 0.5
+    else:
+        small = box
+    skel_small = skeletonize(small, max_iterations=max(hp_u, hp_v))
+    pts = np.argwhere(skel_small)[:, ::-1] * float(q) + (0.5 * (q - 1) + np.array([c0, r0]))
     if len(pts) < 3:
         pts = np.argwhere(patch)[:, ::-1].astype(float)
+    skel = np.zeros_like(patch)
+    if want_patch:
+        iu = np.clip(np.round(pts[:, 0]).astype(int), 0, patch.shape[1] - 1)
+        iv = np.clip(np.round(pts[:, 1]).astype(int), 0, patch.shape[0] - 1)
+        skel[iv, iu] = True
+    inlier_px = p.ransac_inlier_px * q
     if p.line_fit == "ransac":
-        point, direction = fit_line_ransac(pts, rng, p.ransac_iterations, p.ransac_inlier_px)
+        point, direction = fit_line_ransac(pts, rng, p.ransac_iterations, inlier_px)
     else:
         point, direction = fit_line_lstsq(pts)
+    if p.refine_phi:
+        direction = _refine_direction(patch, ui - u0 - pu0, vi - v0 - pv0, min(hp_u, hp_v),
+                                      direction)
     theta = math.atan2(direction[1] / intr.fy, direction[0] / intr.fx)  # metric direction
     phi = _wrap_phi(theta + math.pi / 2.0)
     patch_dbg = None
@@ -166,7 +218,7 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         xg = xg - delta
 
     # Along the line (G_y): centre on the structure if it lies wholly inside the window.
-    if not (comp[0, :].any() or comp[-1, :].any() or comp[:, 0].any() or comp[:, -1].any()):
+    if not touches:
         delta = 0.5 * (float(yg[comp].min()) + float(yg[comp].max()))
         xc, yc = xc - sphi * delta, yc + cphi * delta
         yg = yg - delta

@@ -30,20 +30,25 @@ def _zhang_suen_tables() -> tuple[np.ndarray, np.ndarray]:
 
 
 _DELETE_FIRST, _DELETE_SECOND = _zhang_suen_tables()
+_LUTS = tuple(t.astype(np.uint8) for t in (_DELETE_FIRST, _DELETE_SECOND))
 
 
 def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
-    """Zhang-Suen thinning of a 2-D binary image; returns a bool array of the same shape."""
-    img = np.zeros((binary.shape[0] + 2, binary.shape[1] + 2), dtype=np.float32)
+    """Zhang-Suen thinning of a 2-D binary image; returns a bool array of the same shape.
+
+    All per-iteration work is OpenCV: the neighbour code (at most 255) fits uint8 exactly.
+    """
+    img = np.zeros((binary.shape[0] + 2, binary.shape[1] + 2), dtype=np.uint8)
     img[1:-1, 1:-1] = binary.astype(bool)
     for _ in range(max_iterations):
-        changed = False
-        for table in (_DELETE_FIRST, _DELETE_SECOND):
+        changed = 0
+        for lut in _LUTS:
             codes = cv2.filter2D(img, -1, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT)
-            delete = table[codes.astype(np.uint8)] & (img > 0)
-            if delete.any():
-                img[delete] = 0.0
-                changed = True
+            delete = cv2.bitwise_and(cv2.LUT(codes, lut), img)
+            n = cv2.countNonZero(delete)
+            if n:
+                img = cv2.subtract(img, delete)
+                changed += n
         if not changed:
             break
     return img[1:-1, 1:-1] > 0
@@ -66,10 +71,10 @@ def fit_line_ransac(points: np.ndarray, rng: np.random.Generator, iterations: in
     i = rng.integers(0, n, size=iterations)
     j = (i + rng.integers(1, n, size=iterations)) % n  # j != i
     d = points[j] - points[i]
-    norm = np.linalg.norm(d, axis=1, keepdims=True)
-    d = d / np.maximum(norm, 1e-12)
-    normal = np.stack([-d[:, 1], d[:, 0]], axis=1)  # (iterations, 2)
-    dist = np.abs((points[None, :, :] - points[i][:, None, :]) @ normal[:, :, None])[..., 0]
+    norm = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
+    rel_x = points[None, :, 0] - points[i, 0, None]
+    rel_y = points[None, :, 1] - points[i, 1, None]
+    dist = np.abs(rel_x * d[:, 1, None] - rel_y * d[:, 0, None]) / norm[:, None]
     inliers = dist <= inlier_distance
     best = int(np.argmax(inliers.sum(axis=1)))
     chosen = points[inliers[best]]

@@ -59,6 +59,7 @@ class Verdict(enum.Enum):
     SWEEP_BLOCKED = "sweep_blocked"  # a separate obstacle between the jaws and the object
     APPROACH_TOO_SHALLOW = "approach_too_shallow"  # d_a <= epsilon_p
     PALM_COLLISION = "palm_collision"  # palm footprint hits something at every depth > eps
+    OPEN_HOLE = "open_hole"  # inner grasp: the low region is not enclosed by a wall (a gap)
 
 
 @dataclass(frozen=True)
@@ -113,8 +114,10 @@ class PlannerParams:
     suppression_radius: float = 0.015  # (assumed) local area deleted in C around a maximum [m]
     correlation_downsample: int = 2  # (assumed) C computed at 1/k resolution, evaluation at full
     line_fit: str = "ransac"  # "ransac" (paper) or "lstsq" (deterministic total least squares)
-    ransac_iterations: int = 64  # (assumed)
-    ransac_inlier_px: float = 1.0  # (assumed) inlier distance to the line [px]
+    refine_phi: bool = True  # refine the skeleton line by the structure's principal axis
+    skeleton_downsample: int = 2  # (assumed) skeleton at 1/q resolution (paper: 20-30 pixels)
+    ransac_iterations: int = 48  # (assumed)
+    ransac_inlier_px: float = 1.0  # (assumed) inlier distance to the line [skeleton px]
     palm_clearance: float = 0.005  # (assumed) free space kept under the palm [m]
     depth_tolerance: float = 0.004  # (assumed) depth noise margin (~Kinect step at 1.09 m) [m]
     min_valid_fraction: float = 0.3  # (assumed) valid pixels needed in a footprint [-]
@@ -134,7 +137,7 @@ class PlannerParams:
             if not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
                 raise PlannerInputError(f"{name} must be a finite number >= 0 [m], got {value!r}")
         for name in ("max_hypotheses", "max_poses", "correlation_downsample",
-                     "ransac_iterations"):
+                     "skeleton_downsample", "ransac_iterations"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise PlannerInputError(f"{name} must be an int >= 1, got {value!r}")
@@ -201,6 +204,7 @@ class PatchDebug:
     skeleton: np.ndarray  # its topological skeleton
     line_point: np.ndarray  # (u, v) on the fitted line, patch coordinates [px]
     line_dir: np.ndarray  # unit direction of the line in pixels
+    index: int = -1  # index of the hypothesis in PlanResult.hypotheses
 
 
 @dataclass
@@ -231,3 +235,22 @@ class PlanResult:
     @property
     def best(self) -> GraspPose | None:
         return self.poses[0] if self.poses else None
+
+
+@dataclass(frozen=True)
+class BestPose:
+    """The ``best_pose`` output of ``GripperPosePlanner``: the chosen pose with its status
+    and the measured processing time of the plan that produced it."""
+
+    status: PlanStatus
+    pose: GraspPose | None  # None unless status is FOUND
+    request_seq: int  # the request this answers (0 = none yet)
+    total_s: float  # processing time of Algorithm 1 [s]
+    correlation_s: float  # correlation and extremum search [s]
+    evaluation_s: float  # hypothesis evaluation [s]
+    message: str = ""
+
+    @staticmethod
+    def from_result(result: PlanResult) -> BestPose:
+        return BestPose(result.status, result.best, result.request_seq, result.total_s,
+                        result.correlation_s, result.evaluation_s, result.message)
