@@ -12,6 +12,7 @@ only q4 + q6 (or q4 - q6) is defined; q4 is then taken from ``q_now``.
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -47,30 +48,30 @@ class UnreachablePoseError(ValueError):
 
 
 def _wrap_pi(x: float) -> float:
-    return (x + np.pi) % _TWO_PI - np.pi
+    return (x + math.pi) % _TWO_PI - math.pi
 
 
 def _arm_branches(p_wc: np.ndarray, spec: RX60Spec) -> list[tuple[float, float, float]]:
     """(q1, q2, q3) for the wrist-centre position, [] if out of reach."""
-    px, py, pz = p_wc
+    px, py, pz = (float(x) for x in p_wc)
     r2 = px * px + py * py
     if r2 < spec.d3 * spec.d3:
         return []
-    s = np.sqrt(r2 - spec.d3 * spec.d3)
+    s = math.sqrt(r2 - spec.d3 * spec.d3)
     z1 = pz - spec.d1
     out = []
     for x1 in (s, -s):
-        q1 = _wrap_pi(np.arctan2(py, px) - np.arctan2(spec.d3, x1))
+        q1 = _wrap_pi(math.atan2(py, px) - math.atan2(spec.d3, x1))
         c3 = (x1 * x1 + z1 * z1 - spec.a2**2 - spec.d4**2) / (2.0 * spec.a2 * spec.d4)
         if abs(c3) > 1.0 + 1e-12:
             continue
-        c3 = float(np.clip(c3, -1.0, 1.0))
-        s3_abs = np.sqrt(max(0.0, 1.0 - c3 * c3))
+        c3 = min(1.0, max(-1.0, c3))
+        s3_abs = math.sqrt(max(0.0, 1.0 - c3 * c3))
         for s3 in (s3_abs, -s3_abs):
-            q3 = np.arctan2(s3, c3)
+            q3 = math.atan2(s3, c3)
             k1 = spec.a2 + spec.d4 * c3
             k2 = spec.d4 * s3
-            q2 = _wrap_pi(np.arctan2(x1, z1) - np.arctan2(k2, k1))
+            q2 = _wrap_pi(math.atan2(x1, z1) - math.atan2(k2, k1))
             out.append((q1, q2, q3))
     return out
 
@@ -95,17 +96,11 @@ def _wrist_branches(R: np.ndarray, q4_now: float) -> list[tuple[float, float, fl
     return out
 
 
-def _wrap_variants(q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[np.ndarray]:
-    """q with q4 and q6 shifted by multiples of 2 pi, inside [lo, hi]."""
-    variants = []
-    for k4 in (-2, -1, 0, 1, 2):
-        for k6 in (-2, -1, 0, 1, 2):
-            v = q.copy()
-            v[3] += k4 * _TWO_PI
-            v[5] += k6 * _TWO_PI
-            if lo[3] <= v[3] <= hi[3] and lo[5] <= v[5] <= hi[5]:
-                variants.append(v)
-    return variants
+_K = np.array([-1.0, 0.0, 1.0])
+# q4/q6 shifts by -2 pi, 0, +2 pi (+-4 pi never fits: the +-270 deg ranges are < 4 pi wide)
+_WRAP_OFFSETS = np.zeros((9, 6))
+_WRAP_OFFSETS[:, 3] = np.repeat(_K, 3) * _TWO_PI
+_WRAP_OFFSETS[:, 5] = np.tile(_K, 3) * _TWO_PI
 
 
 def solve_ik_flange(
@@ -135,19 +130,22 @@ def solve_ik_flange(
         )
     lo = spec.q_lower_array - limit_tol
     hi = spec.q_upper_array + limit_tol
-    sols: list[np.ndarray] = []
+    branches = []
     for q1, q2, q3 in arms:
         R36 = R_W3(np.array([q1, q2, q3])).T @ R_WF
         for q4, q5, q6 in _wrist_branches(R36, float(q_ref[3])):
-            q = np.array([q1, q2, q3, q4, q5, q6])
-            cands = _wrap_variants(q, lo, hi) if include_wraps else [q]
-            sols.extend(c for c in cands if np.all(c >= lo) and np.all(c <= hi))
-    if not sols:
+            branches.append((q1, q2, q3, q4, q5, q6))
+    cands = np.array(branches)
+    if include_wraps:
+        cands = (cands[:, None, :] + _WRAP_OFFSETS[None]).reshape(-1, 6)
+    cands = cands[np.all((cands >= lo) & (cands <= hi), axis=1)]
+    if len(cands) == 0:
         return IkResult(
             IkStatus.OUT_OF_LIMITS, None, [],
             "pose is reachable but every IK branch violates a joint limit",
         )
-    sols.sort(key=lambda s: float(np.sum((s - q_ref) ** 2)))
+    cands = cands[np.argsort(np.sum((cands - q_ref) ** 2, axis=1), kind="stable")]
+    sols = list(cands)
     return IkResult(IkStatus.OK, sols[0], sols, "")
 
 

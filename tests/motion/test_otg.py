@@ -64,13 +64,13 @@ def test_random_sequences_respect_all_limits(seed):
     assert np.all(np.abs(np.diff(p, axis=0)) <= L.v_max * DT * (1 + TOL))
 
 
-def _fresh_sample(p, v, a, target_q, dt=DT):
+def _fresh_sample(p, v, a, target_q, dt=DT, a_out=False):
     otg, inp, traj = Ruckig(6, dt), InputParameter(6), Trajectory(6)
     inp.current_position, inp.current_velocity, inp.current_acceleration = p, v, a
     inp.target_position, inp.target_velocity, inp.target_acceleration = target_q, [0] * 6, [0] * 6
     inp.max_velocity, inp.max_acceleration, inp.max_jerk = L.v_max, L.a_max, L.j_max
     otg.calculate(inp, traj)
-    return np.array(traj.at_time(dt)[0])
+    return np.array(traj.at_time(dt)[2 if a_out else 0])
 
 
 def test_first_sample_after_switch_follows_new_trajectory():
@@ -85,7 +85,10 @@ def test_first_sample_after_switch_follows_new_trajectory():
     switched = planner.step(s, JointTarget.position(q_b, 1))
     expected = _fresh_sample(s.p, s.v, s.a, q_b)
     np.testing.assert_allclose(switched.p, expected, atol=1e-12)
-    assert np.linalg.norm(switched.p - continued.p) > 1e-7  # it did change course at once
+    a_expected = _fresh_sample(s.p, s.v, s.a, q_b, a_out=True)
+    np.testing.assert_allclose(switched.a, a_expected, atol=1e-12)
+    # it changed course at once: a jerk-limited switch moves a by up to j_max dt in a cycle
+    assert np.abs(switched.a - continued.a).max() > 0.1 * L.j_max.min() * DT
     assert switched.seq_accepted == 1 and switched.k == 1
     # continuity: the jump in v and a over that cycle is bounded by a_max dt and j_max dt
     assert np.all(np.abs(switched.v - s.v) <= L.a_max * DT * (1 + TOL))

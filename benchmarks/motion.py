@@ -1,0 +1,227 @@
+"""Motion benchmarks: ``python -m benchmarks.motion`` prints one JSON object.
+
+Figures (all timings are wall-clock on whatever machine runs this; provisional on a
+shared machine):
+  * otg_update_us_median / _p99: the OtgController's periodic update (ruckig plan or
+    sample, excitation, state write) inside a Simulator, over a seeded random target
+    sequence with switches and excitation.
+  * ik_us_median: ``solve_ik_gripper`` over random reachable poses.
+  * switch_latency_cycles: cycles from a new target on the input to the first output
+    sample on the new trajectory (max over random switch instants).
+  * tracking_rms_mrad (max over joints) / tracking_rms_mrad_per_joint: the plant's PD +
+    inverse-dynamics feed-forward on the typical transfer with a 0.4 kg part in the hand.
+  * transfer_s: the typical bin-to-feeder transfer (above the bin after the depart, to
+    above the feeder) at the RX60's limits; transfer_excited_s with the default excitation
+    and the data-matrix condition numbers of both.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+
+from models.specs import LAYOUT, RX60
+from systems.motion.excitation import default_excitation
+from systems.motion.excitation_quality import data_matrix_condition
+from systems.motion.ik import solve_ik_gripper
+from systems.motion.kinematics import fk_gripper
+from systems.motion.otg import OtgController
+from systems.motion.otg_core import JointTarget, MotionLimits, OtgPlanner, OtgState
+from systems.motion.primitives import (
+    PrimitiveConfig,
+    approach,
+    depart,
+    gripper_pose,
+    place,
+    retreat,
+    transfer,
+)
+from systems.motion.tracking_rig import build_tracking_rig, init_rig_context, tracking_errors
+
+Q_HOME = np.array([0.0, 0.3, 1.5, 0.0, 1.3, 0.0])
+
+
+@dataclass(frozen=True)
+class MotionBenchmarkConfig:
+    random_seed: int = 20140601  # seeds every random draw below
+    n_ik: int = 2000  # IK solves timed
+    otg_sim_time: float = 4.0  # simulated time of the timed OTG run [s]
+    n_switch_trials: int = 20  # random switch instants for the latency
+    payload_mass: float = 0.4  # part in the hand for the tracking run [kg]
+    pick_surface_z: float = LAYOUT.bin_floor_top_z + 0.03  # typical pick surface [m]
+    d_a: float = 0.02  # typical approach depth [m]
+    place_height: float = 0.02  # G above the feeder top at release [m]
+
+
+def typical_cycle(cfg: MotionBenchmarkConfig | None = None,
+                  pcfg: PrimitiveConfig | None = None):
+    """Primitives of a typical pick at the bin centre and place at the feeder."""
+    cfg = MotionBenchmarkConfig() if cfg is None else cfg
+    pcfg = PrimitiveConfig() if pcfg is None else pcfg
+    X_pick = gripper_pose((*LAYOUT.bin_center_xy, cfg.pick_surface_z), 0.0)
+    X_place = gripper_pose(np.array(LAYOUT.feeder_xyz) + [0, 0, cfg.place_height],
+                           LAYOUT.feeder_yaw)
+    pre, line = approach(X_pick, cfg.d_a, Q_HOME, pcfg)
+    up = depart(line.waypoints[-1].X_WG, line.q_end, pcfg)
+    tr = transfer(X_place, up.q_end, None, pcfg)
+    down = place(X_place, tr.q_end, pcfg)
+    back = retreat(X_place, down.q_end, pcfg)
+    return {"approach_joint": pre, "approach": line, "depart": up, "transfer": tr,
+            "place": down, "retreat": back}
+
+
+def _run(planner, q0, targets):
+    s, rows, i = OtgState.hold(q0), [], 0
+    while True:
+        s = planner.step(s, targets[i])
+        rows.append(np.r_[s.p, s.v, s.a])
+        if s.reached and s.seq_accepted == targets[i].seq:
+            if i == len(targets) - 1:
+                return np.array(rows)
+            i += 1
+
+
+class _TimedOtg(OtgController):
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.samples: list[float] = []
+
+    def _update(self, context, state):
+        t0 = time.perf_counter()
+        super()._update(context, state)
+        self.samples.append(time.perf_counter() - t0)
+
+
+def bench_otg(cfg, limits, rng):
+    otg = _TimedOtg(limits, q0=Q_HOME)
+    ctx = otg.CreateDefaultContext()
+    sim = Simulator(otg, ctx)
+    exc = default_excitation(limits.v_max, limits.a_max, limits.j_max)
+    span = limits.q_upper - limits.q_lower
+    t, seq = 0.0, 0
+    while t < cfg.otg_sim_time:
+        q = rng.uniform(limits.q_lower + 0.25 * span, limits.q_upper - 0.25 * span)
+        target = JointTarget.position(q, seq, excitation=exc if seq % 3 == 1 else None)
+        otg.get_target_input_port().FixValue(ctx, target)
+        t += float(rng.uniform(0.05, 0.6))
+        sim.AdvanceTo(t)
+        seq += 1
+    us = np.array(otg.samples) * 1e6
+    return float(np.median(us)), float(np.percentile(us, 99)), len(us)
+
+
+def bench_ik(cfg, rng):
+    qs = rng.uniform(RX60.q_lower_array, RX60.q_upper_array, (cfg.n_ik, 6))
+    poses = [fk_gripper(q) for q in qs]
+    times = []
+    for X, q in zip(poses, qs):
+        t0 = time.perf_counter()
+        res = solve_ik_gripper(X, q)
+        times.append(time.perf_counter() - t0)
+        assert res.ok
+    return float(np.median(times) * 1e6)
+
+
+def bench_switch_latency(cfg, limits, rng):
+    """Cycles until the OtgController's output follows a target switched at random."""
+    worst = 0
+    span = limits.q_upper - limits.q_lower
+    for _ in range(cfg.n_switch_trials):
+        q_a = rng.uniform(limits.q_lower + 0.2 * span, limits.q_upper - 0.2 * span)
+        q_b = rng.uniform(limits.q_lower + 0.2 * span, limits.q_upper - 0.2 * span)
+        k_switch = int(rng.integers(10, 200))
+        otg = OtgController(limits, q0=Q_HOME)
+        ctx = otg.CreateDefaultContext()
+        sim = Simulator(otg, ctx)
+        otg.get_target_input_port().FixValue(ctx, JointTarget.position(q_a, 0))
+        sim.AdvanceTo((k_switch - 0.5) * otg.dt)  # mid-cycle: no event-time rounding
+        s_new = s_old = otg.get_otg_state(ctx)
+        ref = OtgPlanner(limits, otg.dt)
+        otg.get_target_input_port().FixValue(ctx, JointTarget.position(q_b, 1))
+        for n in range(1, 6):
+            s_new = ref.step(s_new, JointTarget.position(q_b, 1))
+            s_old = ref.step(s_old, JointTarget.position(q_a, 0))
+            sim.AdvanceTo((k_switch + n - 0.5) * otg.dt)
+            # compare the whole sample: a jerk-limited switch changes p by only ~j dt^3 / 6
+            # in the first cycle, but a by up to j dt
+            x = np.r_[otg.q_desired_port.Eval(ctx), otg.v_desired_port.Eval(ctx),
+                      otg.a_desired_port.Eval(ctx)]
+            x_new, x_old = np.r_[s_new.p, s_new.v, s_new.a], np.r_[s_old.p, s_old.v, s_old.a]
+            if np.abs(x - x_new).max() <= 1e-12 and np.abs(x - x_old).max() > 1e-6:
+                break
+        worst = max(worst, n)
+    return worst
+
+
+def bench_tracking(cfg, q_from, q_to):
+    rig = build_tracking_rig(cfg.payload_mass, None, q_from)
+    ctx = init_rig_context(rig, q_from)
+    otg_ctx = rig.arm.otg.GetMyMutableContextFromRoot(ctx)
+    rig.arm.target_input.FixValue(otg_ctx, JointTarget.position(q_to, 0))
+    duration = rig.arm.otg.planner.plan(np.r_[q_from, np.zeros(12)],
+                                        JointTarget.position(q_to, 0))[0].duration
+    sim = Simulator(rig.diagram, ctx)
+    sim.Initialize()
+    t0 = time.perf_counter()
+    sim.AdvanceTo(duration + 0.2)
+    wall = time.perf_counter() - t0
+    e = tracking_errors(rig, ctx)
+    rms = np.sqrt(np.mean(e**2, axis=0)) * 1e3
+    return rms, float(np.abs(e).max() * 1e3), (duration + 0.2) / wall
+
+
+def main(argv=None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=MotionBenchmarkConfig.random_seed)
+    args = ap.parse_args(argv)
+    cfg = MotionBenchmarkConfig(random_seed=args.seed)
+    rng = np.random.default_rng(cfg.random_seed)
+    limits = MotionLimits.from_spec()
+    planner = OtgPlanner(limits)
+    cycle = typical_cycle(cfg)
+    q_start, q_end = cycle["depart"].q_end, cycle["transfer"].q_end
+    plain = _run(planner, q_start, cycle["transfer"].targets(0))
+    exc = default_excitation(limits.v_max, limits.a_max, limits.j_max)
+    excited = _run(planner, q_start, [JointTarget.position(q_end, 0, excitation=exc)])
+    durations = {name: round(len(_run(planner, start, p.targets(0)))
+                             * planner.dt, 3)
+                 for name, p, start in (
+                     ("approach", cycle["approach"], cycle["approach_joint"].q_end),
+                     ("depart", cycle["depart"], cycle["approach"].q_end),
+                     ("place", cycle["place"], cycle["transfer"].q_end),
+                     ("retreat", cycle["retreat"], cycle["place"].q_end))}
+    med, p99, n_updates = bench_otg(cfg, limits, rng)
+    rms, max_err, rtf = bench_tracking(cfg, q_start, q_end)
+    out = {
+        "otg_update_us_median": round(med, 1),
+        "otg_update_us_p99": round(p99, 1),
+        "otg_updates_timed": n_updates,
+        "ik_us_median": round(bench_ik(cfg, rng), 1),
+        "switch_latency_cycles": bench_switch_latency(cfg, limits, rng),
+        "tracking_rms_mrad": round(float(rms.max()), 4),
+        "tracking_rms_mrad_per_joint": [round(float(x), 4) for x in rms],
+        "tracking_max_mrad": round(max_err, 4),
+        "tracking_rig_realtime_factor": round(rtf, 2),
+        "transfer_s": round(len(plain) * planner.dt, 3),
+        "transfer_excited_s": round(len(excited) * planner.dt, 3),
+        "excitation_amplitude_rad": [round(a, 4) for a in exc.amplitude],
+        "excitation_frequency_hz": list(exc.frequency),
+        "cond_data_matrix_transfer": round(data_matrix_condition(
+            plain[:, :6], plain[:, 6:12], plain[:, 12:]), 1),
+        "cond_data_matrix_excited": round(data_matrix_condition(
+            excited[:, :6], excited[:, 6:12], excited[:, 12:]), 1),
+        "primitive_durations_s": durations,
+        "machine_note": "2 shared cores, timings provisional",
+        "random_seed": cfg.random_seed,
+    }
+    print(json.dumps(out))
+    return out
+
+
+if __name__ == "__main__":
+    main()
