@@ -154,3 +154,94 @@ def sdf_proximity_xml(
         f"{i2}<drake:relaxation_time>{params.relaxation_time:.6g}</drake:relaxation_time>\n"
         f"{i1}</drake:proximity_properties>\n"
     )
+
+
+# --- Measurement: python -m diagrams.plant_config [--quick] -------------------------------
+
+CONTACT_OPTIONS = {  # name: (contact_model, discrete_contact_approximation)
+    "hydroelastic+sap": ("hydroelastic_with_fallback", "sap"),
+    "hydroelastic+lagged": ("hydroelastic_with_fallback", "lagged"),
+    "point+sap": ("point", "sap"),
+    "point+lagged": ("point", "lagged"),
+    "point+similar": ("point", "similar"),
+}
+
+
+def _option_config(option: str, time_step: float = CELL_TIME_STEP) -> MultibodyPlantConfig:
+    config = cell_plant_config(time_step)
+    config.contact_model, config.discrete_contact_approximation = CONTACT_OPTIONS[option]
+    return config
+
+
+def measure_stack(option: str, n_blocks: int = 3, duration: float = 2.0) -> dict:
+    """A column of beech cubes set face to face on the bin floor: sinking of the top
+    block after ``duration`` [mm], the final max speed [m/s] and the real-time factor."""
+    import numpy as np
+    from pydrake.math import RigidTransform
+
+    from diagrams.pile import PileConfig, settle
+    from models.bins import bin_interior_bounds
+    from models.parts import PART_LIBRARY
+
+    block = PART_LIBRARY["block_beech"]
+    a = float(block.aabb_O[1][2] - block.aabb_O[0][2])
+    lo, hi = bin_interior_bounds()
+    c = (lo + hi) / 2
+    X0 = [RigidTransform([c[0], c[1], lo[2] + a / 2 + k * a]) for k in range(n_blocks)]
+    config = PileConfig(n_parts=n_blocks, settle_time_budget=duration, check_period=duration)
+    X, report = settle([block] * n_blocks, X0, config, _option_config(option))
+    sink = X0[-1].translation()[2] - X[-1].translation()[2]
+    tilt = max(float(np.arccos(np.clip(Xk.rotation().matrix()[2, 2], -1, 1))) for Xk in X)
+    return {
+        "sink_mm": 1e3 * sink,
+        "max_tilt_deg": np.degrees(tilt),
+        "max_speed": report.max_speed,
+        "rtf": report.real_time_factor,
+    }
+
+
+def measure_pile(option: str, pile_type: str, n_parts: int, seed: int = 0) -> dict:
+    """Drop and settle one pile: settled?, settle time, max speed, deepest floor
+    penetration of any hull point [mm], real-time factor."""
+    import numpy as np
+
+    from diagrams.pile import PileConfig, available_specs, compose_parts, settle
+    from models.bins import bin_interior_bounds
+    from models.bins.placement import drop_poses
+
+    config = PileConfig(pile_type=pile_type, n_parts=n_parts, random_seed=seed)
+    specs_by_name = available_specs()
+    rng = np.random.default_rng(seed)
+    specs = [specs_by_name[n] for n in compose_parts(pile_type, n_parts, specs_by_name, rng)]
+    lo, hi = bin_interior_bounds()
+    X0 = drop_poses(specs, (lo, hi), config.drop_height, rng)
+    X, report = settle(specs, X0, config, _option_config(option))
+    lowest = min(float((Xk.multiply(s.hull_points_O.T)[2]).min()) for Xk, s in zip(X, specs))
+    return {
+        "settled": report.settled,
+        "t_settle": report.sim_time,
+        "max_speed": report.max_speed,
+        "floor_penetration_mm": 1e3 * (lo[2] - lowest),
+        "rtf": report.real_time_factor,
+    }
+
+
+def main() -> None:
+    import json
+    import sys
+
+    quick = "--quick" in sys.argv
+    options = ["hydroelastic+sap", "point+sap", "point+lagged"] if quick else list(CONTACT_OPTIONS)
+    results = {}
+    for option in options:
+        results[option] = {
+            "stack_3_cubes": measure_stack(option),
+            "pile_6_piston_rods": measure_pile(option, "piston_rods", 6),
+            "pile_6_toys": measure_pile(option, "toys", 6),
+        }
+        print(option, json.dumps(results[option]), flush=True)
+    print(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -126,16 +126,21 @@ def ring_segments(
     """A ring about O's z axis as ``n`` box segments (collision geometry, bore open).
 
     Each box's inner face is a chord at distance ``r_in`` from the axis, so a cylinder of
-    radius ``r_in`` stays free: the bore is really open.
+    radius ``r_in`` stays free: the bore is really open.  The outer corners lie on the
+    circle of radius ``r_out`` (the outline is the inscribed regular n-gon, never larger
+    than the part; it falls short of r_out by at most r_out (1 - cos(pi/n))).
     """
-    if not 0 < r_in < r_out:
-        raise GeometryError(f"ring radii must satisfy 0 < r_in < r_out, got {r_in}, {r_out}")
-    depth = r_out - r_in
-    r_mid = 0.5 * (r_in + r_out)
-    length = 2.0 * r_out * np.tan(np.pi / n)  # covers the outer circle between segments
+    if not 0 < r_in < r_out * np.cos(np.pi / n):
+        raise GeometryError(
+            f"ring radii must satisfy 0 < r_in < r_out cos(pi/n), got {r_in}, {r_out}, n={n}"
+        )
+    half = r_out * np.sin(np.pi / n)  # half chord of the outer n-gon
+    r_face = r_out * np.cos(np.pi / n)  # distance of the outer faces from the axis
+    depth = r_face - r_in
+    r_mid = 0.5 * (r_in + r_face)
     out = []
     for k in range(n):
         a = 2 * np.pi * k / n
         xyz = (center[0] + r_mid * np.cos(a), center[1] + r_mid * np.sin(a), center[2])
-        out.append(Solid("box", (depth, length, thickness), xyz, (0.0, 0.0, float(a))))
+        out.append(Solid("box", (depth, 2 * half, thickness), xyz, (0.0, 0.0, float(a))))
     return out

@@ -13,6 +13,12 @@ from dataclasses import dataclass
 from models.parts.inertia import Solid, ring_segments
 from models.specs import PISTON_ROD, PistonRodSpec
 
+# Box segments per ring of the rod's collision model: the bores stay open (inscribed
+# radius = bore radius), the outline is the n-gon inscribed in the OD (short of it by
+# r (1 - cos(pi/n)) at the flats).  Fewer pieces = faster hydroelastic contact.
+RING_SEGMENTS_BIG = 10
+RING_SEGMENTS_SMALL = 8
+
 
 @dataclass(frozen=True)
 class PartDesign:
@@ -46,8 +52,8 @@ def piston_rod_design(spec: PistonRodSpec = PISTON_ROD) -> PartDesign:
         shank,
     )
     collision = (
-        *ring_segments(spec.big_end_bore / 2, R, t, n=16),
-        *ring_segments(spec.small_end_bore / 2, r, t, (D, 0.0, 0.0), n=12),
+        *ring_segments(spec.big_end_bore / 2, R, t, n=RING_SEGMENTS_BIG),
+        *ring_segments(spec.small_end_bore / 2, r, t, (D, 0.0, 0.0), n=RING_SEGMENTS_SMALL),
         shank,
     )
     return PartDesign("piston_rod", "piston_rod", "steel", mass, collision)
@@ -81,7 +87,7 @@ def unknown_designs() -> list[PartDesign]:
         PartDesign(
             "nut_steel", "metal", "steel",
             _annulus(nut_in, nut_out, nut_t),
-            tuple(ring_segments(nut_in, nut_out, nut_t, n=12)),
+            tuple(ring_segments(nut_in, nut_out, nut_t, n=8)),
         ),
         _plain("plate_aluminium", "metal", "aluminium", Solid("box", (0.060, 0.040, 0.006))),
         # Stepped short shaft along z.
@@ -96,7 +102,7 @@ def unknown_designs() -> list[PartDesign]:
         PartDesign(
             "ring_abs", "plastic", "abs",
             _annulus(ring_in, ring_out, ring_t),
-            tuple(ring_segments(ring_in, ring_out, ring_t, n=16)),
+            tuple(ring_segments(ring_in, ring_out, ring_t, n=12)),
         ),
         _plain("cylinder_beech", "wood", "beech", Solid("cylinder", (0.015, 0.040))),
         _plain("block_beech", "wood", "beech", Solid("box", (0.040, 0.040, 0.040))),
