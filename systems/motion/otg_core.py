@@ -30,6 +30,12 @@ N = 6
 _HAND = list(HAND_JOINTS)
 
 
+def _freeze(*arrays) -> None:
+    for a in arrays:
+        if isinstance(a, np.ndarray):
+            a.setflags(write=False)
+
+
 class TargetMode(enum.Enum):
     POSITION = "position"  # reach q (with velocity v) time-optimally
     VELOCITY = "velocity"  # reach the joint velocity v
@@ -53,17 +59,27 @@ class JointTarget:
     excitation: ExcitationParams | None = None  # hand-joint sinusoids (position mode)
     straight: bool = False  # straight line in joint space (ruckig phase synchronisation)
 
+    def __post_init__(self):  # private read-only copies: safe to share between contexts
+        for name in ("q", "v"):
+            try:
+                arr = np.array(getattr(self, name), dtype=float)
+            except (TypeError, ValueError):
+                arr = np.full(1, np.nan)  # refused by validate_target
+            object.__setattr__(self, name, arr)
+        _freeze(self.q, self.v)
+
+    def __deepcopy__(self, memo):  # immutable (read-only arrays): Drake's state copies share it
+        return self
+
     @staticmethod
     def position(q, seq: int, v=None, excitation: ExcitationParams | None = None,
                  straight: bool = False):
-        v = np.zeros(N) if v is None else np.asarray(v, dtype=float).copy()
-        return JointTarget(TargetMode.POSITION, np.asarray(q, dtype=float).copy(), v, seq,
-                           excitation, straight)
+        v = np.zeros(N) if v is None else v
+        return JointTarget(TargetMode.POSITION, q, v, seq, excitation, straight)
 
     @staticmethod
     def velocity(v, seq: int):
-        return JointTarget(TargetMode.VELOCITY, np.zeros(N), np.asarray(v, dtype=float).copy(),
-                           seq)
+        return JointTarget(TargetMode.VELOCITY, np.zeros(N), v, seq)
 
 
 @dataclass(frozen=True)
@@ -100,6 +116,12 @@ class OtgState:
     reached: bool = False  # the active plan (and its excitation) has ended
     seq_rejected: int = -1  # latest refused seq (the previous motion went on)
     message: str = ""  # why seq_rejected was refused, or why a limit stop happened
+
+    def __post_init__(self):
+        _freeze(self.p, self.v, self.a, self.origin)
+
+    def __deepcopy__(self, memo):  # immutable (read-only arrays): Drake's state copies share it
+        return self
 
     @property
     def last_target_rejected(self) -> bool:

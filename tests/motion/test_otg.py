@@ -224,3 +224,14 @@ def test_constructor_errors():
         OtgController(limits="fast")
     with pytest.raises(ValueError, match="scale"):
         MotionLimits.from_spec(scale=1.5)
+
+
+def test_targets_and_states_are_immutable_so_context_copies_can_share_them():
+    q = np.full(6, 0.3)
+    target = JointTarget.position(q, 0)
+    q[0] = 9.0  # the caller's array is copied
+    assert target.q[0] == 0.3
+    s = OtgPlanner(L, DT).step(OtgState.hold(np.zeros(6)), target)
+    for arr in (target.q, target.v, s.p, s.v, s.a, s.origin):
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 1.0
