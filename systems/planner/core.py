@@ -164,6 +164,8 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         v = (rr + dv + 0.5) * k - 0.5
         score = float(S[rr, cc])
         ev = evaluate(scene, u, v, rng, want_patch=params.keep_debug)
+        if ev.verdict is Verdict.ACCEPTED and not (ru0 <= ev.u < ru1 and rv0 <= ev.v < rv1):
+            ev.verdict = Verdict.OUTSIDE_ROI
         if ev.patch is not None and debug is not None:
             ev.patch.origin = (ev.patch.origin[0] + wu0, ev.patch.origin[1] + wv0)
             ev.patch.index = len(result.hypotheses)

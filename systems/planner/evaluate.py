@@ -152,7 +152,10 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     if step <= p.depth_tolerance:
         return Evaluation(Verdict.FLAT)
     thr = 0.5 * (z0 + z_s)
-    structure = (valid & (D < thr)) if outer else (D > thr)
+    if outer:  # the object's level: +- half the step (excludes taller neighbours)
+        structure = valid & (D < thr) & (D > z0 - 0.5 * step)
+    else:
+        structure = D > thr
     comp = _component_at(structure, vi - v0, ui - u0)
     if comp is None:
         return Evaluation(Verdict.FLAT)

@@ -59,6 +59,7 @@ class Verdict(enum.Enum):
     SWEEP_BLOCKED = "sweep_blocked"  # a separate obstacle between the jaws and the object
     APPROACH_TOO_SHALLOW = "approach_too_shallow"  # d_a <= epsilon_p
     PALM_COLLISION = "palm_collision"  # palm footprint hits something at every depth > eps
+    OUTSIDE_ROI = "outside_roi"  # the refined grasp centre left the region of interest
     OPEN_HOLE = "open_hole"  # inner grasp: the low region is not enclosed by a wall (a gap)
 
 

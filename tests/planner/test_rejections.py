@@ -1,0 +1,94 @@
+"""Rejections of Algorithm 1: d_a <= epsilon_p, palm collisions, too wide, empty bin."""
+
+import numpy as np
+import pytest
+
+from models.specs import GRIPPER
+from systems.planner import PlannerParams, PlanStatus, Verdict, plan
+from systems.planner.roi import bin_roi
+from systems.planner.synthetic import Box, kinect_noise, render
+from tests.planner.helpers import Z_FLOOR, bin_walls
+
+
+def _nearest(result, u, v):
+    return min(result.hypotheses, key=lambda h: np.hypot(h.u - u, h.v - v))
+
+
+def test_approach_depth_below_epsilon_is_rejected(intrinsics):
+    height = GRIPPER.epsilon_p * 2 / 3  # 10 mm: the jaws could not close deep enough
+    depth = render([Box(0.0, 0.0, 0.03, 0.06, 0.3, Z_FLOOR - height, Z_FLOOR)], intrinsics,
+                   Z_FLOOR)
+    result = plan(depth, intrinsics)
+    assert result.status is PlanStatus.NO_CANDIDATE and not result.poses
+    h = _nearest(result, intrinsics.cx, intrinsics.cy)
+    assert h.verdict is Verdict.APPROACH_TOO_SHALLOW
+    assert h.d_a == pytest.approx(height, abs=5e-4)
+    # The same box, taller than epsilon_p, is accepted.
+    tall = render([Box(0.0, 0.0, 0.03, 0.06, 0.3, Z_FLOOR - 2 * height, Z_FLOOR)], intrinsics,
+                  Z_FLOOR)
+    assert plan(tall, intrinsics).status is PlanStatus.FOUND
+
+
+def test_palm_hitting_a_taller_neighbour_is_rejected(intrinsics):
+    # Object 25 x 50 mm, 20 mm high: jaws along x (phi = 0), jaw strip |y| <= 7 mm is free.
+    obj = Box(0.0, 0.0, 0.025, 0.05, 0.0, Z_FLOOR - 0.02, Z_FLOOR)
+    # A 90 mm high block from y = 27 mm on: outside the jaws' strip and the object, but
+    # under the palm (|y| <= 30 mm), higher than the palm bottom at any approach > eps.
+    wall = Box(0.0, 0.027 + 0.035, 0.10, 0.07, 0.0, Z_FLOOR - 0.09, Z_FLOOR)
+    alone = plan(render([obj], intrinsics, Z_FLOOR), intrinsics)
+    assert alone.status is PlanStatus.FOUND and abs(alone.best.phi) < np.radians(3)
+    result = plan(render([obj, wall], intrinsics, Z_FLOOR), intrinsics)
+    u0, v0 = intrinsics.cx, intrinsics.cy
+    assert _nearest(result, u0, v0).verdict is Verdict.PALM_COLLISION
+    assert all(np.hypot(p.u - u0, p.v - v0) > 10 for p in result.poses)
+    # A lower neighbour (under the palm but below the palm bottom) only limits nothing.
+    low = Box(0.0, 0.027 + 0.035, 0.10, 0.07, 0.0, Z_FLOOR - 0.03, Z_FLOOR)
+    ok = plan(render([obj, low], intrinsics, Z_FLOOR), intrinsics)
+    assert ok.status is PlanStatus.FOUND
+    assert np.hypot(ok.best.u - u0, ok.best.v - v0) < 3
+
+
+def test_palm_limits_approach_depth_to_keep_clearance(intrinsics):
+    # A 40 mm object beside a 70 mm neighbour under the palm: the approach is cut so that
+    # the palm bottom (jaw length above the tips) stays palm_clearance above the neighbour.
+    obj = Box(0.0, 0.0, 0.025, 0.05, 0.0, Z_FLOOR - 0.04, Z_FLOOR)
+    mid = Box(0.0, 0.027 + 0.035, 0.10, 0.07, 0.0, Z_FLOOR - 0.07, Z_FLOOR)
+    result = plan(render([obj, mid], intrinsics, Z_FLOOR), intrinsics)
+    pose = min(result.poses, key=lambda p: np.hypot(p.u - intrinsics.cx, p.v - intrinsics.cy))
+    assert np.hypot(pose.u - intrinsics.cx, pose.v - intrinsics.cy) < 3
+    params = PlannerParams()
+    expected = (Z_FLOOR - 0.07) - params.palm_clearance - (Z_FLOOR - 0.04) + GRIPPER.jaw_size[2]
+    assert params.epsilon_p < expected < 0.04
+    assert pose.d_a == pytest.approx(0.04, abs=5e-4)
+    assert pose.approach_depth == pytest.approx(expected, abs=5e-4)
+
+
+def test_object_wider_than_opening_is_rejected(intrinsics):
+    depth = render([Box(0.0, 0.0, 0.08, 0.09, 0.2, Z_FLOOR - 0.04, Z_FLOOR)], intrinsics,
+                   Z_FLOOR)
+    result = plan(depth, intrinsics)
+    assert result.status is PlanStatus.NO_CANDIDATE
+    assert Verdict.TOO_WIDE in {h.verdict for h in result.hypotheses} or not result.hypotheses
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_empty_bin_gives_no_candidate_never_floor_or_rim(intrinsics, X_WC, seed):
+    depth = kinect_noise(render(bin_walls(), intrinsics, Z_FLOOR), np.random.default_rng(seed))
+    roi = bin_roi(X_WC, intrinsics)
+    result = plan(depth, intrinsics, X_WC, params=PlannerParams(roi=roi))
+    assert result.status is PlanStatus.NO_CANDIDATE and not result.poses
+    # Without the roi the 10 mm rim is a graspable ridge (the roi is what excludes it), but
+    # the flat floor is never a pose: anything found lies on the walls.
+    no_roi = plan(depth, intrinsics, X_WC, params=PlannerParams(max_poses=5))
+    assert all(p.z < Z_FLOOR - 0.05 for p in no_roi.poses)
+
+
+def test_roi_restricts_hypotheses(intrinsics, X_WC):
+    boxes = [Box(-0.06, 0.0, 0.03, 0.06, 0.0, Z_FLOOR - 0.04, Z_FLOOR),
+             Box(0.06, 0.0, 0.03, 0.06, 0.0, Z_FLOOR - 0.04, Z_FLOOR)]
+    depth = render(boxes, intrinsics, Z_FLOOR)
+    roi = (int(intrinsics.cx), 0, intrinsics.width, intrinsics.height)  # right half only
+    result = plan(depth, intrinsics, params=PlannerParams(roi=roi, max_poses=5))
+    assert result.status is PlanStatus.FOUND and len(result.poses) == 1
+    assert result.best.p_CG[0] == pytest.approx(0.06, abs=0.002)
+    assert all(h.u >= roi[0] for h in result.hypotheses)
