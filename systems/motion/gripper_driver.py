@@ -109,6 +109,11 @@ class GripperDriver(LeafSystem):
             "gripper_state", lambda: AbstractValue.Make(GripperState.OPEN), self._calc_state)
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
 
+    def set_command(self, context, close: bool) -> None:
+        """Latch ``close`` in ``context`` as if it had been commanded long ago."""
+        context.get_mutable_discrete_state(self._cmd_index).SetAtIndex(0, float(close))
+        context.get_mutable_discrete_state(self._t_index).SetAtIndex(0, -np.inf)
+
     def _update(self, context, discrete_state):
         if not self.command_port.HasValue(context):
             return

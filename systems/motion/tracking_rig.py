@@ -2,7 +2,8 @@
 
 The plant holds the RX60 + sensor + gripper (``diagrams.robot_plant.add_robot``) and a
 steel box of ``payload_mass`` squeezed between the jaws by the ``PneumaticGripper``
-(held by contact and friction only).  ``add_arm_controller`` drives the arm; loggers
+(held by contact and friction only), commanded through the ``GripperDriver``.
+``add_arm_controller`` drives the arm; loggers
 record the plant's arm state and the OTG samples at every cycle.
 """
 
@@ -17,7 +18,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import RigidBody, SpatialInertia
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
+from pydrake.systems.primitives import VectorLogSink
 
 from diagrams.plant_config import ContactParameters, cell_plant_config, proximity_properties
 from diagrams.robot_plant import RobotModel, add_robot, set_jaw_opening
@@ -29,6 +30,7 @@ from systems.motion.arm_control import (
     add_arm_controller,
     prepare_arm_pd,
 )
+from systems.motion.gripper_driver import GripperDriver
 from systems.motion.kinematics import fk_gripper, make_pose, to_rigid_transform
 
 PAYLOAD_WIDTH = 0.040  # box extent between the jaws (x_G) [m]
@@ -47,6 +49,8 @@ class TrackingRig:
     payload: RigidBody | None
     arm_log: VectorLogSink  # plant rx60 state (12)
     otg_log: VectorLogSink  # OTG q, v desired (12)
+    driver: GripperDriver  # its command is the diagram input "gripper_command" (1 = close)
+    pneumatic: PneumaticGripper
 
 
 def build_tracking_rig(payload_mass: float = 0.4, cfg: ArmControlConfig | None = None,
@@ -74,8 +78,11 @@ def build_tracking_rig(payload_mass: float = 0.4, cfg: ArmControlConfig | None =
                     gripper.get_jaw_state_input_port())
     builder.Connect(gripper.get_jaw_forces_output_port(),
                     plant.get_actuation_input_port(robot.gripper))
-    close = builder.AddSystem(ConstantVectorSource(np.ones(1)))
-    builder.Connect(close.get_output_port(), gripper.get_command_input_port())
+    driver = builder.AddNamedSystem("gripper_driver", GripperDriver(cfg.dt,
+                                                                    closed_initially=True))
+    builder.Connect(driver.valve_command_port, gripper.get_command_input_port())
+    builder.Connect(plant.get_state_output_port(robot.gripper), driver.jaw_state_port)
+    builder.ExportInput(driver.command_port, "gripper_command")
     q0 = np.zeros(6) if q0 is None else np.asarray(q0, dtype=float)
     arm = add_arm_controller(builder, plant, robot, cfg, q0)
     arm_log = builder.AddSystem(VectorLogSink(12, cfg.dt))
@@ -83,17 +90,28 @@ def build_tracking_rig(payload_mass: float = 0.4, cfg: ArmControlConfig | None =
     otg_log = builder.AddSystem(VectorLogSink(12, cfg.dt))
     builder.Connect(arm.otg.state_desired_port, otg_log.get_input_port())
     diagram = builder.Build()
-    return TrackingRig(diagram, plant, robot, arm, payload, arm_log, otg_log)
+    return TrackingRig(diagram, plant, robot, arm, payload, arm_log, otg_log, driver, gripper)
 
 
-def init_rig_context(rig: TrackingRig, q0) -> object:
-    """A context with the arm at q0 (OTG holding there) and the payload between the jaws."""
+def init_rig_context(rig: TrackingRig, q0, close: bool = True) -> object:
+    """A context with the arm at q0 (OTG holding there), the payload between the jaws and
+    the gripper command fixed to ``close``."""
     ctx = rig.diagram.CreateDefaultContext()
+    rig.diagram.GetInputPort("gripper_command").FixValue(ctx, [1.0 if close else 0.0])
     plant_ctx = rig.plant.GetMyMutableContextFromRoot(ctx)
     rig.plant.SetPositions(plant_ctx, rig.robot.rx60, np.asarray(q0, dtype=float))
     rig.arm.otg.set_position(rig.arm.otg.GetMyMutableContextFromRoot(ctx), q0)
+    rig.driver.set_command(rig.driver.GetMyMutableContextFromRoot(ctx), close)
+    p = rig.pneumatic.params
+    rig.pneumatic.set_reference(rig.pneumatic.GetMyMutableContextFromRoot(ctx),
+                                p.x_closed if close else p.x_open)
+    if not close:
+        set_jaw_opening(rig.plant, plant_ctx, rig.robot, GRIPPER.opening_max)
+    elif rig.payload is None:
+        set_jaw_opening(rig.plant, plant_ctx, rig.robot, GRIPPER.opening_min)
     if rig.payload is not None:
-        set_jaw_opening(rig.plant, plant_ctx, rig.robot, PAYLOAD_WIDTH)
+        if close:
+            set_jaw_opening(rig.plant, plant_ctx, rig.robot, PAYLOAD_WIDTH)
         X_WG = fk_gripper(np.asarray(q0, dtype=float))
         # box centre PAYLOAD_DEPTH/2 inside the jaws from the tips (towards the palm: -z_G)
         X_GB = make_pose(np.eye(3), np.array([0.0, 0.0, -PAYLOAD_DEPTH / 2]))
@@ -108,5 +126,4 @@ def tracking_errors(rig: TrackingRig, ctx) -> np.ndarray:
     return q[1:] - qd[:-1]
 
 
-_ = GRIPPER  # the payload width must fit the stroke
-assert GRIPPER.opening_min < PAYLOAD_WIDTH < GRIPPER.opening_max
+assert GRIPPER.opening_min < PAYLOAD_WIDTH < GRIPPER.opening_max  # fits the stroke
