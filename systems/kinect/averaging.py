@@ -27,19 +27,25 @@ from systems.kinect.images import depth_model_value, image_to_array, write_array
 def nan_mean_frames(frames, min_valid: int) -> np.ndarray:
     """Per-pixel mean of the valid (finite) values of ``frames`` (n x H x W or a sequence);
     NaN where fewer than ``min_valid`` frames are valid."""
-    stack = np.asarray(frames, dtype=np.float32)
-    if stack.ndim != 3 or stack.shape[0] < 1:
-        raise KinectValueError(f"frames must be n x H x W with n >= 1, got shape {stack.shape}")
+    if isinstance(frames, np.ndarray) and frames.ndim != 3:
+        raise KinectValueError(f"frames must be n x H x W, got shape {frames.shape}")
+    frames = [np.asarray(f, dtype=np.float32) for f in frames]
+    if len(frames) < 1 or any(f.ndim != 2 or f.shape != frames[0].shape for f in frames):
+        raise KinectValueError("frames must be n >= 1 images H x W of one size, got shapes "
+                               f"{[f.shape for f in frames]}")
     require_int_at_least("min_valid", min_valid, 1)
-    if min_valid > stack.shape[0]:
-        raise KinectValueError(f"min_valid must be <= n = {stack.shape[0]}, got {min_valid}")
-    valid = np.isfinite(stack)
-    count = valid.sum(axis=0, dtype=np.int32)
-    total = np.where(valid, stack, np.float32(0.0)).sum(axis=0, dtype=np.float32)
+    if min_valid > len(frames):
+        raise KinectValueError(f"min_valid must be <= n = {len(frames)}, got {min_valid}")
+    total = np.zeros(frames[0].shape, dtype=np.float32)
+    count = np.zeros(frames[0].shape, dtype=np.float32)
+    for f in frames:
+        valid = np.isfinite(f)
+        np.add(total, f, out=total, where=valid)
+        count += valid
     with np.errstate(invalid="ignore", divide="ignore"):
-        mean = total / count.astype(np.float32)
-    mean[count < min_valid] = np.nan
-    return mean
+        total /= count
+    total[count < min_valid] = np.nan
+    return total
 
 
 @dataclass(frozen=True)

@@ -244,44 +244,64 @@ def kinect_frame(z_ideal: np.ndarray, intrinsics: CameraIntrinsics, cfg: KinectN
     gauss = standard_normal_image(rng, z.shape)
     band = depth_edges(z, cfg.edge_jump, cfg.edge_band_px) if (cfg.lateral or cfg.dropouts) \
         else None
-    out = z
+    out = z.copy()
     if cfg.shadows:
-        out = np.where(ir_shadow_mask(z, intrinsics, cfg.baseline), np.float32(np.nan), z)
+        out[ir_shadow_mask(z, intrinsics, cfg.baseline)] = np.nan
     if cfg.lateral:
         out = lateral_jitter(out, band, cfg.lateral_sigma_px, rng)
     if bias != 0.0 or scale != 0.0:
-        out = out * np.float32(1.0 + scale) + np.float32(bias)
-    theta = None
+        out *= np.float32(1.0 + scale)
+        out += np.float32(bias)
+    steep = theta = None
     if cfg.axial or cfg.dropouts:
         # Only steep pixels need the angle: below GRAZING_NEGLIGIBLE the grazing term of
         # sigma_z is < 0.1 mm and no dropout occurs.
         c = incidence_cosine(z, intrinsics)
-        steep = c < np.float32(math.cos(min(GRAZING_NEGLIGIBLE, cfg.grazing_angle_start)))
-        theta = np.zeros_like(z)
-        theta[steep] = np.arccos(np.clip(c[steep], 0.0, 1.0))
+        steep = np.nonzero(c < np.float32(math.cos(min(GRAZING_NEGLIGIBLE,
+                                                        cfg.grazing_angle_start))))
+        theta = np.arccos(np.clip(c[steep], 0.0, 1.0))
     if cfg.axial:
-        sigma = np.float32(cfg.sigma_z0) + np.float32(cfg.sigma_z2) * (
-            out - np.float32(cfg.sigma_z_ref)) ** 2
-        sigma[steep] = axial_sigma(out[steep], theta[steep], cfg)
-        if cfg.quantization:
-            c_q = np.float32(1.0 / (12.0 * (cfg.disparity_subpixel * intrinsics.fx
-                                           * cfg.baseline) ** 2))
-            sigma *= sigma
-            sigma -= (out * out) ** 2 * c_q
-            np.sqrt(np.maximum(sigma, 0.0, out=sigma), out=sigma)
-        sigma *= gauss
-        out = out + sigma
+        out += _gaussian_sigma(out, steep, theta, intrinsics.fx, cfg) * gauss
     if cfg.quantization:
         out = quantize_depth(out, intrinsics.fx, cfg)
     if cfg.dropouts:
-        span = np.float32(cfg.grazing_angle_full - cfg.grazing_angle_start)
-        cand = steep | band
-        p_drop = np.clip((theta[cand] - np.float32(cfg.grazing_angle_start)) / span, 0.0, 1.0)
-        p_drop = np.maximum(p_drop, band[cand] * np.float32(cfg.edge_dropout_probability))
-        drop = np.zeros(z.shape, dtype=bool)
-        drop[cand] = rng.random(p_drop.shape, dtype=np.float32) < p_drop
-        out[drop] = np.nan
-    return sanitize_depth(out, cfg.z_min, cfg.z_max)
+        _drop(out, steep, theta, band, cfg, rng)
+    with np.errstate(invalid="ignore"):
+        out[~((out >= cfg.z_min) & (out <= cfg.z_max))] = np.nan
+    return out
+
+
+def _gaussian_sigma(z: np.ndarray, steep, theta: np.ndarray, focal_px: float,
+                    cfg: KinectNoiseConfig) -> np.ndarray:
+    """Per-pixel sigma of the Gaussian part: sigma_z(z, theta), less the quantisation's
+    share step^2 / 12 when quantisation is on [m]."""
+    sigma = z - np.float32(cfg.sigma_z_ref)
+    sigma *= sigma
+    sigma *= np.float32(cfg.sigma_z2)
+    sigma += np.float32(cfg.sigma_z0)
+    sigma[steep] = axial_sigma(z[steep], theta, cfg)
+    if cfg.quantization:
+        c_q = np.float32(1.0 / (12.0 * (cfg.disparity_subpixel * focal_px * cfg.baseline) ** 2))
+        q = z * z
+        q *= q
+        q *= c_q
+        sigma *= sigma
+        sigma -= q
+        np.maximum(sigma, 0.0, out=sigma)
+        np.sqrt(sigma, out=sigma)
+    return sigma
+
+
+def _drop(out: np.ndarray, steep, theta: np.ndarray, band: np.ndarray,
+          cfg: KinectNoiseConfig, rng: np.random.Generator) -> None:
+    """Grazing-surface and edge-speckle dropouts, in place (NaN)."""
+    p = np.zeros(out.shape, dtype=np.float32)
+    span = np.float32(cfg.grazing_angle_full - cfg.grazing_angle_start)
+    p[steep] = np.clip((theta - np.float32(cfg.grazing_angle_start)) / span, 0.0, 1.0)
+    p[band] = np.maximum(p[band], np.float32(cfg.edge_dropout_probability))
+    cand = np.nonzero(p > 0)
+    drop = rng.random(cand[0].size, dtype=np.float32) < p[cand]
+    out[cand[0][drop], cand[1][drop]] = np.nan
 
 
 def drift_step(bias: float, scale: float, dt: float, cfg: ThermalDriftConfig,
