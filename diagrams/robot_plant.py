@@ -134,12 +134,8 @@ def set_arm_pd_gains(plant: MultibodyPlant, robot: RobotModel,
     kp, kd = np.asarray(kp, float), np.asarray(kd, float)
     if kp.shape != (6,) or kd.shape != (6,) or np.any(kp < 0) or np.any(kd < 0):
         raise GainsError("kp and kd must be 6-vectors of non-negative gains")
-    for i, name in enumerate(ARM_JOINT_NAMES):
-        joint = plant.GetJointByName(name, robot.rx60)
-        actuator = plant.get_joint_actuator(
-            next(a for a in plant.GetJointActuatorIndices(robot.rx60)
-                 if plant.get_joint_actuator(a).joint().index() == joint.index())
-        )
+    for i, name in enumerate(ARM_JOINT_NAMES):  # the SDF names each actuator after its joint
+        actuator = plant.GetJointActuatorByName(name, robot.rx60)
         actuator.set_controller_gains(PdControllerGains(p=kp[i], d=kd[i]))
 
 
@@ -168,3 +164,74 @@ def ft_wrench_S(plant: MultibodyPlant, context, robot: RobotModel):
     (palm, jaws and anything they hold), at So, expressed in S [N, N m].  The reaction
     port is indexed by JointIndex; with sampled output ports it is that of the last step."""
     return plant.get_reaction_forces_output_port().Eval(context)[int(robot.ft_weld.index())]
+
+
+HOLD_Q = (0.0, 0.5, 1.4, 0.0, 1.2, 0.0)  # a pick-ready pose above the bin [rad]
+HOLD_KP = 3000.0  # (assumed) in-plant PD stiffness of every arm joint [N m/rad]
+HOLD_KD = 100.0  # [N m s/rad]
+
+
+def build_held_still(time_step: float | None = None, with_fixtures: bool = True,
+                     q_hold=HOLD_Q):
+    """Diagram: robot + gripper (+ fixtures) plant, the arm held at ``q_hold`` by in-plant
+    PD actuators (which sag slightly under gravity), the PneumaticGripper closed on
+    nothing.  Returns (diagram, plant, robot)."""
+    from pydrake.multibody.plant import AddMultibodyPlant  # noqa: PLC0415
+    from pydrake.systems.framework import DiagramBuilder  # noqa: PLC0415
+    from pydrake.systems.primitives import ConstantVectorSource  # noqa: PLC0415
+
+    from systems.gripper.pneumatic import PneumaticGripper  # noqa: PLC0415
+    from systems.gripper.pneumatic_model import PneumaticParams  # noqa: PLC0415
+
+    config = default_plant_config()
+    if time_step is not None:
+        config.time_step = time_step
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(config, builder)
+    parser = Parser(plant)
+    robot = add_robot(plant, parser)
+    if with_fixtures:
+        add_fixtures(plant, parser)
+    set_arm_pd_gains(plant, robot, kp=np.full(6, HOLD_KP), kd=np.full(6, HOLD_KD))
+    plant.Finalize()
+    plant.SetDefaultPositions(robot.rx60, np.asarray(q_hold, float))
+    hold = builder.AddSystem(ConstantVectorSource(np.concatenate([q_hold, np.zeros(6)])))
+    builder.Connect(hold.get_output_port(), plant.get_desired_state_input_port(robot.rx60))
+    pneu = builder.AddSystem(PneumaticGripper(PneumaticParams(time_step=config.time_step)))
+    builder.Connect(plant.get_state_output_port(robot.gripper), pneu.get_jaw_state_input_port())
+    builder.Connect(pneu.get_jaw_forces_output_port(),
+                    plant.get_actuation_input_port(robot.gripper))
+    close = builder.AddSystem(ConstantVectorSource([1.0]))
+    builder.Connect(close.get_output_port(), pneu.get_command_input_port())
+    return builder.Build(), plant, robot
+
+
+def measure_real_time_factor(sim_time: float = 2.0, with_fixtures: bool = True) -> dict:
+    """Wall-clock real-time factor of ``build_held_still`` over ``sim_time`` [s]."""
+    import time  # noqa: PLC0415
+
+    from pydrake.systems.analysis import Simulator  # noqa: PLC0415
+
+    diagram, plant, robot = build_held_still(with_fixtures=with_fixtures)
+    simulator = Simulator(diagram)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(sim_time)
+    wall = time.perf_counter() - start
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    return {
+        "sim_time_s": sim_time,
+        "wall_time_s": round(wall, 4),
+        "real_time_factor": round(sim_time / wall, 3),
+        "time_step_s": plant.time_step(),
+        "fixtures": with_fixtures,
+        "max_arm_speed_rad_s": float(np.max(np.abs(plant.GetVelocities(context, robot.rx60)))),
+        "jaw_opening_m": jaw_opening(plant, context, robot),
+    }
+
+
+if __name__ == "__main__":
+    import json  # noqa: PLC0415
+
+    print(json.dumps({"robot_gripper_fixtures": measure_real_time_factor(),
+                      "robot_gripper_only": measure_real_time_factor(with_fixtures=False)}))

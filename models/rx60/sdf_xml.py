@@ -80,15 +80,19 @@ def visual(name: str, kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0),
 
 
 def collision(name: str, kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0),
-              mu: float = 0.5, hydroelastic_modulus: float | None = None) -> str:
+              mu: float = 0.5, hydroelastic_modulus: float | None = None,
+              rigid_hydroelastic: bool = False) -> str:
     """``<collision>`` with Coulomb friction ``mu`` (static = dynamic) and the cell's
     point-contact stiffness and SAP relaxation time (``diagrams.plant_config``); compliant
-    hydroelastic with ``hydroelastic_modulus`` [Pa] if given, else point contact only."""
+    hydroelastic with ``hydroelastic_modulus`` [Pa] if given, rigid hydroelastic if
+    ``rigid_hydroelastic``, else point contact only."""
     c = PART_CONTACT
-    hydro = "" if hydroelastic_modulus is None else (
-        "<drake:compliant_hydroelastic/><drake:hydroelastic_modulus>"
-        f"{fmt(hydroelastic_modulus)}</drake:hydroelastic_modulus>"
-    )
+    hydro = "<drake:rigid_hydroelastic/>" if rigid_hydroelastic else ""
+    if hydroelastic_modulus is not None:
+        hydro = (
+            "<drake:compliant_hydroelastic/><drake:hydroelastic_modulus>"
+            f"{fmt(hydroelastic_modulus)}</drake:hydroelastic_modulus>"
+        )
     return (
         f'<collision name="{name}">{pose(xyz, rpy)}{shape(kind, dims)}'
         f"<drake:proximity_properties>{hydro}<drake:mu_dynamic>{fmt(mu)}</drake:mu_dynamic>"

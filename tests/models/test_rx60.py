@@ -4,8 +4,19 @@ import numpy as np
 import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
 
-from diagrams.robot_plant import ARM_JOINT_NAMES, add_robot
+from diagrams.robot_plant import (
+    ARM_JOINT_NAMES,
+    HOLD_KP,
+    HOLD_Q,
+    GainsError,
+    add_robot,
+    build_held_still,
+    jaw_opening,
+    measure_real_time_factor,
+    set_arm_pd_gains,
+)
 from models.gripper.generate import SDF_PATH as GRIPPER_SDF
 from models.gripper.generate import gripper_sdf
 from models.rx60.generate import SDF_PATH, rx60_sdf
@@ -113,3 +124,26 @@ def test_link_masses_from_specs_and_inertias_physical(robot_plant):
         moments = np.linalg.eigvalsh(M.CalcRotationalInertia().CopyToFullMatrix3())
         # A link of ~0.1-0.4 m and a few kg: moments between 1e-5 and 1 kg m^2.
         assert np.all(moments > 1e-6) and np.all(moments < 1.0)
+
+
+def test_held_still_by_plant_pd_and_gripper_closes():
+    diagram, plant, robot = build_held_still(with_fixtures=False)
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(0.3)
+    context = plant.GetMyContextFromRoot(simulator.get_context())
+    q = plant.GetPositions(context, robot.rx60)
+    # Static PD equilibrium under gravity: kp (q_d - q) + tau_g(q) = 0.
+    tau_g = plant.CalcGravityGeneralizedForces(context)[:6]
+    np.testing.assert_allclose(q, np.array(HOLD_Q) + tau_g / HOLD_KP, atol=1e-6)
+    assert np.max(np.abs(plant.GetVelocities(context, robot.rx60))) < 1e-3
+    assert jaw_opening(plant, context, robot) == pytest.approx(GRIPPER.opening_min, abs=1e-4)
+    result = measure_real_time_factor(sim_time=0.05, with_fixtures=False)
+    assert result["real_time_factor"] > 0 and result["sim_time_s"] == 0.05
+
+
+@pytest.mark.parametrize("kp, kd", [(np.ones(5), np.ones(6)), (-np.ones(6), np.ones(6))])
+def test_pd_gains_errors(kp, kd):
+    plant = MultibodyPlant(0.002)
+    robot = add_robot(plant, Parser(plant))
+    with pytest.raises(GainsError, match="kp and kd"):
+        set_arm_pd_gains(plant, robot, kp, kd)
