@@ -22,7 +22,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from pydrake.geometry import Box, Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.geometry import Box, Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant
@@ -30,7 +30,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from diagrams.kinect import KinectConfig, add_kinect
+from diagrams.kinect import KinectConfig, add_kinect, drop_unrenderable_meshes
 from models.specs import RX60
 
 PILE_ALIASES = {"rods": "piston_rods", "metal": "mixed_metal", "mixed": "mix"}
@@ -63,23 +63,6 @@ def add_cell_floor(plant) -> None:
                                  np.array([0.45, 0.45, 0.42, 1.0]))
 
 
-def _remove_unrenderable_meshes(scene_graph, source_id) -> list[str]:
-    """RenderEngineVtk refuses OBJ files without normals: such meshes lose their perception
-    role (they stay visible in Meshcat).  Returns the files concerned."""
-    inspector = scene_graph.model_inspector()
-    dropped = []
-    for gid in inspector.GetAllGeometryIds(Role.kPerception):
-        shape = inspector.GetShape(gid)
-        source = shape.source() if hasattr(shape, "source") else None
-        path = Path(source.path()) if source is not None and source.is_path() else None
-        if path is None or path.suffix.lower() != ".obj" or not path.is_file():
-            continue
-        if not any(line.startswith("vn ") for line in path.read_text().splitlines()):
-            scene_graph.RemoveRole(source_id, gid, Role.kPerception)
-            dropped.append(str(path))
-    return sorted(set(dropped))
-
-
 def capture(pile_type: str, n_parts: int, seed: int, out: Path,
             record_time: float = 0.2) -> dict:
     """Runs the capture and writes the files; returns a summary."""
@@ -100,7 +83,7 @@ def capture(pile_type: str, n_parts: int, seed: int, out: Path,
     specs = {s.name: s for s in pile.specs}
     instances = add_parts(plant, parser, [s.name for s in pile.specs], specs)
     plant.Finalize()
-    dropped = _remove_unrenderable_meshes(scene_graph, plant.get_source_id())
+    dropped = drop_unrenderable_meshes(scene_graph, plant.get_source_id())
     if dropped:
         print(f"warning: not rendered (OBJ without normals): {dropped}", file=sys.stderr)
     config = KinectConfig(random_seed=seed)

@@ -12,6 +12,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -22,6 +23,7 @@ from pydrake.geometry import (
     MakeRenderEngineVtk,
     RenderCameraCore,
     RenderEngineVtkParams,
+    Role,
     SceneGraph,
 )
 from pydrake.math import RigidTransform, RotationMatrix
@@ -184,6 +186,7 @@ def time_depth_frame(build_scene: Callable[[MultibodyPlant, object], None] | Non
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
     (build_scene or add_minimal_scene)(plant, Parser(plant))
     plant.Finalize()
+    drop_unrenderable_meshes(scene_graph, plant.get_source_id())
     chain = add_kinect(builder, plant, scene_graph, config)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
@@ -247,9 +250,29 @@ MINIMAL_SCENE_MARKER_RADIUS = 0.015  # marker post radius of the minimal scene [
 
 
 def cell_scene(plant: MultibodyPlant, parser) -> None:
-    """The cell's static scene: bins and fixtures (markers, feeder, Kinect mount)."""
+    """The cell's static scene: bins, fixtures (markers, feeder, Kinect mount), a floor."""
+    from diagrams.capture import add_cell_floor
     from diagrams.robot_plant import add_fixtures
     from models.bins import add_bins
 
     add_bins(plant, parser)
     add_fixtures(plant, parser)
+    add_cell_floor(plant)
+
+
+def drop_unrenderable_meshes(scene_graph: SceneGraph, source_id) -> list[str]:
+    """RenderEngineVtk refuses OBJ files without normals: such meshes lose their perception
+    role (they stay visible in Meshcat).  Call before :func:`add_kinect` adds the renderer.
+    Returns the files concerned."""
+    inspector = scene_graph.model_inspector()
+    dropped = []
+    for gid in inspector.GetAllGeometryIds(Role.kPerception):
+        shape = inspector.GetShape(gid)
+        source = shape.source() if hasattr(shape, "source") else None
+        path = Path(source.path()) if source is not None and source.is_path() else None
+        if path is None or path.suffix.lower() != ".obj" or not path.is_file():
+            continue
+        if not any(line.startswith("vn ") for line in path.read_text().splitlines()):
+            scene_graph.RemoveRole(source_id, gid, Role.kPerception)
+            dropped.append(str(path))
+    return sorted(set(dropped))

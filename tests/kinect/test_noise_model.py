@@ -164,3 +164,15 @@ def test_noise_config_errors(field, value):
         replace(KinectNoiseConfig(), **{field: value}).validate()
     with pytest.raises(KinectValueError):
         kinect_frame(np.ones((10, 10)), K, OFF, frame_rng(0, 0))
+
+
+def test_sigma_on_the_rendered_bin_floor_with_every_effect(rendered):
+    """Every effect but the drift on: the floor noise is still sigma_z(1.09 m) +- 20 %."""
+    cfg = replace(KinectNoiseConfig(), drift=ThermalDriftConfig(enabled=False))
+    frame = kinect_frame(rendered.ideal, K, cfg, frame_rng(21, 0))
+    floor = np.zeros(frame.shape, dtype=bool)
+    floor[150:230, 20:220] = True  # floor left of the cube, away from every edge
+    floor &= np.abs(rendered.ideal - Z_FLOOR) < 1e-4
+    error = frame[floor] - rendered.ideal[floor]
+    assert np.isfinite(error).all()
+    assert np.std(error) == pytest.approx(axial_sigma(Z_FLOOR, 0.0, cfg), rel=0.2)
