@@ -30,7 +30,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from diagrams.kinect import KinectConfig, add_kinect, drop_unrenderable_meshes
+from diagrams.kinect import KinectConfig, add_kinect
 from models.specs import RX60
 
 PILE_ALIASES = {"rods": "piston_rods", "metal": "mixed_metal", "mixed": "mix"}
@@ -83,11 +83,9 @@ def capture(pile_type: str, n_parts: int, seed: int, out: Path,
     specs = {s.name: s for s in pile.specs}
     instances = add_parts(plant, parser, [s.name for s in pile.specs], specs)
     plant.Finalize()
-    dropped = drop_unrenderable_meshes(scene_graph, plant.get_source_id())
-    if dropped:
-        print(f"warning: not rendered (OBJ without normals): {dropped}", file=sys.stderr)
     config = KinectConfig(random_seed=seed)
     chain = add_kinect(builder, plant, scene_graph, config)
+    dropped = chain.not_rendered
     trigger = builder.AddSystem(ConstantVectorSource([1.0]))
     builder.Connect(trigger.get_output_port(), chain.acquire)
     meshcat = Meshcat()

@@ -8,6 +8,7 @@ range-limited version with NaN is ``depth_ideal``.  Only the depth image is ever
 """
 
 
+import logging
 import math
 import time
 from collections.abc import Callable
@@ -102,6 +103,7 @@ class KinectChain:
     acquisition_time: OutputPort  # time of the first frame of the latest acquisition [s]
     marker_fit: OutputPort  # abstract MarkerFit
     marker_residuals: OutputPort  # vector [m]
+    not_rendered: list[str] = field(default_factory=list)  # OBJ files VTK could not take
 
 
 def default_X_WC() -> RigidTransform:
@@ -137,7 +139,13 @@ def add_kinect(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
         X_WC = _camera_pose(plant)
     elif not isinstance(X_WC, RigidTransform):
         raise KinectTypeError(f"X_WC must be a RigidTransform or None, got {X_WC!r}")
+    not_rendered = []
     if not scene_graph.HasRenderer(config.renderer_name):
+        if plant.geometry_source_is_registered():
+            not_rendered = drop_unrenderable_meshes(scene_graph, plant.get_source_id())
+        if not_rendered:
+            logging.getLogger(__name__).warning(
+                "not rendered by the Kinect (OBJ without normals): %s", not_rendered)
         scene_graph.AddRenderer(config.renderer_name,
                                 MakeRenderEngineVtk(RenderEngineVtkParams()))
     intrinsics = CameraIntrinsics.from_spec(KINECT)
@@ -169,7 +177,7 @@ def add_kinect(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
         ready=averager.ready_output_port(),
         acquisition_time=averager.acquisition_time_output_port(),
         marker_fit=correction.fit_output_port(),
-        marker_residuals=correction.residuals_output_port())
+        marker_residuals=correction.residuals_output_port(), not_rendered=not_rendered)
 
 
 def time_depth_frame(build_scene: Callable[[MultibodyPlant, object], None] | None = None,
@@ -186,7 +194,6 @@ def time_depth_frame(build_scene: Callable[[MultibodyPlant, object], None] | Non
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
     (build_scene or add_minimal_scene)(plant, Parser(plant))
     plant.Finalize()
-    drop_unrenderable_meshes(scene_graph, plant.get_source_id())
     chain = add_kinect(builder, plant, scene_graph, config)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
@@ -261,12 +268,14 @@ def cell_scene(plant: MultibodyPlant, parser) -> None:
 
 
 def drop_unrenderable_meshes(scene_graph: SceneGraph, source_id) -> list[str]:
-    """RenderEngineVtk refuses OBJ files without normals: such meshes lose their perception
-    role (they stay visible in Meshcat).  Call before :func:`add_kinect` adds the renderer.
-    Returns the files concerned."""
+    """RenderEngineVtk refuses OBJ files without normals: such meshes of ``source_id`` lose
+    their perception role (they stay visible in Meshcat).  :func:`add_kinect` calls this
+    before it adds the renderer.  Returns the files concerned."""
     inspector = scene_graph.model_inspector()
     dropped = []
     for gid in inspector.GetAllGeometryIds(Role.kPerception):
+        if not inspector.BelongsToSource(gid, source_id):
+            continue
         shape = inspector.GetShape(gid)
         source = shape.source() if hasattr(shape, "source") else None
         path = Path(source.path()) if source is not None and source.is_path() else None

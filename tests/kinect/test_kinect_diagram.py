@@ -111,3 +111,28 @@ def test_time_depth_frame_reports_every_stage():
     assert result["total_ms"] >= result["render_ms"] + result["noise_ms"]
     with pytest.raises(KinectValueError, match="n_runs"):
         time_depth_frame(n_runs=0)
+
+
+def test_obj_without_normals_is_left_out_of_the_depth_image(tmp_path):
+    """VTK refuses OBJ files without normals: add_kinect drops their perception role."""
+    from pydrake.geometry import Mesh
+
+    quad = "v -0.1 -0.1 0\nv 0.1 -0.1 0\nv 0.1 0.1 0\nv -0.1 0.1 0\n"
+    (tmp_path / "bare.obj").write_text(quad + "f 1 2 3\nf 1 3 4\n")
+    (tmp_path / "normals.obj").write_text(quad + "vn 0 0 1\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1\n")
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
+    x, y = LAYOUT.bin_center_xy
+    for name, dx in (("bare", -0.15), ("normals", 0.15)):
+        plant.RegisterVisualGeometry(plant.world_body(), RigidTransform([x + dx, y, 0.2]),
+                                     Mesh(str(tmp_path / f"{name}.obj")), name,
+                                     np.array([1.0, 1.0, 1.0, 1.0]))
+    plant.Finalize()
+    chain = add_kinect(builder, plant, scene_graph)
+    assert chain.not_rendered == [str(tmp_path / "bare.obj")]
+    context = builder.Build().CreateDefaultContext()
+    depth = chain.depth_ideal.Eval(chain.noise.GetMyContextFromRoot(context)).data[:, :, 0]
+    uv = chain.intrinsics.project_world(chain.X_WC_value, [[x - 0.15, y, 0.2], [x + 0.15, y, 0.2]])
+    (ub, vb, _), (un, vn, zn) = uv
+    assert np.isnan(depth[round(vb), round(ub)])  # nothing else in this scene
+    assert depth[round(vn), round(un)] == pytest.approx(zn, abs=1e-4)
