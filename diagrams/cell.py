@@ -1,0 +1,120 @@
+"""``python -m diagrams.cell``: run the bin-picking cell and write its recording and report.
+
+With no arguments it runs the embedded default scenario (piston rods picked with inner
+grasps, their pose in the gripper estimated from inertial parameters during the transfer,
+placed into the feeder: paper Sec. IV-B) and writes into ``--out`` (default ``out/``):
+
+* ``recording.html``: a self-contained Meshcat recording of the whole run;
+* ``summary.json``: ``cycles`` (one entry per pick attempt) and ``totals``;
+* ``timeline.png``, ``jkl.png``, ``placement.png``: the cycle's Gantt chart, the J_KL
+  convergence and the placement errors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from diagrams.report import plot_jkl, plot_placement, plot_timeline
+from systems.supervisor.records import summarize
+from systems.supervisor.state import EndReason
+
+PILE_ALIASES = {"rods": "piston_rods", "metal": "mixed_metal", "mixed": "mix",
+                "piston_rods": "piston_rods", "mixed_metal": "mixed_metal", "toys": "toys",
+                "mix": "mix"}
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {value}")
+    return value
+
+
+def make_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m diagrams.cell", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--scenario", default="default",
+                   help="scenario name (models/scenarios/NAME.yaml) or a YAML path")
+    p.add_argument("--pile", choices=sorted(PILE_ALIASES), help="pile type (paper Fig. 8)")
+    p.add_argument("--parts", type=_positive_int, help="number of parts in the bin")
+    p.add_argument("--user-parts", type=Path, help="directory of your own SDF/URDF/OBJ parts")
+    p.add_argument("--cycles", type=_positive_int, help="successful picks before stopping")
+    p.add_argument("--seed", type=_seed, help="random seed of everything")
+    p.add_argument("--mode", choices=("known", "unknown"),
+                   help="known: rods into the feeder; unknown: clear into the drop bin")
+    p.add_argument("--planner", choices=("matched-filter", "antipodal"),
+                   default="matched-filter", help="gripper-pose planner")
+    p.add_argument("--out", type=Path, default=Path("out"), help="output directory")
+    p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat viewer")
+    p.add_argument("--max-time", type=float, default=120.0,
+                   help="simulated-time budget of the run [s]")
+    p.add_argument("--no-recording", action="store_true", help="skip recording.html")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    from diagrams.cell_run import options_from_args, run_cell
+
+    try:
+        options = options_from_args(args)
+    except (ValueError, TypeError, FileNotFoundError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    if args.planner != "matched-filter":
+        print("error: --planner antipodal is not wired into the cell yet", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    with tqdm(total=options.cycles, unit="pick", desc="cell", file=sys.stderr) as bar:
+        def progress(t, state):
+            bar.n = state.successes
+            bar.set_postfix_str(f"t={t:5.1f}s {state.phase.value}/{state.vision.value}")
+
+        result = run_cell(options, args.out, max_time=args.max_time, progress=progress,
+                          meshcat_live=args.meshcat, record=not args.no_recording)
+    wall = time.perf_counter() - t0
+    state = result.state
+    cycles = list(state.records)
+    totals = summarize(cycles, result.sim_time)
+    totals.update(end=state.end.value if state.end is not EndReason.RUNNING else "time_budget",
+                  wall_s=wall, real_time_factor=result.sim_time / wall if wall > 0 else None,
+                  parts_accounted=result.accounting)
+    summary = {"scenario": args.scenario, "options": result.options_dict,
+               "cycles": [c.to_json() for c in cycles], "totals": totals}
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False))
+    plot_timeline(cycles, args.out / "timeline.png")
+    plot_jkl(cycles, result.jkl_threshold, args.out / "jkl.png")
+    plot_placement(cycles, args.out / "placement.png")
+    rate = totals.get("success_rate")
+    rate_text = "n/a" if rate is None or (isinstance(rate, float) and math.isnan(rate)) \
+        else f"{100 * rate:.0f} %"
+    print(f"{totals['attempts']} attempts, {totals['picks']} picks ({rate_text}), "
+          f"end: {totals['end']}, sim {result.sim_time:.1f} s in {wall:.1f} s wall; "
+          f"wrote {args.out}/summary.json"
+          + ("" if args.no_recording else f" and {args.out}/recording.html"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,160 @@
+"""Run the cell's Diagram: simulate, unload the feeder, record, account for every part."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.math import RigidTransform
+from pydrake.systems.analysis import Simulator
+
+from diagrams.pile import PileConfig, part_body
+from diagrams.station import Cell, CellOptions, build_cell
+from models.bins import bin_interior_bounds, drop_bin_interior_bounds, inside_box
+from systems.supervisor.state import EndReason, SupervisorState
+
+CHUNK = 0.1  # simulated seconds between progress updates and feeder checks [s]
+MACHINE_SHELF = np.array([-0.6, 0.6, 0.2])  # where the machine puts the rods it took [m]
+
+
+@dataclass
+class CellRun:
+    state: SupervisorState
+    sim_time: float
+    accounting: dict
+    options_dict: dict
+    jkl_threshold: float
+
+
+def options_from_args(args) -> CellOptions:
+    """CellOptions from the scenario (name or YAML) with the command line's overrides."""
+    try:
+        from diagrams.scenario import cell_options, load_scenario
+    except ImportError:  # scenarios not available: the embedded default
+        options = CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=6))
+    else:
+        options = cell_options(load_scenario(args.scenario))
+    from diagrams.cell import PILE_ALIASES
+
+    pile = options.pile
+    if args.pile is not None:
+        pile = dataclasses.replace(pile, pile_type=PILE_ALIASES[args.pile])
+    if args.parts is not None:
+        pile = dataclasses.replace(pile, n_parts=args.parts)
+    if args.seed is not None:
+        pile = dataclasses.replace(pile, random_seed=args.seed)
+        options = dataclasses.replace(options, random_seed=args.seed,
+                                      kinect=dataclasses.replace(options.kinect,
+                                                                 random_seed=args.seed))
+    options = dataclasses.replace(options, pile=pile)
+    if args.mode is not None:
+        options = dataclasses.replace(options, mode=args.mode)
+    if args.cycles is not None:
+        options = dataclasses.replace(options, cycles=args.cycles)
+    if args.user_parts is not None:
+        if not args.user_parts.is_dir():
+            raise FileNotFoundError(f"--user-parts: {args.user_parts} is not a directory")
+        options = dataclasses.replace(options, user_parts_dir=str(args.user_parts))
+    options.validate()
+    return options
+
+
+def account_for_parts(cell: Cell, plant_context, shelved: set[str]) -> dict:
+    """Where every part is: bin, feeder (taken by the machine), drop bin, or lost."""
+    from models.fixtures.feeder import X_WO_feeder
+
+    out = {"bin": [], "feeder": sorted(shelved), "drop_bin": [], "gripper": [], "lost": []}
+    p_feeder = X_WO_feeder().translation()
+    for m in cell.part_instances:
+        name = cell.plant.GetModelInstanceName(m)
+        if name in shelved:
+            continue
+        p = cell.plant.EvalBodyPoseInWorld(plant_context, part_body(cell.plant, m)).translation()
+        if not np.all(np.isfinite(p)):
+            out["lost"].append({"part": name, "where": "non-finite pose"})
+        elif inside_box(p, bin_interior_bounds(), margin=0.01):
+            out["bin"].append(name)
+        elif inside_box(p, drop_bin_interior_bounds(), margin=0.01):
+            out["drop_bin"].append(name)
+        elif np.linalg.norm(p - p_feeder) < 0.03:
+            out["feeder"].append(name)
+        else:
+            X_WG = cell.plant.CalcRelativeTransform(plant_context, cell.plant.world_frame(),
+                                                    cell.robot.gripper_frame)
+            key = "gripper" if np.linalg.norm(p - X_WG.translation()) < 0.08 else "lost"
+            if key == "lost":
+                out["lost"].append({"part": name, "where": np.round(p, 3).tolist()})
+            else:
+                out["gripper"].append(name)
+    out["total"] = len(cell.part_instances)
+    return out
+
+
+def _unload_feeder(cell: Cell, plant_context, state: SupervisorState, shelved: set[str]):
+    """The machine takes a rod seated in the feeder: it moves to the machine's shelf (and
+    is locked there), so the feeder is free for the next one."""
+    for rec in state.records:
+        if rec.success and rec.destination == "feeder" and rec.part and rec.part not in shelved:
+            m = cell.plant.GetModelInstanceByName(rec.part)
+            body = part_body(cell.plant, m)
+            p = MACHINE_SHELF + np.array([0.0, 0.0, 0.05 * len(shelved)])
+            cell.plant.SetFreeBodyPose(plant_context, body, RigidTransform(p))
+            cell.plant.SetFreeBodySpatialVelocity(plant_context, body,
+                                                  _zero_velocity())
+            for j in cell.plant.GetJointIndices(m):
+                cell.plant.get_joint(j).Lock(plant_context)
+            shelved.add(rec.part)
+
+
+def _zero_velocity():
+    from pydrake.multibody.math import SpatialVelocity
+
+    return SpatialVelocity(np.zeros(3), np.zeros(3))
+
+
+def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 120.0,
+             progress: Callable[[float, SupervisorState], None] | None = None,
+             meshcat_live: bool = False, record: bool = True) -> CellRun:
+    """Build and simulate the cell until the supervisor ends or ``max_time`` [s]."""
+    meshcat = Meshcat() if (record or meshcat_live) else None
+    if meshcat_live:
+        print(f"Meshcat: {meshcat.web_url()}")
+    cell = build_cell(options, meshcat)
+    simulator = Simulator(cell.diagram)
+    context = simulator.get_mutable_context()
+    plant_context = cell.plant.GetMyMutableContextFromRoot(context)
+    sup_context = cell.supervisor.GetMyContextFromRoot(context)
+    if record and cell.meshcat_visualizer is not None:
+        cell.meshcat_visualizer.StartRecording(set_transforms_while_recording=meshcat_live)
+    simulator.Initialize()
+    shelved: set[str] = set()
+    t = 0.0
+    while t < max_time - 1e-9:
+        t = min(t + CHUNK, max_time)
+        simulator.AdvanceTo(t)
+        state = cell.supervisor.get_state(sup_context)
+        _unload_feeder(cell, plant_context, state, shelved)
+        if progress is not None:
+            progress(t, state)
+        if state.end is not EndReason.RUNNING:
+            break
+    state = cell.supervisor.get_state(sup_context)
+    if record and cell.meshcat_visualizer is not None and out is not None:
+        cell.meshcat_visualizer.StopRecording()
+        cell.meshcat_visualizer.PublishRecording()
+        (Path(out) / "recording.html").write_text(meshcat.StaticHtml())
+    threshold = float("nan")
+    if cell.estimation is not None:
+        threshold = float(getattr(cell.estimation, "jkl_threshold", float("nan")))
+    return CellRun(state, context.get_time(), account_for_parts(cell, plant_context, shelved),
+                   _options_dict(options), threshold)
+
+
+def _options_dict(options: CellOptions) -> dict:
+    return {"mode": options.mode, "cycles": options.cycles,
+            "pile": dataclasses.asdict(options.pile), "random_seed": options.random_seed,
+            "user_parts_dir": options.user_parts_dir, "estimation": options.estimation}

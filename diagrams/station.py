@@ -1,0 +1,169 @@
+"""The whole cell as one Drake Diagram (shared/DESIGN.md, "The Diagram").
+
+``build_cell(options)`` wires: MultibodyPlant + SceneGraph (RX60, F/T weld, gripper with
+contact, bin, feeder, markers, Kinect mount, a settled pile) -> Kinect chain -> gripper
+pose planner -> CellSupervisor -> OtgController + PD/inverse-dynamics tracking, the
+pneumatic gripper and its driver, the inertial chain (F/T, IMU, encoder Kalman filter ->
+estimator -> pose hypotheses and SKLD switch, see ``diagrams.inertial_chain``), and an
+optional MeshcatVisualizer.  Returns a ``Cell`` with the diagram and handles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from diagrams.kinect import KinectChain, KinectConfig, add_kinect
+from diagrams.pile import Pile, PileConfig, add_parts, generate_pile, part_body
+from diagrams.plant_config import cell_plant_config
+from diagrams.robot_plant import RobotModel, add_fixtures, add_robot
+from models.bins import add_bins
+from models.specs import GRIPPER
+from systems.gripper.pneumatic import PneumaticGripper
+from systems.motion.arm_control import ArmControlConfig, add_arm_controller, prepare_arm_pd
+from systems.motion.excitation import default_excitation
+from systems.motion.gripper_driver import GripperDriver
+from systems.planner.planner_system import GripperPosePlanner
+from systems.planner.roi import bin_roi
+from systems.planner.types import CameraIntrinsics, GraspMode, PlannerParams
+from systems.supervisor.cell_supervisor import CellSupervisor
+from systems.supervisor.state import SupervisorConfig
+from systems.supervisor.truth import PlantTruth
+
+
+class CellOptionsError(ValueError):
+    """A cell option is out of range or of the wrong form."""
+
+
+@dataclass
+class CellOptions:
+    """What to build (the scenario's cell-level choices)."""
+
+    pile: PileConfig = field(default_factory=PileConfig)
+    mode: str = "known"  # "known" (rods into the feeder) or "unknown" (into the drop bin)
+    cycles: int = 1  # successful picks before the run ends
+    user_parts_dir: str | None = None
+    kinect: KinectConfig = field(default_factory=KinectConfig)
+    estimation: bool = True  # build the inertial chain (known mode needs it)
+    random_seed: int = 0
+
+    def validate(self) -> None:
+        if self.mode not in ("known", "unknown"):
+            raise CellOptionsError(f"mode must be 'known' or 'unknown', got {self.mode!r}")
+        if not (isinstance(self.cycles, int) and self.cycles >= 1):
+            raise CellOptionsError(f"cycles must be an int >= 1, got {self.cycles!r}")
+        self.pile.validate()
+        self.kinect.validate()
+
+
+@dataclass
+class Cell:
+    diagram: Diagram
+    plant: MultibodyPlant
+    robot: RobotModel
+    pile: Pile
+    part_instances: list
+    kinect: KinectChain
+    planner: GripperPosePlanner
+    supervisor: CellSupervisor
+    otg: object
+    meshcat_visualizer: MeshcatVisualizer | None
+    options: CellOptions
+    estimation: object | None = None
+
+
+def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
+               pile: Pile | None = None) -> Cell:
+    """Build the cell's Diagram (see the module docstring)."""
+    options.validate()
+    pile = generate_pile(options.pile, options.user_parts_dir) if pile is None else pile
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
+    parser = Parser(plant)
+    robot = add_robot(plant, parser)
+    add_fixtures(plant, parser)
+    add_bins(plant, parser)
+    specs = {s.name: s for s in pile.specs}
+    instances = add_parts(plant, parser, [s.name for s in pile.specs], specs)
+    for m, X in zip(instances, pile.X_WO):
+        plant.SetDefaultFloatingBaseBodyPose(part_body(plant, m), X)
+    prepare_arm_pd(plant, robot)
+    plant.Finalize()
+
+    sup_cfg = SupervisorConfig(mode=options.mode,
+                               grasp="inner" if options.mode == "known" else "outer",
+                               max_cycles=options.cycles)
+    q0 = np.asarray(sup_cfg.home_q)
+    for name, qi in zip(robot.arm_joint_names, q0):
+        plant.GetJointByName(name, robot.rx60).set_default_angle(qi)
+    arm = add_arm_controller(builder, plant, robot, ArmControlConfig(), q0=q0)
+
+    # gripper: pneumatic actuator and its driver
+    inner = sup_cfg.grasp == "inner"
+    pneu = builder.AddNamedSystem("pneumatic_gripper", PneumaticGripper(initially_closed=inner))
+    driver = builder.AddNamedSystem("gripper_driver", GripperDriver(closed_initially=inner))
+    jaw_state = plant.get_state_output_port(robot.gripper)
+    builder.Connect(jaw_state, pneu.get_jaw_state_input_port())
+    builder.Connect(jaw_state, driver.jaw_state_port)
+    builder.Connect(pneu.get_jaw_forces_output_port(),
+                    plant.get_actuation_input_port(robot.gripper))
+    builder.Connect(driver.valve_command_port, pneu.get_command_input_port())
+    if inner:
+        for j in robot.jaw_joints:
+            j.set_default_translation(GRIPPER.opening_min / 2)
+
+    # vision: Kinect chain and Algorithm 1
+    kinect = add_kinect(builder, plant, scene_graph, options.kinect)
+    intrinsics = CameraIntrinsics(kinect.intrinsics.fx, kinect.intrinsics.fy,
+                                  kinect.intrinsics.cx, kinect.intrinsics.cy,
+                                  kinect.intrinsics.width, kinect.intrinsics.height)
+    params = PlannerParams(mode=GraspMode.INNER if inner else GraspMode.OUTER,
+                           roi=bin_roi(kinect.X_WC_value, intrinsics),
+                           random_seed=options.random_seed)
+    planner = builder.AddNamedSystem(
+        "gripper_pose_planner", GripperPosePlanner(intrinsics, GRIPPER, params,
+                                                   kinect.X_WC_value, keep_debug=False))
+    builder.Connect(kinect.depth_corrected, planner.get_depth_image_input_port())
+    builder.Connect(kinect.X_WC, planner.get_X_WC_input_port())
+
+    # supervisor
+    X_BG = robot.gripper_frame.GetFixedPoseInBodyFrame()
+    truth = PlantTruth({plant.GetModelInstanceName(m): int(part_body(plant, m).index())
+                        for m in instances}, int(robot.gripper_frame.body().index()), X_BG)
+    excitation = default_excitation(arm.otg.limits.v_max, arm.otg.limits.a_max,
+                                    arm.otg.limits.j_max)
+    sup = builder.AddNamedSystem("cell_supervisor", CellSupervisor(
+        sup_cfg, truth, int(robot.ft_weld.index()), excitation))
+    builder.Connect(sup.target_port, arm.target_input)
+    builder.Connect(arm.q_desired, sup.q_port)
+    builder.Connect(arm.status, sup.otg_port)
+    builder.Connect(driver.gripper_state_port, sup.gripper_port)
+    builder.Connect(sup.gripper_command_port, driver.command_port)
+    builder.Connect(kinect.sequence, sup.kinect_port)
+    builder.Connect(sup.acquire_port, kinect.acquire)
+    builder.Connect(sup.request_port, planner.get_request_input_port())
+    builder.Connect(planner.get_best_pose_output_port(), sup.plan_port)
+    builder.Connect(plant.get_reaction_forces_output_port(), sup.forces_port)
+    builder.Connect(plant.get_body_poses_output_port(), sup.poses_port)
+
+    estimation = None
+    if options.estimation and options.mode == "known":
+        from diagrams.inertial_chain import add_inertial_chain
+
+        estimation = add_inertial_chain(builder, plant, robot, pile, sup, driver,
+                                        options.random_seed)
+
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat,
+            MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 30))
+    diagram = builder.Build()
+    diagram.set_name("bin_picking_cell")
+    return Cell(diagram, plant, robot, pile, instances, kinect, planner, sup, arm.otg,
+                visualizer, options, estimation)

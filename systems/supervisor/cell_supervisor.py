@@ -1,0 +1,142 @@
+"""CellSupervisor: the cycle of paper Fig. 6 as a LeafSystem (adapter over ``logic``)."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from models.specs import LAYOUT, RX60
+from systems.motion.gripper_driver import GripperState
+from systems.motion.otg_core import JointTarget, OtgState
+from systems.planner.types import BestPose, PlanResult, PlanStatus
+from systems.supervisor.logic import CycleLogic, SupervisorInputs, Targets
+from systems.supervisor.state import EndReason, EstimateInfo, SupervisorConfig, SupervisorState
+from systems.supervisor.truth import PlantTruth, arm_in_view
+
+
+class CellSupervisor(LeafSystem):
+    """Sequences vision, motion, grasping, estimation and placing (paper Fig. 6).
+
+    .. pydrake_system::
+
+        name: CellSupervisor
+        input_ports:
+        - q_desired
+        - otg_status
+        - gripper_state
+        - kinect_sequence
+        - best_pose
+        - estimate
+        - reaction_forces
+        - body_poses
+        output_ports:
+        - otg_target
+        - gripper_command
+        - kinect_acquire
+        - planner_request
+        - estimation_enable
+        - estimation_reset
+        - status
+        - done
+
+    Inputs: ``q_desired`` (6, rad) of the OtgController; ``otg_status`` (OtgState);
+    ``gripper_state`` (GripperState); ``kinect_sequence`` (1: completed acquisitions);
+    ``best_pose`` (planner BestPose); ``estimate`` (EstimateInfo, optional: unconnected
+    means no estimate); ``reaction_forces`` (the plant's list of SpatialForce; the F/T weld's
+    entry is the wrench on the tool at S, in S); ``body_poses`` (the plant's list of
+    RigidTransform: ground truth for the log only, never for control).
+    Outputs: ``otg_target`` (JointTarget); ``gripper_command`` (1: 1 = close);
+    ``kinect_acquire`` and ``planner_request`` (1: request sequence numbers);
+    ``estimation_enable`` (1) and ``estimation_reset`` (1: a change resets the estimator);
+    ``status`` (SupervisorState with the log); ``done`` (1: 1.0 when the run has ended).
+
+    Args:
+        config: the cycle's parameters.
+        truth: ground-truth adapter over the plant's body poses (see ``PlantTruth``).
+        ft_joint_index: index of the F/T weld joint in the reaction-force list.
+        excitation: ExcitationParams of the estimation trajectory (known mode).
+        period: update period [s] (the 2 ms control cycle).
+    """
+
+    def __init__(self, config: SupervisorConfig, truth: PlantTruth, ft_joint_index: int,
+                 excitation=None, period: float = 0.002,
+                 targets: Targets | None = None):
+        super().__init__()
+        from models.fixtures.feeder import X_WO_feeder
+
+        if targets is None:
+            x, y = LAYOUT.drop_bin_center_xy
+            targets = Targets(X_WO_feeder().GetAsMatrix4(),
+                              np.array([x, y, LAYOUT.bin_floor_top_z + config.drop_height]))
+        self._logic = CycleLogic(config, targets, excitation)
+        self._truth = truth
+        self._ft_index = int(ft_joint_index)
+        q0 = np.asarray(config.home_q, dtype=float)
+        init = SupervisorState(target=JointTarget.position(q0, -1))
+        self._state = self.DeclareAbstractState(AbstractValue.Make(init))
+        self.q_port = self.DeclareVectorInputPort("q_desired", RX60.n_joints)
+        self.otg_port = self.DeclareAbstractInputPort("otg_status",
+                                                      AbstractValue.Make(OtgState.hold(q0)))
+        self.gripper_port = self.DeclareAbstractInputPort(
+            "gripper_state", AbstractValue.Make(GripperState.OPEN))
+        self.kinect_port = self.DeclareVectorInputPort("kinect_sequence", 1)
+        self.plan_port = self.DeclareAbstractInputPort(
+            "best_pose", AbstractValue.Make(BestPose.from_result(
+                PlanResult(PlanStatus.NOT_REQUESTED))))
+        self.estimate_port = self.DeclareAbstractInputPort(
+            "estimate", AbstractValue.Make(EstimateInfo()))
+        self.forces_port = self.DeclareAbstractInputPort(
+            "reaction_forces", AbstractValue.Make([SpatialForce()]))
+        self.poses_port = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        st = {self.abstract_state_ticket(self._state)}
+        self.target_port = self.DeclareAbstractOutputPort(
+            "otg_target", lambda: AbstractValue.Make(init.target), self._calc_target, st)
+        self.gripper_command_port = self._vec("gripper_command",
+                                              lambda s: float(s.gripper_close), st)
+        self.acquire_port = self._vec("kinect_acquire", lambda s: float(s.acquire_request), st)
+        self.request_port = self._vec("planner_request", lambda s: float(s.plan_request), st)
+        self.enable_port = self._vec("estimation_enable",
+                                     lambda s: float(s.estimation_active), st)
+        self.reset_port = self._vec("estimation_reset", lambda s: float(s.estimation_reset), st)
+        self.done_port = self._vec("done", lambda s: float(s.end is not EndReason.RUNNING), st)
+        self.status_port = self.DeclareAbstractOutputPort(
+            "status", lambda: AbstractValue.Make(init), self._calc_status, st)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+
+    def _vec(self, name, fn, tickets):
+        def calc(context, output: BasicVector):
+            output.SetAtIndex(0, fn(context.get_abstract_state(self._state).get_value()))
+
+        return self.DeclareVectorOutputPort(name, 1, calc, tickets)
+
+    def _calc_target(self, context, output):
+        output.set_value(context.get_abstract_state(self._state).get_value().target)
+
+    def _calc_status(self, context, output):
+        output.set_value(context.get_abstract_state(self._state).get_value())
+
+    def get_state(self, context) -> SupervisorState:
+        return context.get_abstract_state(self._state).get_value()
+
+    def _update(self, context, state):
+        s = context.get_abstract_state(self._state).get_value()
+        if s.end is not EndReason.RUNNING:
+            return
+        q = np.asarray(self.q_port.Eval(context), dtype=float)
+        forces = self.forces_port.Eval(context)
+        f_S = (np.asarray(forces[self._ft_index].translational()) if len(forces) > self._ft_index
+               else np.zeros(3))
+        estimate = (self.estimate_port.Eval(context) if self.estimate_port.HasValue(context)
+                    else EstimateInfo())
+        self._truth.bind(lambda: self.poses_port.Eval(context))
+        inputs = SupervisorInputs(
+            t=context.get_time(), q=q, otg=self.otg_port.Eval(context),
+            gripper=self.gripper_port.Eval(context),
+            kinect_seq=int(self.kinect_port.Eval(context)[0]),
+            plan=self.plan_port.Eval(context), estimate=estimate, f_S=f_S,
+            arm_in_view=arm_in_view(q), truth=self._truth)
+        state.get_mutable_abstract_state(self._state).set_value(self._logic.step(s, inputs))

@@ -1,0 +1,358 @@
+"""The cycle of paper Fig. 6 as a pure step function: ``step(state, inputs) -> state``.
+
+Two lanes run side by side.  Vision: an acquisition of n frames starts as soon as no gripper
+pose is pending and the arm is out of the camera's view of the bin; the plan is requested
+when the frames are in and becomes available only after the planner's measured processing
+time has passed in simulated time.  Robot: approach -> grasp -> depart -> transfer (the
+estimation trajectory in known mode, cut off by the SKLD switch) -> place -> release ->
+retreat, then the next pose if it is ready; every moment it waits is dead time.  Failed
+grasps (collision on approach, nothing between the jaws, slip on depart or transfer) are
+detected from the gripper and F/T signals, logged, and retried at once with a new pose.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Protocol
+
+import numpy as np
+
+from models.specs import LAYOUT
+from systems.motion import primitives as prim
+from systems.motion.gripper_driver import GripperState
+from systems.motion.ik import UnreachablePoseError
+from systems.motion.kinematics import fk_gripper
+from systems.motion.otg_core import JointTarget, OtgState
+from systems.planner.types import PlanStatus
+from systems.supervisor.records import CycleRecord, PhaseRecord
+from systems.supervisor.state import (
+    EndReason,
+    EstimateInfo,
+    Phase,
+    Step,
+    SupervisorConfig,
+    SupervisorState,
+    VisionPhase,
+)
+
+SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
+           GripperState.OPEN_ON_OBJECT)
+JKL_LOG_PERIOD = 0.01  # [s]
+
+
+class Truth(Protocol):
+    """Ground truth from the simulation, used for logging only, never for control."""
+
+    def part_in_gripper(self) -> str: ...
+    def parts_in_bin(self) -> int: ...
+    def X_GO(self, part: str) -> np.ndarray: ...
+    def X_WO(self, part: str) -> np.ndarray: ...
+
+
+@dataclass
+class SupervisorInputs:
+    t: float  # [s]
+    q: np.ndarray  # OTG desired joint positions [rad]
+    otg: OtgState
+    gripper: GripperState
+    kinect_seq: int
+    plan: object  # planner BestPose
+    estimate: EstimateInfo
+    f_S: np.ndarray  # F/T force on the tool, in S [N]
+    arm_in_view: bool
+    truth: Truth
+
+
+@dataclass(frozen=True)
+class Targets:
+    """Where parts go (world poses as 4x4 arrays)."""
+
+    X_WO_feeder: np.ndarray  # the rod's defined pose in the feeder
+    p_W_drop: np.ndarray  # release point of G above the drop bin
+
+
+class CycleLogic:
+    def __init__(self, config: SupervisorConfig, targets: Targets,
+                 excitation=None, primitive_config: prim.PrimitiveConfig | None = None):
+        self.cfg = config
+        self.targets = targets
+        self.excitation = excitation
+        self.pcfg = prim.PrimitiveConfig() if primitive_config is None else primitive_config
+
+    # ---------------------------------------------------------------- helpers
+    def _targets(self, s: SupervisorState, primitive: prim.Primitive, phase: Phase):
+        steps = []
+        seq = s.seq
+        for tgt in primitive.targets(seq + 1):
+            steps.append(Step(phase, target=tgt))
+            seq = tgt.seq
+        return steps, seq
+
+    def _enter(self, s: SupervisorState, t: float, phase: Phase, steps=()) -> SupervisorState:
+        phases = s.phases
+        if s.phase is not phase:
+            phases = phases + (PhaseRecord(s.phase.value, s.phase_t0, t),)
+            s = replace(s, phase=phase, phase_t0=t)
+        return replace(s, phases=phases, queue=tuple(steps), active=None)
+
+    def _fail(self, s: SupervisorState, t: float, cause: str, q: np.ndarray) -> SupervisorState:
+        release = Step(Phase.ABORT, gripper_close=self.cfg.grasp == "inner")
+        X_WG = fk_gripper(q)
+        steps = [release]
+        seq = s.seq
+        try:
+            up, seq = self._targets(s, prim.retreat(X_WG, q, self.pcfg), Phase.ABORT)
+            steps += up
+        except UnreachablePoseError:
+            pass
+        seq += 1
+        steps.append(Step(Phase.ABORT, target=JointTarget.position(self.cfg.home_q, seq)))
+        cycle = replace(s.cycle, failure=cause, success=False)
+        s = replace(s, cycle=cycle, estimation_active=False,
+                    consecutive_failures=s.consecutive_failures + 1)
+        return self._enter(s, t, Phase.ABORT, steps)
+
+    def _close_cycle(self, s: SupervisorState, t: float, then: Phase) -> SupervisorState:
+        """End the current pick attempt at t (flushing the phase that ends) and go on."""
+        s = self._enter(s, t, then)
+        c = replace(s.cycle, t_end=t, phases=[p for p in s.phases if p.t_start >= s.cycle.t_start])
+        c.dead_time_s = sum(p.duration for p in c.phases if p.name == Phase.WAIT_PLAN.value)
+        records = s.records + (c,)
+        retries = 0 if c.success else s.cycle.retries + 1
+        nxt = CycleRecord(index=len(records), t_start=t, retries=retries, grasp=self.cfg.grasp)
+        return replace(s, records=records, cycle=nxt)
+
+    # ---------------------------------------------------------------- vision lane
+    def _vision(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        t = inp.t
+        if s.vision is VisionPhase.IDLE:
+            if s.plan is None and not inp.arm_in_view and s.end is EndReason.RUNNING:
+                return replace(s, vision=VisionPhase.ACQUIRING, vision_t0=t,
+                               acquire_request=s.acquire_request + 1)
+        elif s.vision is VisionPhase.ACQUIRING:
+            if inp.kinect_seq > s.kinect_seq_seen:
+                rec = PhaseRecord("acquire", s.vision_t0, t, "vision")
+                return replace(s, vision=VisionPhase.PLANNING, vision_t0=t, plan_acquired_t=t,
+                               kinect_seq_seen=inp.kinect_seq, plan_request=s.plan_request + 1,
+                               plan_ready_t=math.inf, phases=s.phases + (rec,))
+            if inp.arm_in_view:  # the arm entered the view: these frames are spoilt
+                return replace(s, vision=VisionPhase.IDLE)
+        elif s.vision is VisionPhase.PLANNING:
+            plan = inp.plan
+            if math.isinf(s.plan_ready_t) and getattr(plan, "request_seq", -1) == s.plan_request:
+                s = replace(s, plan=plan, plan_ready_t=s.vision_t0 + float(plan.total_s))
+            if t >= s.plan_ready_t:
+                rec = PhaseRecord("plan", s.vision_t0, t, "vision")
+                return replace(s, vision=VisionPhase.READY, phases=s.phases + (rec,))
+        return s
+
+    # ---------------------------------------------------------------- robot lane
+    def _active_done(self, s: SupervisorState, inp: SupervisorInputs) -> tuple[bool, str]:
+        step = s.active
+        if step is None:
+            return True, ""
+        if step.target is not None:
+            if inp.otg.seq_rejected == step.target.seq:
+                return True, f"unreachable: {inp.otg.message}"
+            return inp.otg.seq_accepted == step.target.seq and inp.otg.reached, ""
+        settled = inp.gripper in SETTLED and inp.t - s.active_t0 > 0.03
+        return settled or inp.t - s.active_t0 > self.cfg.grasp_timeout, ""
+
+    def _start_pick(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        t, plan = inp.t, s.plan
+        s = replace(s, plan=None, vision=VisionPhase.IDLE)
+        if plan.status is not PlanStatus.FOUND:
+            if inp.truth.parts_in_bin() == 0:
+                return self._finish(s, t, EndReason.BIN_EMPTY)
+            fails = s.consecutive_failures + 1
+            if fails > self.cfg.max_retries:
+                return self._finish(s, t, EndReason.NO_VALID_POSE)
+            return replace(s, consecutive_failures=fails)  # take a new image
+        pose = plan.pose
+        X_WG = pose.X_WG.GetAsMatrix4()
+        try:
+            pre, down = prim.approach(X_WG, pose.d_a, inp.q, self.pcfg)
+        except (UnreachablePoseError, prim.PrimitiveConfigError) as error:
+            cycle = replace(s.cycle, failure=f"unreachable pose: {error}")
+            s = replace(s, cycle=cycle, consecutive_failures=s.consecutive_failures + 1)
+            return self._close_cycle(s, t, Phase.WAIT_PLAN)
+        preshape = [] if s.gripper_close == (self.cfg.grasp == "inner") else [
+            Step(Phase.APPROACH, gripper_close=self.cfg.grasp == "inner")]
+        steps1, seq = self._targets(s, pre, Phase.APPROACH)
+        s2 = replace(s, seq=seq)
+        steps2, _ = self._targets(s2, down, Phase.APPROACH)
+        cycle = replace(s.cycle, planner_ms=1e3 * float(plan.total_s), d_a=float(pose.d_a),
+                        grasp=self.cfg.grasp)
+        s = replace(s, cycle=cycle, f_ref=inp.f_S.copy())
+        return self._enter(s, t, Phase.APPROACH, [*preshape, *steps1, *steps2])
+
+    def _finish(self, s: SupervisorState, t: float, reason: EndReason) -> SupervisorState:
+        s = self._enter(s, t, Phase.DONE)
+        return replace(s, end=reason)
+
+    def _place_steps(self, s, inp, X_GO: np.ndarray | None):
+        if self.cfg.mode == "known" and X_GO is not None:
+            X_WO = self.targets.X_WO_feeder.copy()
+            X_WO[2, 3] += self.cfg.place_clearance
+            X_WG = prim.place_pose_from_grasp(X_WO, X_GO)
+            dest = "feeder"
+        else:
+            X_WG = fk_gripper(inp.q).copy()
+            X_WG[:3, 3] = self.targets.p_W_drop
+            X_WO, dest = None, "drop_bin"
+        transfer = prim.transfer(X_WG, inp.q, None, self.pcfg)
+        steps, seq = self._targets(s, transfer, Phase.TRANSFER)
+        s2 = replace(s, seq=seq)
+        down, _ = self._targets(s2, prim.place(X_WG, transfer.q_end, self.pcfg), Phase.PLACE)
+        cycle = replace(s.cycle, destination=dest)
+        return steps + down, replace(s, place_target=X_WO, cycle=cycle)
+
+    def _on_queue_empty(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        t, cfg = inp.t, self.cfg
+        if s.phase is Phase.START:
+            return self._enter(s, t, Phase.WAIT_PLAN)
+        if s.phase is Phase.WAIT_PLAN:
+            return self._start_pick(s, inp) if s.vision is VisionPhase.READY else s
+        if s.phase is Phase.APPROACH:
+            return self._enter(s, t, Phase.GRASP,
+                               [Step(Phase.GRASP, gripper_close=cfg.grasp == "outer")])
+        if s.phase is Phase.GRASP:
+            ok = GripperState.CLOSED_ON_OBJECT if cfg.grasp == "outer" else \
+                GripperState.OPEN_ON_OBJECT
+            if inp.gripper is not ok:
+                return self._fail(s, t, "empty_grasp", inp.q)
+            part = inp.truth.part_in_gripper()
+            steps, _ = self._targets(s, prim.depart(fk_gripper(inp.q), inp.q, self.pcfg),
+                                     Phase.DEPART)
+            s = replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
+            return self._enter(s, t, Phase.DEPART, steps)
+        if s.phase is Phase.DEPART:
+            if inp.gripper not in (GripperState.CLOSED_ON_OBJECT, GripperState.OPEN_ON_OBJECT):
+                return self._fail(s, t, "slip_on_depart", inp.q)
+            if cfg.mode == "known":
+                X_WG = self.targets.X_WO_feeder.copy()
+                X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
+                tr = prim.transfer(X_WG, inp.q, self.excitation, self.pcfg)
+                steps, _ = self._targets(s, tr, Phase.TRANSFER)
+                s = replace(s, estimation_active=True, estimation_reset=s.estimation_reset + 1,
+                            transfer_t0=t, switched=False, X_GO_est=None)
+                return self._enter(s, t, Phase.TRANSFER, steps)
+            steps, s = self._place_steps(s, inp, None)
+            return self._enter(s, t, Phase.TRANSFER, steps)
+        if s.phase is Phase.TRANSFER:  # the excited transfer ended without a switch
+            est = inp.estimate
+            X_GO = est.X_GO if (est.consistent and est.X_GO is not None) else None
+            if X_GO is None:
+                s = replace(s, cycle=replace(s.cycle, failure="no_estimate"))
+            steps, s = self._place_steps(replace(s, estimation_active=False), inp, X_GO)
+            return replace(s, queue=tuple(steps), active=None)
+        if s.phase is Phase.PLACE:
+            return self._enter(s, t, Phase.RELEASE,
+                               [Step(Phase.RELEASE, gripper_close=cfg.grasp == "inner")])
+        if s.phase is Phase.RELEASE:
+            steps, _ = self._targets(s, prim.retreat(fk_gripper(inp.q), inp.q, self.pcfg),
+                                     Phase.RETREAT)
+            return self._enter(s, t, Phase.RETREAT, steps)
+        if s.phase is Phase.RETREAT:
+            s = self._close_cycle(self._evaluate_placement(s, inp), t, Phase.WAIT_PLAN)
+            if s.successes >= cfg.max_cycles:
+                return self._finish(s, t, EndReason.CYCLES_DONE)
+            return s
+        if s.phase is Phase.ABORT:
+            s = self._close_cycle(s, t, Phase.WAIT_PLAN)
+            if s.consecutive_failures > cfg.max_retries:
+                return self._finish(s, t, EndReason.NO_VALID_POSE)
+            return s
+        return s
+
+    def _evaluate_placement(self, s: SupervisorState, inp: SupervisorInputs):
+        part = s.grasped_part
+        c = s.cycle
+        if not part:
+            return replace(s, cycle=replace(c, success=False, failure=c.failure or "lost"))
+        X_WO = inp.truth.X_WO(part)
+        if s.place_target is not None:  # the feeder: position and yaw error of the seat
+            err = X_WO[:3, 3] - s.place_target[:3, 3]
+            err[2] += self.cfg.place_clearance
+            R = s.place_target[:3, :3].T @ X_WO[:3, :3]
+            yaw = math.degrees(math.atan2(R[1, 0], R[0, 0]))
+            mm = 1e3 * float(np.linalg.norm(err))
+            ok = mm < 3.0 and abs(yaw) < 3.0 and not c.failure
+            c = replace(c, placement_error_mm=mm, placement_angle_error_deg=abs(yaw),
+                        success=ok, failure="" if ok else (c.failure or "misplaced"))
+        else:
+            lo, hi = self.targets_drop_bounds()
+            inside = bool(np.all(X_WO[:2, 3] > lo[:2]) and np.all(X_WO[:2, 3] < hi[:2]))
+            c = replace(c, success=inside and not c.failure, destination="drop_bin",
+                        failure=c.failure if inside else "missed_drop_bin")
+        successes = s.successes + (1 if c.success else 0)
+        fails = 0 if c.success else s.consecutive_failures + 1
+        return replace(s, cycle=c, successes=successes, consecutive_failures=fails)
+
+    def targets_drop_bounds(self):
+        from models.bins import drop_bin_interior_bounds
+
+        return drop_bin_interior_bounds(LAYOUT)
+
+    # ---------------------------------------------------------------- estimation
+    def _estimation(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        if not s.estimation_active or s.phase is not Phase.TRANSFER:
+            return s
+        t, est = inp.t, inp.estimate
+        trace = s.cycle.jkl_trace
+        if not trace or t - trace[-1][0] >= JKL_LOG_PERIOD - 1e-9:
+            s = replace(s, cycle=replace(s.cycle, jkl_trace=[*trace, (t, float(est.J_KL))]))
+        if inp.gripper not in (GripperState.CLOSED_ON_OBJECT, GripperState.OPEN_ON_OBJECT):
+            return self._fail(s, t, "slip_on_transfer", inp.q)
+        ready = (est.switch and est.consistent and est.X_GO is not None
+                 and t - s.transfer_t0 >= self.cfg.min_switch_time)
+        if not ready:
+            if t - s.transfer_t0 > self.cfg.estimation_timeout:
+                s = replace(s, estimation_active=False)
+            return s
+        X_GO = np.asarray(est.X_GO)
+        c = replace(s.cycle, switch_time_s=t - s.transfer_t0)
+        part = s.grasped_part
+        if part:
+            X_GO_true = inp.truth.X_GO(part)
+            yaw_est = math.atan2(X_GO[1, 0], X_GO[0, 0])
+            yaw_true = math.atan2(X_GO_true[1, 0], X_GO_true[0, 0])
+            err = (yaw_est - yaw_true + math.pi) % (2 * math.pi) - math.pi
+            c = replace(c, angle_est_deg=math.degrees(yaw_est),
+                        angle_true_deg=math.degrees(yaw_true), angle_error_deg=abs(
+                            math.degrees(err)))
+        s = replace(s, cycle=c, switched=True, X_GO_est=X_GO, estimation_active=False)
+        try:
+            steps, s = self._place_steps(s, inp, X_GO)
+        except UnreachablePoseError as error:
+            return self._fail(s, t, f"unreachable place pose: {error}", inp.q)
+        return replace(s, queue=tuple(steps), active=None)  # the OTG switches next cycle
+
+    # ---------------------------------------------------------------- the step
+    def step(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        if s.end is not EndReason.RUNNING:
+            return s
+        s = self._vision(s, inp)
+        if s.phase is Phase.APPROACH and s.f_ref is not None and s.active is not None \
+                and s.active.target is not None:
+            if float(np.linalg.norm(inp.f_S - s.f_ref)) > self.cfg.collision_force:
+                return self._fail(s, inp.t, "collision_on_approach", inp.q)
+        s = self._estimation(s, inp)
+        if s.phase is Phase.START and s.active is None and not s.queue:
+            home = Step(Phase.START, target=JointTarget.position(self.cfg.home_q, s.seq + 1))
+            s = replace(s, queue=(home,))
+        done, why = self._active_done(s, inp)
+        if not done:
+            return s
+        if why and s.phase is not Phase.ABORT:
+            return self._fail(s, inp.t, why, inp.q)
+        if s.queue:
+            nxt, rest = s.queue[0], s.queue[1:]
+            if nxt.phase is not s.phase:
+                s = self._enter(s, inp.t, nxt.phase, s.queue)
+            s = replace(s, active=nxt, active_t0=inp.t, queue=rest)
+            if nxt.target is not None:
+                return replace(s, target=nxt.target, seq=max(s.seq, nxt.target.seq))
+            return replace(s, gripper_close=bool(nxt.gripper_close))
+        return self._on_queue_empty(replace(s, active=None), inp)

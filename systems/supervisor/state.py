@@ -1,0 +1,145 @@
+"""Types of the cell supervisor: configuration, inputs, state (paper Fig. 6).
+
+The supervisor's state is one ``SupervisorState`` in the Context (abstract state).  It is
+copied shallowly at every 2 ms update and never mutated in place: every field is a scalar,
+an immutable array copy or a tuple, so a Context copy or a Simulator reset restores it.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from systems.motion.otg_core import JointTarget
+from systems.supervisor.records import CycleRecord, PhaseRecord
+
+
+class SupervisorConfigError(ValueError):
+    """A supervisor parameter is out of range or of the wrong form."""
+
+
+class Phase(enum.Enum):
+    """The robot's phase in the cycle of paper Fig. 6."""
+
+    START = "start"  # move to the home pose, out of the camera's view
+    WAIT_PLAN = "wait"  # robot idle until a gripper pose is available (dead time)
+    APPROACH = "approach"  # joint move to the pre-grasp pose, then straight down
+    GRASP = "grasp"  # close (outer) or open (inner) the jaws, wait for their state
+    DEPART = "depart"  # straight up
+    TRANSFER = "transfer"  # to the place pose (estimation trajectory in known mode)
+    PLACE = "place"  # straight down to the place pose
+    RELEASE = "release"  # jaws release the part
+    RETREAT = "retreat"  # straight up, then the next cycle
+    ABORT = "abort"  # failed attempt: release and lift, then retry
+    DONE = "done"
+
+
+class VisionPhase(enum.Enum):
+    IDLE = "idle"
+    ACQUIRING = "acquire"  # n frames at 30 Hz
+    PLANNING = "plan"  # Algorithm 1 (its measured time is simulated as latency)
+    READY = "ready"  # a gripper pose (or "none found") is available
+
+
+class EndReason(enum.Enum):
+    RUNNING = "running"
+    BIN_EMPTY = "bin_empty"
+    NO_VALID_POSE = "no_valid_pose"
+    CYCLES_DONE = "cycles_done"
+
+
+@dataclass(frozen=True)
+class SupervisorConfig:
+    """Parameters of the cycle (all times in s, lengths in m, forces in N)."""
+
+    mode: str = "known"  # "known": piston rods into the feeder; "unknown": into the drop bin
+    grasp: str = "inner"  # "inner" (minima of C, jaws open in a hole) or "outer"
+    max_cycles: int = 1  # pick attempts that succeed before the run ends
+    max_retries: int = 3  # consecutive failed attempts before "no_valid_pose"
+    grasp_timeout: float = 0.5  # the jaws must settle within this after the command
+    release_time: float = 0.15  # wait after the release command
+    collision_force: float = 25.0  # |F/T force change| on approach that counts as a hit
+    estimation_timeout: float = 3.0  # longest estimation trajectory before giving up
+    min_switch_time: float = 0.1  # earliest switch after the transfer start
+    view_margin: float = 0.06  # arm points within this of the bin's view cone occlude it
+    home_q: tuple[float, ...] = (1.24, 0.01, 1.86, 0.0, 1.27, -1.9)  # out of view [rad]
+    drop_height: float = 0.12  # release height of unknown parts above the drop bin floor
+    place_clearance: float = 0.003  # release the rod this far above its seat
+
+    def __post_init__(self) -> None:
+        if self.mode not in ("known", "unknown"):
+            raise SupervisorConfigError(f"mode must be 'known' or 'unknown', got {self.mode!r}")
+        if self.grasp not in ("inner", "outer"):
+            raise SupervisorConfigError(f"grasp must be 'inner' or 'outer', got {self.grasp!r}")
+        if not (isinstance(self.max_cycles, int) and self.max_cycles >= 1):
+            raise SupervisorConfigError(f"max_cycles must be an int >= 1, got {self.max_cycles!r}")
+        if not (isinstance(self.max_retries, int) and self.max_retries >= 0):
+            raise SupervisorConfigError(f"max_retries must be an int >= 0, got "
+                                        f"{self.max_retries!r}")
+        for name in ("grasp_timeout", "release_time", "collision_force", "estimation_timeout",
+                     "view_margin", "drop_height"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise SupervisorConfigError(f"{name} must be a finite number > 0, got {value!r}")
+        if len(self.home_q) != 6:
+            raise SupervisorConfigError("home_q must be 6 joint angles [rad]")
+
+
+@dataclass(frozen=True)
+class EstimateInfo:
+    """What the inertial chain tells the supervisor each cycle (known mode)."""
+
+    switch: bool = False  # SkldSwitch: J_KL below its threshold
+    J_KL: float = math.inf  # symmetric KL divergence (Eq. 7)
+    X_GO: np.ndarray | None = None  # chosen pose hypothesis, object in the gripper (4x4)
+    consistent: bool = False  # physically consistent estimate
+    confidence: float = 0.0
+
+
+@dataclass(frozen=True)
+class Step:
+    """One entry of the robot's queue: a joint target or a gripper command."""
+
+    phase: Phase
+    target: JointTarget | None = None  # wait for the OTG to reach it
+    gripper_close: bool | None = None  # set the valve and wait for the jaws to settle
+
+
+@dataclass(frozen=True)
+class SupervisorState:
+    phase: Phase = Phase.START
+    phase_t0: float = 0.0
+    queue: tuple[Step, ...] = ()
+    active: Step | None = None
+    active_t0: float = 0.0
+    seq: int = 0  # last OTG target sequence number sent
+    target: JointTarget | None = None
+    gripper_close: bool = False
+    # vision lane
+    vision: VisionPhase = VisionPhase.IDLE
+    vision_t0: float = 0.0
+    acquire_request: int = 0
+    kinect_seq_seen: int = 0
+    plan_request: int = 0
+    plan_ready_t: float = math.inf  # when the pending plan becomes available [s]
+    plan: object | None = None  # the BestPose in use / pending
+    plan_acquired_t: float = 0.0
+    # estimation lane
+    estimation_active: bool = False
+    estimation_reset: int = 0
+    transfer_t0: float = math.nan
+    switched: bool = False
+    X_GO_est: np.ndarray | None = None
+    # bookkeeping
+    cycle: CycleRecord = field(default_factory=lambda: CycleRecord(index=0))
+    records: tuple[CycleRecord, ...] = ()
+    phases: tuple[PhaseRecord, ...] = ()
+    consecutive_failures: int = 0
+    successes: int = 0
+    end: EndReason = EndReason.RUNNING
+    grasped_part: str = ""
+    f_ref: np.ndarray | None = None  # F/T force at the approach start, for collisions
+    place_target: np.ndarray | None = None  # X_WO the part is placed at (4x4)

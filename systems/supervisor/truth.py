@@ -1,0 +1,93 @@
+"""Ground truth for the supervisor's log, and the camera-view test of the arm.
+
+``PlantTruth`` reads the plant's body poses lazily (only when the log needs them, at a few
+phase transitions per cycle); nothing in it feeds back into control.  ``arm_in_view`` says
+whether any part of the arm is inside the Kinect's view cone of the bin: the next image may
+be taken only when it is not (paper Fig. 6).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from models.bins import bin_interior_bounds, inside_box
+from models.specs import LAYOUT, RX60
+from systems.motion.kinematics import fk_gripper, wrist_center
+
+GRASP_RADIUS = 0.06  # a part whose origin is this close to G counts as held [m]
+
+
+class PlantTruth:
+    """Body poses of the parts and of the gripper frame G, from the plant's output."""
+
+    def __init__(self, part_bodies: dict[str, int], gripper_body: int, X_BG: RigidTransform):
+        self._parts = dict(part_bodies)
+        self._gripper_body = int(gripper_body)
+        self._X_BG = X_BG
+        self._poses: Callable[[], Sequence[RigidTransform]] | None = None
+        self._bin = bin_interior_bounds(LAYOUT)
+
+    def bind(self, poses: Callable[[], Sequence[RigidTransform]]) -> None:
+        self._poses = poses
+
+    def _X_W(self, body: int) -> RigidTransform:
+        return self._poses()[body]
+
+    def X_WG(self) -> np.ndarray:
+        return (self._X_W(self._gripper_body) @ self._X_BG).GetAsMatrix4()
+
+    def X_WO(self, part: str) -> np.ndarray:
+        return self._X_W(self._parts[part]).GetAsMatrix4()
+
+    def X_GO(self, part: str) -> np.ndarray:
+        X_WG = self._X_W(self._gripper_body) @ self._X_BG
+        return (X_WG.inverse() @ self._X_W(self._parts[part])).GetAsMatrix4()
+
+    def part_in_gripper(self) -> str:
+        p_WG = self.X_WG()[:3, 3]
+        best, best_d = "", GRASP_RADIUS
+        for name, body in self._parts.items():
+            d = float(np.linalg.norm(self._X_W(body).translation() - p_WG))
+            if d < best_d:
+                best, best_d = name, d
+        return best
+
+    def parts_in_bin(self) -> int:
+        lo, hi = self._bin
+        return sum(1 for b in self._parts.values()
+                   if inside_box(self._X_W(b).translation(), (lo, hi + [0, 0, 0.3])))
+
+
+def _arm_points(q: np.ndarray) -> list[np.ndarray]:
+    """Points along the arm's centre line: shoulder, elbow, wrist centre, tool."""
+    c1, s1 = math.cos(q[0]), math.sin(q[0])
+    shoulder = np.array([0.0, 0.0, RX60.d1])
+    up = np.array([c1 * math.sin(q[1]), s1 * math.sin(q[1]), math.cos(q[1])])
+    side = np.array([-s1, c1, 0.0]) * RX60.d3
+    elbow = shoulder + RX60.a2 * up + side
+    wrist = wrist_center(q)
+    tool = fk_gripper(q)[:3, 3]
+    pts = [shoulder, elbow, wrist, tool]
+    for a, b in ((shoulder, elbow), (elbow, wrist), (wrist, tool)):
+        pts += [a + f * (b - a) for f in (0.25, 0.5, 0.75)]
+    return pts
+
+
+def arm_in_view(q: np.ndarray, margin: float = 0.06) -> bool:
+    """True if the arm (inflated by ``margin`` [m]) occludes the camera's view of the bin:
+    a point of the arm projects, along the ray from the camera, into the bin's interior."""
+    p_WC = LAYOUT.p_WC
+    z_floor = LAYOUT.bin_floor_top_z
+    lo, hi = bin_interior_bounds(LAYOUT)
+    for p in _arm_points(np.asarray(q, dtype=float)):
+        if p[2] >= p_WC[2] - 1e-6:
+            continue
+        s = (p_WC[2] - z_floor) / (p_WC[2] - p[2])
+        p_floor = p_WC + s * (p - p_WC)
+        if np.all(p_floor[:2] > lo[:2] - margin * s) and np.all(p_floor[:2] < hi[:2] + margin * s):
+            return True
+    return False

@@ -1,0 +1,173 @@
+"""The supervisor's cycle (paper Fig. 6) against a fake cell: an ideal OTG that reaches
+every target after a fixed time, a gripper that settles after its stroke, a planner whose
+result arrives when requested.  Checks the order of the phases, the hidden vision, the
+dead-time accounting, the retry after an empty grasp and the end of the run."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+
+from models.specs import LAYOUT
+from systems.motion.gripper_driver import GripperState
+from systems.motion.kinematics import fk_gripper
+from systems.motion.otg_core import OtgState, OtgStatus
+from systems.planner.types import BestPose, GraspPose, PlanStatus
+from systems.supervisor.logic import CycleLogic, SupervisorInputs, Targets
+from systems.supervisor.state import (
+    EndReason,
+    EstimateInfo,
+    SupervisorConfig,
+    SupervisorConfigError,
+    SupervisorState,
+)
+from systems.supervisor.truth import arm_in_view
+
+DT = 0.002
+MOVE_TIME = 0.3  # every OTG target is reached this long after it was sent [s]
+PLANNER_S = 0.004  # measured planner time of the fake plan [s]
+
+
+def _pose(x=0.38, y=0.0, z=0.05) -> BestPose:
+    X_WG = RigidTransform(RotationMatrix.MakeXRotation(math.pi), [x, y, z])
+    pose = GraspPose(u=320, v=240, phi=0.0, z=1.0, d_a=0.03, approach_depth=0.02,
+                     score=0.01, width=0.03, p_CG=np.zeros(3), X_WG=X_WG, X_WG_grasp=X_WG)
+    return BestPose(PlanStatus.FOUND, pose, 0, PLANNER_S, 0.002, 0.002)
+
+
+class FakeTruth:
+    def __init__(self):
+        self.in_bin = 3
+
+    def part_in_gripper(self):
+        return "part_00"
+
+    def parts_in_bin(self):
+        return self.in_bin
+
+    def X_GO(self, part):
+        return np.eye(4)
+
+    def X_WO(self, part):
+        X = np.eye(4)
+        x, y = LAYOUT.drop_bin_center_xy
+        X[:3, 3] = [x, y, 0.03]
+        return X
+
+
+@dataclass
+class FakeCell:
+    """Executes the supervisor's outputs ideally."""
+
+    empty_grasps: int = 0  # the first attempts close on nothing
+
+    def __post_init__(self):
+        self.q = np.array(SupervisorConfig().home_q)
+        self.sent_t = 0.0
+        self.seq = -1
+        self.close = False
+        self.close_t = -1.0
+        self.kinect_seq = 0
+        self.acq_req = 0
+        self.acq_t = math.inf
+        self.plan_req = 0
+        self.plan = BestPose(PlanStatus.NOT_REQUESTED, None, 0, 0.0, 0.0, 0.0)
+        self.attempt = 0
+
+    def inputs(self, t: float, s: SupervisorState, truth) -> SupervisorInputs:
+        if s.target is not None and s.target.seq != self.seq:
+            self.seq, self.sent_t = s.target.seq, t
+        reached = t - self.sent_t >= MOVE_TIME
+        if s.target is not None and reached:
+            self.q = s.target.q.copy()
+        otg = replace(OtgState.hold(self.q), seq_accepted=self.seq, seq_seen=self.seq,
+                      reached=reached, status=OtgStatus.REACHED if reached else
+                      OtgStatus.MOVING)
+        if s.gripper_close != self.close:
+            self.close, self.close_t = s.gripper_close, t
+            if s.gripper_close:
+                self.attempt += 1
+        if t - self.close_t < 0.05:
+            grip = GripperState.CLOSING if self.close else GripperState.OPENING
+        elif self.close:
+            grip = (GripperState.CLOSED_EMPTY if self.attempt <= self.empty_grasps
+                    else GripperState.CLOSED_ON_OBJECT)
+        else:
+            grip = GripperState.OPEN
+        if s.acquire_request != self.acq_req:
+            self.acq_req, self.acq_t = s.acquire_request, t
+        if t - self.acq_t >= 0.1:
+            self.kinect_seq, self.acq_t = self.kinect_seq + 1, math.inf
+        if s.plan_request != self.plan_req:
+            self.plan_req = s.plan_request
+            self.plan = replace(_pose(), request_seq=s.plan_request)
+        return SupervisorInputs(t=t, q=self.q.copy(), otg=otg, gripper=grip,
+                                kinect_seq=self.kinect_seq, plan=self.plan,
+                                estimate=EstimateInfo(), f_S=np.zeros(3),
+                                arm_in_view=arm_in_view(self.q), truth=truth)
+
+
+def _run(cfg: SupervisorConfig, cell: FakeCell, t_end: float = 30.0):
+    x, y = LAYOUT.drop_bin_center_xy
+    logic = CycleLogic(cfg, Targets(np.eye(4), np.array([x, y, 0.13])))
+    s, truth, t = SupervisorState(), FakeTruth(), 0.0
+    while t < t_end and s.end is EndReason.RUNNING:
+        s = logic.step(s, cell.inputs(t, s, truth))
+        t += DT
+    return s
+
+
+def test_unknown_mode_cycles_in_paper_order_with_vision_hidden():
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=2), FakeCell())
+    assert s.end is EndReason.CYCLES_DONE
+    assert [c.success for c in s.records] == [True, True]
+    robot = [p.name for p in s.records[1].phases if p.resource == "robot"]
+    order = ["approach", "grasp", "depart", "transfer", "place", "release", "retreat"]
+    assert [p for p in robot if p in order] == order
+    # the second pose was planned while the first part was carried: no dead time
+    assert s.records[1].dead_time_s == pytest.approx(0.0, abs=DT)
+    # the first approach cannot start before the first image and plan exist
+    first = next(p for p in s.records[0].phases if p.name == "approach")
+    assert first.t_start >= 0.1 + PLANNER_S
+    vision = [p for p in s.records[1].phases if p.resource == "vision"]
+    assert [p.name for p in vision][:2] == ["acquire", "plan"]
+    assert vision[1].duration >= PLANNER_S - 1e-9  # the planner's time is not free
+    for c in s.records:
+        assert c.destination == "drop_bin" and c.planner_ms == pytest.approx(1e3 * PLANNER_S)
+
+
+def test_empty_grasp_is_retried_at_once_and_logged():
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1),
+             FakeCell(empty_grasps=1))
+    assert s.end is EndReason.CYCLES_DONE
+    assert [c.failure for c in s.records] == ["empty_grasp", ""]
+    assert s.records[1].retries == 1 and s.records[1].success
+
+
+def test_too_many_failures_end_with_no_valid_pose():
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1, max_retries=1),
+             FakeCell(empty_grasps=10))
+    assert s.end is EndReason.NO_VALID_POSE
+    assert len(s.records) == 2 and not any(c.success for c in s.records)
+
+
+def test_home_pose_is_out_of_view_and_pick_pose_in_view():
+    assert not arm_in_view(np.array(SupervisorConfig().home_q))
+    from systems.motion.ik import solve_ik_gripper
+    from systems.motion.primitives import gripper_pose
+
+    res = solve_ik_gripper(gripper_pose((0.38, 0.0, 0.06), 0.0),
+                           np.array(SupervisorConfig().home_q))
+    assert res.ok and arm_in_view(res.q)
+    assert fk_gripper(res.q)[2, 3] == pytest.approx(0.06)
+
+
+@pytest.mark.parametrize("field,value", [("mode", "fast"), ("grasp", "side"),
+                                         ("max_cycles", 0), ("grasp_timeout", -1.0)])
+def test_bad_config_names_the_field(field, value):
+    with pytest.raises(SupervisorConfigError, match=field):
+        SupervisorConfig(**{field: value})
