@@ -285,3 +285,24 @@ def drop_unrenderable_meshes(scene_graph: SceneGraph, source_id) -> list[str]:
             scene_graph.RemoveRole(source_id, gid, Role.kPerception)
             dropped.append(str(path))
     return sorted(set(dropped))
+
+
+def main(argv=None) -> int:
+    """``python -m diagrams.kinect [--scene minimal|cell] [--runs N]``: prints the timing of
+    one depth frame through the chain (see :func:`time_depth_frame`) as JSON."""
+    import argparse
+    import json
+
+    parser = argparse.ArgumentParser(prog="python -m diagrams.kinect", description=main.__doc__)
+    parser.add_argument("--scene", choices=("minimal", "cell"), default="cell")
+    parser.add_argument("--runs", type=int, default=5)
+    args = parser.parse_args(argv)
+    if args.runs < 1:
+        parser.error(f"--runs must be >= 1, got {args.runs}")
+    scene = cell_scene if args.scene == "cell" else add_minimal_scene
+    print(json.dumps({"scene": args.scene, **time_depth_frame(scene, n_runs=args.runs)}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

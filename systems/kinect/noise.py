@@ -63,7 +63,9 @@ class KinectNoise(LeafSystem):
     State (discrete): [frame counter, bias, scale].  A periodic update at ``rate_hz``
     advances the counter and the drift; it does not read the image, so the renderer only
     runs when someone evaluates the output.  Frame k's noise is drawn from
-    ``Generator(PCG64([random_seed, k, 0]))``, so a reset reproduces every frame.
+    ``Generator(PCG64([random_seed, k, 0]))`` (which also seeds OpenCV's Gaussian image
+    generator), the drift's random walk from ``PCG64([random_seed, k, 1])``, so a reset
+    reproduces every frame.
 
     Args:
         intrinsics: the depth camera intrinsics (image size, focal length [px]).
