@@ -67,6 +67,18 @@ def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
     return labels == labels[r, c]
 
 
+def _depth_edges(D: np.ndarray, jump: float) -> np.ndarray:
+    """Pixels with a 4-neighbour more than ``jump`` [m] nearer or farther."""
+    edges = np.zeros(D.shape, dtype=bool)
+    dx = np.abs(D[:, 1:] - D[:, :-1]) > jump
+    dy = np.abs(D[1:, :] - D[:-1, :]) > jump
+    edges[:, 1:] |= dx
+    edges[:, :-1] |= dx
+    edges[1:, :] |= dy
+    edges[:-1, :] |= dy
+    return edges
+
+
 def _quantile(values: np.ndarray, q: float) -> float:
     """The q-quantile (0..1) by selection: cheaper than np.percentile on small arrays."""
     i = min(int(q * (len(values) - 1) + 0.5), len(values) - 1)
@@ -152,8 +164,9 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     if step <= p.depth_tolerance:
         return Evaluation(Verdict.FLAT)
     thr = 0.5 * (z0 + z_s)
-    if outer:  # the object's level: +- half the step (excludes taller neighbours)
-        structure = valid & (D < thr) & (D > z0 - 0.5 * step)
+    if outer:  # the object's level: +- half the step (excludes taller neighbours), cut
+        # at depth jumps so that touching parts at other heights are not merged with it
+        structure = valid & (D < thr) & (D > z0 - 0.5 * step) & ~_depth_edges(D, p.edge_jump)
     else:
         structure = D > thr
     comp = _component_at(structure, vi - v0, ui - u0)
@@ -228,10 +241,10 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         strip = np.abs(yg) <= g.jaw_size[1] / 2.0
     sel = comp & strip
     if not sel.any():
-        return Evaluation(Verdict.FLAT, phi=phi)
+        return Evaluation(patch=patch_dbg, verdict=Verdict.FLAT, phi=phi)
     a, b = float(xg[sel].min()), float(xg[sel].max())
     if outer and b - a + px > g.opening_max:
-        return Evaluation(Verdict.TOO_WIDE, phi=phi)
+        return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_WIDE, phi=phi)
     shift(0.5 * (a + b))  # provisional centring on the structure (along G_x)
 
     if outer:
@@ -246,39 +259,39 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
 
     d_a = approach()
     if d_a is None:
-        return Evaluation(Verdict.NO_DATA, phi=phi)
+        return Evaluation(patch=patch_dbg, verdict=Verdict.NO_DATA, phi=phi)
     if d_a <= p.epsilon_p:
-        return Evaluation(Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
+        return Evaluation(patch=patch_dbg, verdict=Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
     d = min(d_a, d_max)
     above = valid & (D < z_ref + d - p.depth_tolerance)  # what the jaw tips would hit
     if outer:
         band = above & strip & (np.abs(xg) < lo)
         if not band.any():
-            return Evaluation(Verdict.FLAT, phi=phi, d_a=d_a)
+            return Evaluation(patch=patch_dbg, verdict=Verdict.FLAT, phi=phi, d_a=d_a)
         a, b = float(xg[band].min()), float(xg[band].max())
         conn = _component_at(above, vi - v0, ui - u0)
         held = band if conn is None else band & conn
         if not held.any() or xg[held].min() > a + px or xg[held].max() < b - px:
-            return Evaluation(Verdict.SWEEP_BLOCKED, phi=phi, d_a=d_a)
+            return Evaluation(patch=patch_dbg, verdict=Verdict.SWEEP_BLOCKED, phi=phi, d_a=d_a)
         width = b - a + px
         if width < g.opening_min:
-            return Evaluation(Verdict.TOO_NARROW, phi=phi, d_a=d_a)
+            return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a)
     else:
         reach = g.opening_max / 2.0 + jaw_x
         right = above & strip & (xg > lo) & (xg <= reach)
         left = above & strip & (xg < -lo) & (xg >= -reach)
         if not right.any() or not left.any():
-            return Evaluation(Verdict.TOO_WIDE, phi=phi, d_a=d_a)
+            return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_WIDE, phi=phi, d_a=d_a)
         a, b = float(xg[left].max()), float(xg[right].min())
         width = b - a - px
         if width < g.opening_min + 2.0 * jaw_x:
-            return Evaluation(Verdict.TOO_NARROW, phi=phi, d_a=d_a)
+            return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a)
     shift(0.5 * (a + b))  # centre between the contacts: both jaws touch together
     d_a = approach()
     if d_a is None:
-        return Evaluation(Verdict.NO_DATA, phi=phi)
+        return Evaluation(patch=patch_dbg, verdict=Verdict.NO_DATA, phi=phi)
     if d_a <= p.epsilon_p:
-        return Evaluation(Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
+        return Evaluation(patch=patch_dbg, verdict=Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
     d = min(d, d_a)
 
     # Palm: its bottom is jaw_z above the tips; keep palm_clearance above every obstacle.
@@ -287,9 +300,10 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         d_palm = float(D[palm].min()) - p.palm_clearance - z_ref + jaw_z
         if d_palm < d:
             if d_palm <= p.epsilon_p:
-                return Evaluation(Verdict.PALM_COLLISION, phi=phi, d_a=d_a)
+                return Evaluation(patch=patch_dbg, verdict=Verdict.PALM_COLLISION, phi=phi, d_a=d_a)
             d = d_palm
     u_ref = xc * intr.fx / z_ref + intr.cx
     v_ref = yc * intr.fy / z_ref + intr.cy
-    return Evaluation(Verdict.ACCEPTED, phi=phi, d_a=d_a, approach_depth=d, width=width,
-                      p_CG=np.array([xc, yc, z_ref]), u=u_ref, v=v_ref, patch=patch_dbg)
+    return Evaluation(patch=patch_dbg, verdict=Verdict.ACCEPTED, phi=phi, d_a=d_a,
+                      approach_depth=d, width=width, p_CG=np.array([xc, yc, z_ref]),
+                      u=u_ref, v=v_ref)

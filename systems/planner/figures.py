@@ -60,8 +60,6 @@ def figure2(depth: np.ndarray, result: PlanResult, gripper: GripperSpec,
         extent = (dbg.origin[0] - 0.5, dbg.origin[0] + w * k - 0.5,
                   dbg.origin[1] + h * k - 0.5, dbg.origin[1] - 0.5)
         axes[1].imshow(dbg.correlation, cmap="gray", extent=extent, interpolation="nearest")
-        axes[1].set_xlim(-0.5, depth.shape[1] - 0.5)
-        axes[1].set_ylim(depth.shape[0] - 0.5, -0.5)
         u0, v0, u1, v1 = dbg.roi
         axes[1].add_patch(plt.Rectangle((u0 - 0.5, v0 - 0.5), u1 - u0, v1 - v0, fill=False,
                                         ec="tab:blue", lw=0.8))
@@ -84,6 +82,12 @@ def figure2(depth: np.ndarray, result: PlanResult, gripper: GripperSpec,
         axes[3].plot(b.u, b.v, "+", color="lime", ms=8)
         axes[3].set_title(f"(d) phi = {math.degrees(b.phi):.1f} deg, d_a = {b.d_a * 1e3:.0f} mm",
                           fontsize=9)
+    if dbg is not None and dbg.correlation.size:  # zoom on the correlated region
+        k = dbg.downsample
+        h, w = dbg.correlation.shape
+        for ax in axes:
+            ax.set_xlim(dbg.origin[0] - 0.5, dbg.origin[0] + w * k - 0.5)
+            ax.set_ylim(dbg.origin[1] + h * k - 0.5, dbg.origin[1] - 0.5)
     fig.suptitle(f"{result.status.value}: {result.total_s * 1e3:.1f} ms "
                  f"(correlation {result.correlation_s * 1e3:.1f}, "
                  f"evaluation {result.evaluation_s * 1e3:.1f})", fontsize=10)

@@ -121,6 +121,7 @@ class PlannerParams:
     ransac_inlier_px: float = 1.0  # (assumed) inlier distance to the line [skeleton px]
     palm_clearance: float = 0.005  # (assumed) free space kept under the palm [m]
     depth_tolerance: float = 0.004  # (assumed) depth noise margin (~Kinect step at 1.09 m) [m]
+    edge_jump: float = 0.008  # (assumed) depth jump between pixels that separates parts [m]
     min_valid_fraction: float = 0.3  # (assumed) valid pixels needed in a footprint [-]
     roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
     keep_debug: bool = False  # keep C, kernel and patches in the result
@@ -133,7 +134,7 @@ class PlannerParams:
             raise PlannerTypeError(f"mode must be a GraspMode or 'outer'/'inner', "
                                    f"got {self.mode!r}")
         for name in ("epsilon_p", "min_score", "suppression_radius", "palm_clearance",
-                     "depth_tolerance"):
+                     "depth_tolerance", "edge_jump"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
                 raise PlannerInputError(f"{name} must be a finite number >= 0 [m], got {value!r}")
