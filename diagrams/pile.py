@@ -51,12 +51,18 @@ def compose_parts(
 ) -> list[str]:
     """Seeded list of ``n_parts`` part names for ``pile_type`` (piston_rods: all rods;
     the others: uniform choice among the parts of the type's categories, in name order)."""
+    pool = part_pool(pile_type, specs)
+    return [pool[i] for i in rng.integers(len(pool), size=n_parts)]
+
+
+def part_pool(pile_type: str, specs: dict[str, PartSpec]) -> list[str]:
+    """The sorted names of the parts a pile of ``pile_type`` draws from."""
     if pile_type not in PILE_CATEGORIES:
         raise PileError(f"pile.pile_type must be one of {PILE_TYPES}, got {pile_type!r}")
     pool = sorted(n for n, s in specs.items() if s.category in PILE_CATEGORIES[pile_type])
     if not pool:
-        raise PileError(f"pile type {pile_type!r} has no parts to choose from")
-    return [pool[i] for i in rng.integers(len(pool), size=n_parts)]
+        raise PileError(f"pile.pile_type {pile_type!r} has no parts to choose from")
+    return pool
 
 
 @dataclass

@@ -1,0 +1,14 @@
+# The paper's bin-picking experiment (Sec. IV-B): a bin of piston rods (Fig. 8a), picked
+# with inner grasps, grasp pose estimated from inertial parameters, placed in the feeder.
+name: default
+random_seed: 0          # seeds every random source (pile, sensor noise, ...)
+mode: known             # known object: inertial pose estimation and feeder placement
+grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
+known_part: piston_rod  # reference features f_Q from its geometry ("CAD data")
+cycles: 10              # pick-and-place cycles [-]
+pile:
+  pile_type: piston_rods  # (a) identical metal parts
+  n_parts: 8              # parts dropped into the bin [-]
+  drop_height: 0.02       # gap below each dropped part [m]
+  settle_time_budget: 8.0 # simulated settling time allowed [s]
+  speed_threshold: 0.001  # settled when every part is slower [m/s]
