@@ -99,6 +99,7 @@ class SettleReport:
     max_speed: float  # the fastest part's speed bound at the end [m/s]
     slowest_to_settle: str  # instance name of the fastest part at the end
     wall_time: float  # [s]
+    diverged: bool = False  # the simulation produced non-finite values
 
     @property
     def real_time_factor(self) -> float:
@@ -109,11 +110,15 @@ class PileNotSettled(RuntimeError):
     """The pile did not come to rest within its time budget; ``.report`` has the numbers."""
 
     def __init__(self, config: PileConfig, report: SettleReport):
+        what = (
+            f"the simulation diverged at t = {report.sim_time:.2f} s"
+            if report.diverged
+            else f"max part speed {report.max_speed:.3g} m/s ({report.slowest_to_settle}) > "
+            f"speed_threshold {config.speed_threshold} m/s"
+        )
         super().__init__(
             f"pile {config.pile_type!r} (n_parts={config.n_parts}, seed={config.random_seed}) "
-            f"did not settle within settle_time_budget={config.settle_time_budget} s: max part "
-            f"speed {report.max_speed:.3g} m/s ({report.slowest_to_settle}) > speed_threshold "
-            f"{config.speed_threshold} m/s"
+            f"did not settle within settle_time_budget={config.settle_time_budget} s: {what}"
         )
         self.report = report
 
@@ -190,9 +195,14 @@ def settle(
     simulator.Initialize()
     start = time.perf_counter()
     below, speeds, t = 0, np.zeros(len(bodies)), 0.0
+    diverged = False
     while t < config.settle_time_budget - 1e-9:
         t = min(t + config.check_period, config.settle_time_budget)
-        simulator.AdvanceTo(t)
+        try:
+            simulator.AdvanceTo(t)
+        except RuntimeError:  # non-finite state: report instead of raising inside the loop
+            diverged, speeds[:] = True, np.inf
+            break
         for k, body in enumerate(bodies):
             V = plant.EvalBodySpatialVelocityInWorld(plant_context, body)
             # Bound on the speed of any point of the part: |v_Bo| + |w| r (Bo at O).
@@ -203,10 +213,10 @@ def settle(
         if below >= 2:  # two consecutive checks: not a momentary apex of a bounce
             break
     wall = time.perf_counter() - start
-    X_WO = [plant.EvalBodyPoseInWorld(plant_context, b) for b in bodies]
+    X_WO = [] if diverged else [plant.EvalBodyPoseInWorld(plant_context, b) for b in bodies]
     k = int(np.argmax(speeds))
     names = [plant.GetModelInstanceName(m) for m in instances]
-    report = SettleReport(below >= 2, t, float(speeds.max()), names[k], wall)
+    report = SettleReport(below >= 2, t, float(speeds.max()), names[k], wall, diverged)
     return X_WO, report
 
 

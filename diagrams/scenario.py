@@ -2,8 +2,10 @@
 
 ``load_scenario("default")`` reads ``models/scenarios/default.yaml`` (a path works too).
 Every field is commented with its units.  ``random_seed`` at the top level seeds every
-random source: the pile uses it directly, other components take
-``scenario.seed_for("kinect")`` etc. (stable, distinct per name).
+random source: the pile uses it directly; every other sub-config with a ``random_seed``
+field gets ``scenario.seed_for(<field name>)`` (stable, distinct per name).  Setting a
+sub-config's ``random_seed`` in the YAML is an error.  ``cell_options(scenario)`` gives
+the ``diagrams.station.CellOptions`` of the cell.
 
 Adding a sub-config (planner, kinect, estimator, ...): define a dataclass with defaults
 (no postponed annotations: ``yaml_load_typed`` needs real types) and add one line
@@ -24,6 +26,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_load_typed
 
+from diagrams.kinect import KinectConfig
 from diagrams.pile import PileConfig, PileError, available_specs, part_pool
 from models.bins import bin_interior_bounds
 from models.bins.placement import BinFitError, check_part_fits_bin
@@ -52,6 +55,7 @@ class Scenario:
     cycles: int = 10  # pick-and-place cycles to run [-], >= 1
     user_parts_dir: str = ""  # directory of user parts ("" = none); relative to the YAML
     pile: PileConfig = field(default_factory=PileConfig)  # the pile in the bin
+    kinect: KinectConfig = field(default_factory=KinectConfig)  # depth sensor chain
 
     def seed_for(self, component: str) -> int:
         """A stable seed for one component, derived from ``random_seed``."""
@@ -96,8 +100,23 @@ def check_keys_and_types(raw, schema, where: str, path: str = "") -> None:
             )
 
 
+def seed_sub_configs(s: Scenario) -> None:
+    """pile.random_seed = random_seed; other sub-configs: seed_for(their field name)."""
+    for f in dataclasses.fields(s):
+        sub = getattr(s, f.name)
+        if dataclasses.is_dataclass(sub) and hasattr(sub, "random_seed"):
+            sub.random_seed = s.random_seed if f.name == "pile" else s.seed_for(f.name)
+
+
 def validate_scenario(s: Scenario, where: str = "scenario") -> None:
     """Value checks beyond types (including that every pile part fits the bin)."""
+    for f in dataclasses.fields(s):
+        sub = getattr(s, f.name)
+        if f.name != "pile" and dataclasses.is_dataclass(sub) and hasattr(sub, "validate"):
+            try:
+                sub.validate()
+            except ValueError as e:
+                raise ScenarioError(f"{where}: {f.name}: {e}") from e
     if s.mode not in MODES:
         raise ScenarioError(f"{where}: mode must be one of {MODES}, got {s.mode!r}")
     if s.grasp not in GRASPS:
@@ -128,15 +147,16 @@ def load_scenario_text(text: str, where: str = "<string>", base_dir: Path | None
         raise ScenarioError(f"{where}: expected valid YAML ({e})") from e
     raw = {} if raw is None else raw
     check_keys_and_types(raw, Scenario, where)
-    if isinstance(raw.get("pile"), dict) and "random_seed" in raw["pile"]:
-        raise ScenarioError(
-            f"{where}: pile.random_seed is set from the top-level random_seed; remove it"
-        )
+    for key, value in raw.items():
+        if isinstance(value, dict) and "random_seed" in value:
+            raise ScenarioError(
+                f"{where}: {key}.random_seed is set from the top-level random_seed; remove it"
+            )
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except Exception as e:  # noqa: BLE001 -- pydrake raises RuntimeError/ValueError
         raise ScenarioError(f"{where}: {e}") from e
-    scenario.pile.random_seed = scenario.random_seed
+    seed_sub_configs(scenario)
     if scenario.user_parts_dir and base_dir is not None:
         p = Path(scenario.user_parts_dir)
         scenario.user_parts_dir = str(p if p.is_absolute() else (base_dir / p).resolve())
@@ -161,6 +181,21 @@ def load_scenario(name_or_path="default") -> Scenario:
     """Load ``models/scenarios/<name>.yaml`` or a YAML path (see the module docstring)."""
     path = scenario_path(name_or_path)
     return load_scenario_text(path.read_text(), str(path), path.parent)
+
+
+def cell_options(s: Scenario):
+    """The ``diagrams.station.CellOptions`` of a scenario (the cell's builder input)."""
+    from diagrams.station import CellOptions  # lazy: the station imports the whole cell
+
+    return CellOptions(
+        pile=dataclasses.replace(s.pile),
+        mode=s.mode,
+        cycles=s.cycles,
+        user_parts_dir=s.user_parts_dir or None,
+        kinect=dataclasses.replace(s.kinect),
+        estimation=s.mode == "known",
+        random_seed=s.random_seed,
+    )
 
 
 def available_scenarios() -> list[str]:

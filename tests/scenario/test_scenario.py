@@ -63,12 +63,27 @@ def test_random_seed_seeds_the_pile_and_derives_component_seeds():
         ("pile: 3", r"pile must be a mapping"),
         ("pile: {random_seed: 3}", r"pile\.random_seed is set from the top-level random_seed"),
         ("mode: [known", r"expected valid YAML"),
+        ("kinect: {noise: {axiall: true}}", r"unknown key 'kinect\.noise\.axiall'"),
+        ("kinect: {n_average: many}", r"kinect\.n_average must be of type int"),
+        ("kinect: {n_average: 0}", r"kinect: .*n_average"),
+        ("kinect: {random_seed: 1}", r"kinect\.random_seed is set from the top-level"),
         ("- 1\n- 2", r"must be a mapping"),
     ],
 )
 def test_bad_values_name_the_field(text, pattern):
     with pytest.raises(ScenarioError, match=pattern):
         load_scenario_text(text, "test.yaml")
+
+
+def test_cell_options_mirror_the_scenario():
+    from diagrams.scenario import cell_options
+
+    s = load_scenario("unknown_objects")
+    options = cell_options(s)
+    assert options.pile == s.pile and options.kinect == s.kinect
+    assert (options.mode, options.cycles, options.estimation) == ("unknown", s.cycles, False)
+    assert options.random_seed == s.random_seed and options.user_parts_dir is None
+    options.validate()
 
 
 def test_missing_scenario_and_file():
