@@ -56,7 +56,7 @@ class KinectNoiseConfig:
     sigma_z_ref: float = 0.4  # reference depth of the quadratic term [m]
     sigma_grazing: float = 0.0001  # grazing term coefficient [m^1.5]
     lateral_sigma_px: float = KINECT.lateral_edge_noise_px  # lateral jitter at edges [px]
-    edge_jump: float = 0.01  # depth jump between neighbours that makes an edge [m]
+    edge_jump: float = 0.01  # second difference of depth that marks a discontinuity [m]
     edge_band_px: int = 2  # half-width of the band around depth edges [px]
     edge_dropout_probability: float = 0.15  # speckle dropout probability in the band [-]
     grazing_angle_start: float = 70.0 * DEG  # dropout probability 0 below this [rad]

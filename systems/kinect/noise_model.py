@@ -103,16 +103,18 @@ def incidence_angle(z: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarray:
 
 
 def depth_edges(z: np.ndarray, jump: float, band_px: int = 0) -> np.ndarray:
-    """Pixels within ``band_px`` of a depth edge: a jump of more than ``jump`` [m] between
-    neighbouring pixels, or between a valid and an invalid (NaN) pixel."""
-    k = 2 * int(band_px) + 1
-    big = np.float32(1e3)
-    kernel = cv2.getStructuringElement(cv2.MORPH_CROSS if k == 1 else cv2.MORPH_RECT,
-                                       (k + 2, k + 2) if k > 1 else (3, 3))
-    zb = _nan_to(z, big)
-    hi = cv2.dilate(zb, kernel)
-    lo = cv2.erode(zb, kernel)
-    return (hi - lo) > np.float32(jump)
+    """Pixels within ``band_px`` of a depth discontinuity: a second difference of the depth
+    along u or v above ``jump`` [m] (a step of height h gives h at the pixels on both sides
+    of it; a plane, however steep, gives ~0), or a valid pixel next to an invalid one."""
+    zb = _nan_to(z, np.float32(1e3))
+    k = np.array([[1.0, -2.0, 1.0]], dtype=np.float32)
+    d2u = cv2.filter2D(zb, cv2.CV_32F, k, borderType=cv2.BORDER_REPLICATE)
+    d2v = cv2.filter2D(zb, cv2.CV_32F, k.T, borderType=cv2.BORDER_REPLICATE)
+    edge = (np.maximum(np.abs(d2u), np.abs(d2v)) > np.float32(jump)).view(np.uint8)
+    if band_px > 0:
+        size = 2 * int(band_px) + 1
+        edge = cv2.dilate(edge, np.ones((size, size), np.uint8))
+    return edge.view(bool)
 
 
 def ir_shadow_mask(z: np.ndarray, intrinsics: CameraIntrinsics, baseline: float) -> np.ndarray:
@@ -167,8 +169,9 @@ def kinect_frame(z_ideal: np.ndarray, intrinsics: CameraIntrinsics, cfg: KinectN
         raise KinectValueError(f"depth must be {intrinsics.height} x {intrinsics.width} px, "
                                f"got {z.shape}")
     gauss = standard_normal_image(rng, z.shape)
-    band = depth_edges(z, cfg.edge_jump, cfg.edge_band_px) if (cfg.lateral or cfg.dropouts) \
-        else None
+    edges = depth_edges(z, cfg.edge_jump)
+    size = 2 * cfg.edge_band_px + 1
+    band = cv2.dilate(edges.view(np.uint8), np.ones((size, size), np.uint8)).view(bool)
     out = z.copy()
     if cfg.shadows:
         out[ir_shadow_mask(z, intrinsics, cfg.baseline)] = np.nan
@@ -180,10 +183,11 @@ def kinect_frame(z_ideal: np.ndarray, intrinsics: CameraIntrinsics, cfg: KinectN
     steep = theta = None
     if cfg.axial or cfg.dropouts:
         # Only steep pixels need the angle: below GRAZING_NEGLIGIBLE the grazing term of
-        # sigma_z is < 0.1 mm and no dropout occurs.
+        # sigma_z is < 0.1 mm and no dropout occurs.  At a discontinuity the normal from
+        # central differences is meaningless: edge pixels are not steep surfaces.
         c = incidence_cosine(z, intrinsics)
-        steep = np.nonzero(c < np.float32(math.cos(min(GRAZING_NEGLIGIBLE,
-                                                        cfg.grazing_angle_start))))
+        steep = np.nonzero((c < np.float32(math.cos(min(GRAZING_NEGLIGIBLE,
+                                                         cfg.grazing_angle_start)))) & ~edges)
         theta = np.arccos(np.clip(c[steep], 0.0, 1.0))
     if cfg.axial:
         out += _gaussian_sigma(out, steep, theta, intrinsics.fx, cfg) * gauss

@@ -136,3 +136,32 @@ def test_obj_without_normals_is_left_out_of_the_depth_image(tmp_path):
     (ub, vb, _), (un, vn, zn) = uv
     assert np.isnan(depth[round(vb), round(ub)])  # nothing else in this scene
     assert depth[round(vn), round(un)] == pytest.approx(zn, abs=1e-4)
+
+
+def test_a_reset_reproduces_the_acquisition_and_the_seed_changes_it():
+    def acquire(seed: int, repeats: int = 1):
+        from diagrams.kinect import add_minimal_scene
+
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
+        add_minimal_scene(plant)
+        plant.Finalize()
+        chain = add_kinect(builder, plant, scene_graph, KinectConfig(random_seed=seed))
+        trigger = builder.AddSystem(ConstantVectorSource([1.0]))
+        builder.Connect(trigger.get_output_port(), chain.acquire)
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        images = []
+        for _ in range(repeats):
+            simulator.get_mutable_context().SetTimeStateAndParametersFrom(
+                diagram.CreateDefaultContext())
+            simulator.Initialize()
+            simulator.AdvanceTo(0.15)
+            cctx = chain.correction.GetMyContextFromRoot(simulator.get_context())
+            images.append(np.array(chain.depth_corrected.Eval(cctx).data))
+        return images
+
+    first, again = acquire(4, repeats=2)
+    np.testing.assert_array_equal(first, again)
+    (other,) = acquire(5)
+    assert not np.array_equal(first, other, equal_nan=True)

@@ -176,3 +176,20 @@ def test_sigma_on_the_rendered_bin_floor_with_every_effect(rendered):
     error = frame[floor] - rendered.ideal[floor]
     assert np.isfinite(error).all()
     assert np.std(error) == pytest.approx(axial_sigma(Z_FLOOR, 0.0, cfg), rel=0.2)
+
+
+def test_speckle_dropouts_only_near_edges(rendered):
+    """Within edge_band_px of a depth edge a pixel drops with edge_dropout_probability;
+    a flat surface away from edges keeps every pixel."""
+    from systems.kinect.noise_model import depth_edges
+
+    cfg = replace(OFF, dropouts=True)
+    edges = depth_edges(rendered.ideal, cfg.edge_jump)
+    band = depth_edges(rendered.ideal, cfg.edge_jump, cfg.edge_band_px)
+    steep = incidence_angle(rendered.ideal, K) > cfg.grazing_angle_start  # real grazing
+    band &= np.isfinite(rendered.ideal) & (edges | ~steep)
+    drops = np.mean([np.isnan(kinect_frame(rendered.ideal, K, cfg, frame_rng(8, f))[band])
+                     .mean() for f in range(5)])
+    assert drops == pytest.approx(cfg.edge_dropout_probability, abs=0.03)
+    out = kinect_frame(rendered.ideal, K, cfg, frame_rng(8, 0))
+    assert np.isfinite(out[~band & ~steep & np.isfinite(rendered.ideal)]).all()
