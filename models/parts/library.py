@@ -27,6 +27,7 @@ class PartDesign:
     material: str  # key of models.specs.DENSITY
     mass_solids: tuple[Solid, ...]
     collision_solids: tuple[Solid, ...]
+    visual_obj: bool = False  # visual = an OBJ mesh of the mass model (true round rings)
 
 
 def _plain(name, category, material, *solids) -> PartDesign:
@@ -56,7 +57,7 @@ def piston_rod_design(spec: PistonRodSpec = PISTON_ROD) -> PartDesign:
         *ring_segments(spec.small_end_bore / 2, r, t, (D, 0.0, 0.0), n=RING_SEGMENTS_SMALL),
         shank,
     )
-    return PartDesign("piston_rod", "piston_rod", "steel", mass, collision)
+    return PartDesign("piston_rod", "piston_rod", "steel", mass, collision, visual_obj=True)
 
 
 def unknown_designs() -> list[PartDesign]:
@@ -88,6 +89,7 @@ def unknown_designs() -> list[PartDesign]:
             "nut_steel", "metal", "steel",
             _annulus(nut_in, nut_out, nut_t),
             tuple(ring_segments(nut_in, nut_out, nut_t, n=8)),
+            visual_obj=True,
         ),
         _plain("plate_aluminium", "metal", "aluminium", Solid("box", (0.060, 0.040, 0.006))),
         # Stepped short shaft along z.
@@ -103,6 +105,7 @@ def unknown_designs() -> list[PartDesign]:
             "ring_abs", "plastic", "abs",
             _annulus(ring_in, ring_out, ring_t),
             tuple(ring_segments(ring_in, ring_out, ring_t, n=12)),
+            visual_obj=True,
         ),
         _plain("cylinder_beech", "wood", "beech", Solid("cylinder", (0.015, 0.040))),
         _plain("block_beech", "wood", "beech", Solid("box", (0.040, 0.040, 0.040))),

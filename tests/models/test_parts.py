@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.geometry import Box, Cylinder, QueryObject
+from pydrake.geometry import Box, Cylinder, Mesh, QueryObject
 from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
@@ -14,9 +14,10 @@ from pydrake.multibody.tree import CalcSpatialInertia, SpatialInertia
 from pydrake.systems.framework import DiagramBuilder
 
 from models.parts import PART_LIBRARY, PartFileError, load_user_parts
-from models.parts.generate import part_sdf
+from models.parts.generate import obj_path, part_obj, part_sdf, visual_mesh
 from models.parts.inertia import GeometryError, Solid, composite_mass_properties
 from models.parts.library import all_designs
+from models.parts.mesh import signed_volume
 from models.specs import DENSITY, GRIPPER, PISTON_ROD
 
 ROD = PART_LIBRARY["piston_rod"]
@@ -209,3 +210,16 @@ def test_user_part_errors_name_the_file(tmp_path):
     (tmp_path / "broken.sdf").write_text(BOX_SDF.format(inertial="").replace("collision", "visual"))
     with pytest.raises(PartFileError, match=r"broken\.sdf.*collision geometry"):
         load_user_parts(tmp_path)
+
+
+@pytest.mark.parametrize("design", [d for d in all_designs() if d.visual_obj], ids=lambda d: d.name)
+def test_round_parts_have_round_closed_visual_meshes(design):
+    spec = PART_LIBRARY[design.name]
+    obj = obj_path(design.name)
+    assert obj.read_text() == part_obj(design)
+    V, F = visual_mesh(design)
+    # 48-gon rings: the inscribed polygon loses at most 1 - sin(2 pi/48)/(2 pi/48) = 0.29 %.
+    assert signed_volume(V, F) * spec.density == pytest.approx(spec.mass, rel=3e-3)
+    M = CalcSpatialInertia(Mesh(str(obj)), spec.density)
+    assert M.get_mass() == pytest.approx(spec.mass, rel=3e-3)
+    np.testing.assert_allclose(M.get_com(), spec.p_OBcm, atol=2e-4)
