@@ -13,6 +13,9 @@ import numpy as np
 from diagrams.plant_config import PART_CONTACT
 
 
+HYDRO_RESOLUTION = 0.004  # hydroelastic mesh edge length of curved shapes [m]
+
+
 def fmt(x: float) -> str:
     """A float as short, deterministic text (15 significant digits, ``-0`` printed as ``0``)."""
     x = float(x)
@@ -87,11 +90,12 @@ def collision(name: str, kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0),
     hydroelastic with ``hydroelastic_modulus`` [Pa] if given, rigid hydroelastic if
     ``rigid_hydroelastic``, else point contact only."""
     c = PART_CONTACT
-    hydro = "<drake:rigid_hydroelastic/>" if rigid_hydroelastic else ""
+    hint = f"<drake:mesh_resolution_hint>{fmt(HYDRO_RESOLUTION)}</drake:mesh_resolution_hint>"
+    hydro = f"<drake:rigid_hydroelastic/>{hint}" if rigid_hydroelastic else ""
     if hydroelastic_modulus is not None:
         hydro = (
             "<drake:compliant_hydroelastic/><drake:hydroelastic_modulus>"
-            f"{fmt(hydroelastic_modulus)}</drake:hydroelastic_modulus>"
+            f"{fmt(hydroelastic_modulus)}</drake:hydroelastic_modulus>{hint}"
         )
     return (
         f'<collision name="{name}">{pose(xyz, rpy)}{shape(kind, dims)}'
