@@ -12,7 +12,6 @@ import numpy as np
 
 from diagrams.plant_config import PART_CONTACT
 
-
 HYDRO_RESOLUTION = 0.004  # hydroelastic mesh edge length of curved shapes [m]
 
 
