@@ -184,7 +184,9 @@ def time_depth_frame(build_scene: Callable[[MultibodyPlant, object], None] | Non
                      config: KinectConfig | None = None, n_runs: int = 5) -> dict:
     """Wall time of one depth frame through the whole chain: n_average x (render + noise),
     the NaN-aware mean and the marker correction.  ``build_scene(plant, parser)`` adds the
-    scene (default: :func:`add_minimal_scene`).  Returns medians over ``n_runs`` [ms]."""
+    scene (default: :func:`add_minimal_scene`).  Returns medians over ``n_runs`` [ms] of the
+    wall time of each stage and of the whole frame, and the process CPU time of the frame
+    (``cpu_total_ms``, less sensitive to other processes on a shared machine)."""
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 
@@ -203,9 +205,10 @@ def time_depth_frame(build_scene: Callable[[MultibodyPlant, object], None] | Non
     render = lambda: query.RenderDepthImage(  # noqa: E731
         chain.depth_camera, scene_graph.world_frame_id(), chain.X_WC_value)
     render()  # the first render sets up VTK
-    stages = {"render": [], "noise": [], "average": [], "correction": [], "total": []}
+    stages = {"render": [], "noise": [], "average": [], "correction": [], "total": [],
+              "cpu_total": []}
     for run in range(n_runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         frames, t_render, t_noise = [], 0.0, 0.0
         for k in range(config.n_average):
             t = time.perf_counter()
@@ -224,7 +227,7 @@ def time_depth_frame(build_scene: Callable[[MultibodyPlant, object], None] | Non
         chain.correction.depth_output_port().Eval(corr_ctx)
         t_corr = time.perf_counter() - t
         for key, value in zip(stages, (t_render, t_noise, t_mean, t_corr,
-                                       time.perf_counter() - t0)):
+                                       time.perf_counter() - t0, time.process_time() - c0)):
             stages[key].append(value * 1e3)
     result = {f"{k}_ms": float(np.median(v)) for k, v in stages.items()}
     result["n_average"] = config.n_average
