@@ -138,13 +138,10 @@ def time_planner(frames, intrinsics, X_WC, mode: GraspMode, roi) -> list[dict]:
     plan(frames[0], intrinsics, X_WC, GRIPPER, params)  # warm-up (imports, kernel cache)
     rows = []
     for depth in frames:
-        c0 = time.thread_time()
         r = plan(depth, intrinsics, X_WC, GRIPPER, params)
-        cpu = time.thread_time() - c0
-        wall = max(r.total_s, 1e-12)
-        # CPU time of this thread = one dedicated core; the phases split in wall proportion.
-        rows.append({"total": cpu, "correlation": cpu * r.correlation_s / wall,
-                     "evaluation": cpu * r.evaluation_s / wall, "wall": r.total_s,
+        # CPU time of the planning thread = one dedicated core (the machine is shared).
+        rows.append({"total": r.cpu_s, "correlation": r.correlation_cpu_s,
+                     "evaluation": r.evaluation_cpu_s, "wall": r.total_s,
                      "found": r.best is not None,
                      "hypotheses": len(r.hypotheses),
                      "X_WG": r.best.X_WG.GetAsMatrix4().tolist() if r.best else None,
@@ -220,7 +217,12 @@ def main(argv=None) -> int:
             seed = args.random_seed + 100 * p_index + s
             make = synthetic_frames if args.synthetic else rendered_frames
             f, intrinsics, X_WC = make(pile_type, seed, args.parts, args.frames_per_pile)
-            frames += f
+            if _shows_parts(f[0], bin_roi(X_WC, intrinsics)):
+                frames += f
+            else:
+                out.setdefault("excluded_piles", []).append(
+                    {"pile_type": pile_type, "seed": seed, "frames": len(f),
+                     "reason": "no part above the bin floor in the image (parts not rendered)"})
         roi = bin_roi(X_WC, intrinsics)
         rows = time_planner(frames, intrinsics, X_WC, GraspMode.OUTER, roi)
         entry = {"outer": summarize(rows)}
@@ -261,6 +263,14 @@ def main(argv=None) -> int:
          "antipodal": [r["X_WG"] for r in ap_rows]}))
     print(json.dumps(out, indent=1))
     return 0
+
+
+def _shows_parts(depth: np.ndarray, roi) -> bool:
+    """At least 1 % of the bin's pixels 10 mm or more above its floor level."""
+    u0, v0, u1, v1 = roi
+    d = depth[v0:v1, u0:u1]
+    d = d[np.isfinite(d)]
+    return d.size > 0 and float(np.mean(d < np.percentile(d, 99) - 0.010)) > 0.01
 
 
 def _antipodal_summary(a_rows, p_rows) -> dict:

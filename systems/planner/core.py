@@ -78,7 +78,7 @@ def _pose(ev, intrinsics, X_WC, score) -> GraspPose:
 def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None,
          gripper: GripperSpec = GRIPPER, params: PlannerParams | None = None) -> PlanResult:
     """Algorithm 1 on one depth image [m]; see the module docstring."""
-    t_start = time.perf_counter()
+    t_start, c_start = time.perf_counter(), time.thread_time()
     params = params or PlannerParams()
     D, msg = as_depth_array(depth)
     if D is None:
@@ -137,13 +137,18 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         valid_small = cv2.resize(valid_small.astype(np.float32), (wk, hk),
                                  interpolation=cv2.INTER_AREA) > 0.5
     mask &= valid_small
+    if params.mode is GraspMode.INNER:  # only enclosed holes (bores), not gaps between parts
+        sub = (slice(rv0 // k, -(-rv1 // k)), slice(ru0 // k, -(-ru1 // k)))
+        enclosed = np.zeros(S.shape, dtype=bool)
+        enclosed[sub] = enclosed_depth(small[sub]) > params.min_score
+        mask &= enclosed
     r_nms = max(1, int(round(params.suppression_radius / px_x)))
     disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r_nms + 1, 2 * r_nms + 1))
     is_max = (S >= cv2.dilate(S, disc)) & mask & (S > params.min_score)
     rows, cols = np.nonzero(is_max)
     order = np.argsort(-S[rows, cols], kind="stable")
     rows, cols = rows[order], cols[order]
-    t_corr = time.perf_counter()
+    t_corr, c_corr = time.perf_counter(), time.thread_time()
 
     scene = Scene(filled, valid, crop, gripper, params, radii, M_d, z_far)
     rng = np.random.default_rng(params.random_seed)
@@ -177,7 +182,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
             result.poses.append(_pose(ev, intrinsics, X_WC, score))
             if len(result.poses) >= params.max_poses:
                 break
-    t_end = time.perf_counter()
+    t_end, c_end = time.perf_counter(), time.thread_time()
     if result.poses:
         result.status = PlanStatus.FOUND
     else:
@@ -186,7 +191,26 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     result.correlation_s = t_corr - t_start
     result.evaluation_s = t_end - t_corr
     result.total_s = t_end - t_start
+    result.correlation_cpu_s = c_corr - c_start
+    result.evaluation_cpu_s = c_end - c_corr
     return result
+
+
+def enclosed_depth(depth: np.ndarray) -> np.ndarray:
+    """How far each pixel lies below the rim of an enclosed basin [m] (morphological hole
+    filling: reconstruction by erosion of the height from the region's border).  A bore
+    enclosed by its ring fills up to the ring's lowest rim point; a gap open to the border
+    of the region (floor between parts) does not fill."""
+    H = -depth.astype(np.float32)
+    marker = np.full_like(H, H.max())
+    marker[0, :], marker[-1, :], marker[:, 0], marker[:, -1] = H[0, :], H[-1, :], H[:, 0], H[:, -1]
+    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+    for i in range(2 * sum(H.shape)):
+        new = np.maximum(cv2.erode(marker, cross), H)
+        if i % 8 == 7 and np.array_equal(new, marker):
+            break
+        marker = new
+    return marker - H
 
 
 @functools.lru_cache(maxsize=64)

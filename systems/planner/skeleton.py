@@ -7,6 +7,8 @@ looks the deletion decision up in a 256-entry table (vectorised, fast on small p
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 
@@ -55,29 +57,39 @@ def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
 
 
 def fit_line_lstsq(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Total least squares line through (N, 2) points: (point, unit direction)."""
+    """Total least squares line through (N, 2) points: (point, unit direction).
+
+    Closed form: the principal axis of the 2x2 scatter matrix."""
     centre = points.mean(axis=0)
-    _, _, vt = np.linalg.svd(points - centre, full_matrices=False)
-    return centre, vt[0]
+    d = points - centre
+    sxx, syy, sxy = float(d[:, 0] @ d[:, 0]), float(d[:, 1] @ d[:, 1]), float(d[:, 0] @ d[:, 1])
+    theta = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
+    return centre, np.array([math.cos(theta), math.sin(theta)])
 
 
 def fit_line_ransac(points: np.ndarray, rng: np.random.Generator, iterations: int,
-                    inlier_distance: float) -> tuple[np.ndarray, np.ndarray]:
+                    inlier_distance: float, max_points: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """RANSAC line (Fischler and Bolles) through (N, 2) points, refined by total least
-    squares on the inliers of the best sample: (point, unit direction)."""
+    squares on the inliers of the best sample: (point, unit direction).  More than
+    ``max_points`` points are subsampled (seeded) first."""
     n = len(points)
     if n < 3:
         return fit_line_lstsq(points)
-    i = rng.integers(0, n, size=iterations)
-    j = (i + rng.integers(1, n, size=iterations)) % n  # j != i
-    d = points[j] - points[i]
-    norm = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)
-    rel_x = points[None, :, 0] - points[i, 0, None]
-    rel_y = points[None, :, 1] - points[i, 1, None]
-    dist = np.abs(rel_x * d[:, 1, None] - rel_y * d[:, 0, None]) / norm[:, None]
-    inliers = dist <= inlier_distance
-    best = int(np.argmax(inliers.sum(axis=1)))
-    chosen = points[inliers[best]]
+    if n > max_points:
+        points = points[rng.choice(n, max_points, replace=False)]
+        n = max_points
+    ij = rng.integers(0, n, size=(iterations, 2))
+    ij = ij[ij[:, 0] != ij[:, 1]]
+    if len(ij) == 0:
+        return fit_line_lstsq(points)
+    p_i = points[ij[:, 0]]
+    d = points[ij[:, 1]] - p_i
+    norm = np.hypot(d[:, 0], d[:, 1])
+    rel_x = points[None, :, 0] - p_i[:, 0, None]
+    rel_y = points[None, :, 1] - p_i[:, 1, None]
+    inliers = np.abs(rel_x * d[:, 1, None] - rel_y * d[:, 0, None]) <= (
+        inlier_distance * norm)[:, None]
+    chosen = points[inliers[int(np.argmax(inliers.sum(axis=1)))]]
     if len(chosen) < 2:
         return fit_line_lstsq(points)
     return fit_line_lstsq(chosen)

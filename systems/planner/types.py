@@ -231,12 +231,19 @@ class PlanResult:
     correlation_s: float = 0.0  # correlation and extremum search [s]
     evaluation_s: float = 0.0  # evaluation of hypotheses [s]
     total_s: float = 0.0  # whole plan() call [s]
+    correlation_cpu_s: float = 0.0  # CPU time of this thread in the correlation phase [s]
+    evaluation_cpu_s: float = 0.0  # CPU time of this thread in the evaluation phase [s]
     debug: PlanDebug | None = None
     request_seq: int = 0  # LeafSystem: the request this result answers
 
     @property
     def best(self) -> GraspPose | None:
         return self.poses[0] if self.poses else None
+
+    @property
+    def cpu_s(self) -> float:
+        """CPU time of the planning thread (correlation + evaluation) [s]."""
+        return self.correlation_cpu_s + self.evaluation_cpu_s
 
 
 @dataclass(frozen=True)
