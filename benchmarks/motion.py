@@ -79,6 +79,8 @@ def _run(planner, q0, targets):
     s, rows, i = OtgState.hold(q0), [], 0
     while True:
         s = planner.step(s, targets[i])
+        if s.last_target_rejected:
+            raise RuntimeError(f"target {targets[i].seq} refused: {s.message}")
         rows.append(np.r_[s.p, s.v, s.a])
         if s.reached and s.seq_accepted == targets[i].seq:
             if i == len(targets) - 1:

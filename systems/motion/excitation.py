@@ -1,9 +1,10 @@
 """Excitation for inertial estimation: sinusoids superposed in the hand joints J4..J6.
 
 The estimation trajectory is the OTG transfer (planned with the hand joints' limits reduced
-by the excitation's share) plus s_i(t) = e(t) A_i sin(2 pi f_i t + phi_i), i = J4..J6, where
-the envelope e(t) is a quintic smoothstep ramp-in over ``ramp_time``, 1, and a ramp-out
-ending at T_end = max(transfer duration, ``min_duration``).  e and its first two derivatives
+by the excitation's share, and stretched to at least ``lengthen`` times the time-optimal
+transfer and ``min_duration``) plus s_i(t) = e(t) A_i sin(2 pi f_i t + phi_i), i = J4..J6,
+where the envelope e(t) is a quintic smoothstep ramp-in over ``ramp_time``, 1, and a
+ramp-out ending with the stretched transfer at T_end.  e and its first two derivatives
 vanish at both ends, so position, velocity and acceleration stay continuous when the
 excitation starts, ends, or is cut off by a switch (the OTG then replans from the total
 p, v, a).  ``excitation_bounds`` gives conservative bounds of |s|, |s'|, |s''|, |s'''| that
@@ -12,7 +13,7 @@ the OTG subtracts from the hand joints' limits, so the sum always respects them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,14 +38,17 @@ class ExcitationParams:
         frequency: f_i [Hz], > 0.
         phase: phi_i [rad].
         ramp_time: envelope ramp-in/ramp-out duration [s], > 0.
-        min_duration: the excitation lasts at least this long [s], >= 2 ramp_time.
+        min_duration: the excited transfer lasts at least this long [s], >= 2 ramp_time.
+        lengthen: ... and at least this factor times the time-optimal transfer [-], >= 1
+            (the paper reports about +20 %).
     """
 
     amplitude: tuple[float, float, float] = (0.5, 0.5, 0.5)
-    frequency: tuple[float, float, float] = (0.88, 1.16, 1.44)
+    frequency: tuple[float, float, float] = (0.7, 0.9, 1.15)
     phase: tuple[float, float, float] = (0.0, 2.1, 4.2)
     ramp_time: float = 0.4
     min_duration: float = 0.8
+    lengthen: float = 1.2
 
     def __post_init__(self):
         for name in ("amplitude", "frequency", "phase"):
@@ -59,6 +63,8 @@ class ExcitationParams:
             raise ExcitationParamError("excitation ramp_time [s] must be > 0")
         if not self.min_duration >= 2 * self.ramp_time:
             raise ExcitationParamError("excitation min_duration [s] must be >= 2 ramp_time")
+        if not self.lengthen >= 1.0:
+            raise ExcitationParamError("excitation lengthen factor must be >= 1")
 
 
 def _smoothstep(x: float) -> tuple[float, float, float, float]:
@@ -142,12 +148,12 @@ def scale_to_limits(
         ratio = np.where(b[1:] > 0, share * lim / b[1:], np.inf)
     k = np.minimum(1.0, ratio.min(axis=0))
     A = tuple(float(x) for x in np.asarray(params.amplitude) * k)
-    return ExcitationParams(A, params.frequency, params.phase, params.ramp_time,
-                            params.min_duration)
+    return replace(params, amplitude=A)
 
 
-def default_excitation(v_max, a_max, j_max, share: float = 0.7) -> ExcitationParams:
-    """The default sinusoids (incommensurate 0.88/1.16/1.44 Hz, spread phases) scaled so
-    that they take ``share`` of the hand joints' v/a/j limits (chosen by measuring the
-    data-matrix condition number over a bin-to-feeder transfer, see benchmarks.motion)."""
+def default_excitation(v_max, a_max, j_max, share: float = 0.8) -> ExcitationParams:
+    """The default sinusoids (0.7/0.9/1.15 Hz, spread phases, +20 % transfer time) scaled
+    so that they take ``share`` of the hand joints' v/a/j limits.  Chosen by measuring the
+    data-matrix condition number over bin-to-feeder transfers (share 0.5..0.9, several
+    frequency sets): about 3-4x lower than the plain transfer's, see benchmarks.motion."""
     return scale_to_limits(ExcitationParams(), v_max, a_max, j_max, share)

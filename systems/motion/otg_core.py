@@ -203,6 +203,10 @@ class OtgPlanner:
             inp.control_interface = ControlInterface.Velocity
         if target.straight:
             inp.synchronization = Synchronization.Phase  # falls back to Time if impossible
+        if exc is not None:
+            # stretch the transfer: at least lengthen x the time-optimal one (paper: ~+20 %)
+            fastest, _ = self.plan(origin, replace(target, excitation=None))
+            inp.minimum_duration = max(exc.lengthen * fastest.duration, exc.min_duration)
         traj = Trajectory(N)
         result = self._otg.calculate(inp, traj)
         self._cache[key] = (traj, result)
@@ -246,9 +250,7 @@ class OtgPlanner:
         err = self._check_plan(traj, result, target)
         if err:
             return err
-        T_end = 0.0
-        if target.excitation is not None:
-            T_end = max(traj.duration, target.excitation.min_duration)
+        T_end = traj.duration if target.excitation is not None else 0.0
         return replace(state, origin=origin, target=target, k=0, T_end=T_end,
                        duration=traj.duration, seq_accepted=target.seq, status=status,
                        message=message)

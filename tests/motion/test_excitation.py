@@ -113,8 +113,9 @@ def test_excitation_improves_the_data_matrix_condition():
     c_plain = data_matrix_condition(H_plain[:, :6], H_plain[:, 6:12], H_plain[:, 12:])
     assert c_exc < 0.5 * c_plain
     assert np.isfinite(c_exc)
-    # the excited transfer is longer, but not by more than a small factor (paper: ~20 %)
-    assert len(H_plain) < len(H_exc) < 2.0 * len(H_plain)
+    # the excited transfer is stretched by at least the lengthen factor (paper: about
+    # +20 %), more when the hand joints' reduced limits dominate, as here
+    assert EXC.lengthen * len(H_plain) - 2 <= len(H_exc) < 2.0 * len(H_plain)
 
 
 @pytest.mark.parametrize(
