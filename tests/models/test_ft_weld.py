@@ -9,13 +9,14 @@ import pytest
 from pydrake.geometry import Sphere
 from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.robot_plant import add_robot, default_plant_config, ft_wrench_S, set_jaw_opening
 from models.gripper.inertia import gripper_spatial_inertia_S
+from models.specs import FT_SENSOR
 
 TEST_MASS = 0.75  # [kg]
 P_SM = np.array([0.012, -0.018, 0.165])  # test mass centre in S [m]
@@ -75,3 +76,16 @@ def test_two_orientations_give_different_readings():
     assert np.linalg.norm(F1.translational() - F2.translational()) > 1.0
     assert np.linalg.norm(F1.translational()) == pytest.approx(
         np.linalg.norm(F2.translational()), rel=1e-7)
+
+
+def test_weld_child_frame_is_S_and_parent_is_the_sensor_tool_face():
+    plant = MultibodyPlant(0.002)
+    robot = add_robot(plant, Parser(plant))
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    weld = robot.ft_weld
+    assert weld.child_body().name() == "palm" and weld.parent_body().name() == "ft_sensor"
+    X_JcS = robot.sensor_frame.CalcPose(context, weld.frame_on_child())  # S in Jc
+    assert X_JcS.IsExactlyIdentity()
+    X_JpF = robot.flange.CalcPose(context, weld.frame_on_parent())  # F in Jp
+    np.testing.assert_allclose(X_JpF.translation(), [0, 0, -FT_SENSOR.thickness], atol=1e-15)
