@@ -4,7 +4,8 @@ Figures (all timings are wall-clock on whatever machine runs this; provisional o
 shared machine):
   * otg_update_us_median / _p99: the OtgController's periodic update (ruckig plan or
     sample, excitation, state write) inside a Simulator, over a seeded random target
-    sequence with switches and excitation.
+    sequence with switches and excitation; wall clock, and thread CPU time (_cpu_), which
+    excludes the time the shared machine's scheduler takes the core away.
   * ik_us_median: ``solve_ik_gripper`` over random reachable poses.
   * switch_latency_cycles: cycles from a new target on the input to the first output
     sample on the new trajectory (max over random switch instants).
@@ -92,11 +93,13 @@ class _TimedOtg(OtgController):
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self.samples: list[float] = []
+        self.cpu_samples: list[float] = []
 
     def _update(self, context, state):
-        t0 = time.perf_counter()
+        c0, t0 = time.thread_time(), time.perf_counter()
         super()._update(context, state)
         self.samples.append(time.perf_counter() - t0)
+        self.cpu_samples.append(time.thread_time() - c0)
 
 
 def bench_otg(cfg, limits, rng):
@@ -114,7 +117,9 @@ def bench_otg(cfg, limits, rng):
         sim.AdvanceTo(t)
         seq += 1
     us = np.array(otg.samples) * 1e6
-    return float(np.median(us)), float(np.percentile(us, 99)), len(us)
+    cpu = np.array(otg.cpu_samples) * 1e6
+    return (float(np.median(us)), float(np.percentile(us, 99)), len(us),
+            float(np.median(cpu)), float(np.percentile(cpu, 99)))
 
 
 def bench_ik(cfg, rng):
@@ -197,12 +202,14 @@ def main(argv=None) -> dict:
                      ("depart", cycle["depart"], cycle["approach"].q_end),
                      ("place", cycle["place"], cycle["transfer"].q_end),
                      ("retreat", cycle["retreat"], cycle["place"].q_end))}
-    med, p99, n_updates = bench_otg(cfg, limits, rng)
+    med, p99, n_updates, cpu_med, cpu_p99 = bench_otg(cfg, limits, rng)
     rms, max_err, rtf = bench_tracking(cfg, q_start, q_end)
     out = {
         "otg_update_us_median": round(med, 1),
         "otg_update_us_p99": round(p99, 1),
         "otg_updates_timed": n_updates,
+        "otg_update_cpu_us_median": round(cpu_med, 1),
+        "otg_update_cpu_us_p99": round(cpu_p99, 1),
         "ik_us_median": round(bench_ik(cfg, rng), 1),
         "switch_latency_cycles": bench_switch_latency(cfg, limits, rng),
         "tracking_rms_mrad": round(float(rms.max()), 4),

@@ -35,7 +35,9 @@ class OtgController(LeafSystem):
     follows it.  Refused targets leave the motion unchanged; ``status`` says why.
     ``q_desired``, ``v_desired``, ``a_desired`` (6 each, rad, rad/s, rad/s^2) and
     ``state_desired`` (12: q, v, for the plant's PD actuators) are the sample to be reached
-    at the end of the current cycle.  ``target_reached`` (1: 1.0 or 0.0).  ``status``
+    at the end of the current cycle.  ``target_reached`` (1: 1.0 when the latest target on
+the input was accepted and its motion, excitation included, has ended; 0.0 while moving
+and after a refused target).  ``status``
     (AbstractValue of ``OtgState``: status, seq_accepted, seq_rejected, message, ...).
 
     Args:
@@ -102,8 +104,9 @@ class OtgController(LeafSystem):
         state.get_mutable_discrete_state(self._q_index).set_value(s.p)
         state.get_mutable_discrete_state(self._v_index).set_value(s.v)
         state.get_mutable_discrete_state(self._a_index).set_value(s.a)
+        reached = s.reached and not s.last_target_rejected
         state.get_mutable_discrete_state(self._reached_index).set_value(
-            np.array([1.0 if s.reached else 0.0]))
+            np.array([1.0 if reached else 0.0]))
 
     def _update(self, context, state):
         s = context.get_abstract_state(self._state_index).get_value()

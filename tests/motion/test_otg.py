@@ -209,6 +209,12 @@ def test_leaf_system_outputs_and_status():
     sim.AdvanceTo(2.0)
     assert otg.target_reached_port.Eval(ctx)[0] == 1.0
     np.testing.assert_allclose(otg.q_desired_port.Eval(ctx), 0.2, atol=1e-9)
+    otg.get_target_input_port().FixValue(ctx, JointTarget.position(np.full(6, 9.0), 1))
+    sim.AdvanceTo(2.01)
+    status = otg.status_port.Eval(ctx)
+    assert status.last_target_rejected and "outside" in status.message
+    assert otg.target_reached_port.Eval(ctx)[0] == 0.0  # a refused target is never reached
+    np.testing.assert_allclose(otg.q_desired_port.Eval(ctx), 0.2, atol=1e-9)
     otg.set_position(ctx, np.full(6, -0.1))
     np.testing.assert_array_equal(otg.q_desired_port.Eval(ctx), np.full(6, -0.1))
 

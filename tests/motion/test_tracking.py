@@ -71,3 +71,20 @@ def test_config_and_wiring_errors():
         prepare_arm_pd(plant, robot)
     with pytest.raises(ArmControlConfigError, match="PD gains"):
         add_arm_controller(DiagramBuilder(), plant, robot)
+
+
+def test_repeated_trial_of_the_whole_rig_reproduces_exactly():
+    rig = build_tracking_rig(0.4, ArmControlConfig(), Q_BIN)
+    logs = []
+    for _ in range(2):
+        ctx = init_rig_context(rig, Q_BIN)
+        otg_ctx = rig.arm.otg.GetMyMutableContextFromRoot(ctx)
+        rig.arm.target_input.FixValue(otg_ctx, JointTarget.position(Q_FEEDER, 0))
+        sim = Simulator(rig.diagram, ctx)
+        sim.AdvanceTo(0.1)
+        rig.arm.target_input.FixValue(otg_ctx, JointTarget.position(Q_HOME, 1))  # a switch
+        sim.AdvanceTo(0.3)
+        logs.append((rig.arm_log.FindLog(ctx).data().copy(),
+                     rig.otg_log.FindLog(ctx).data().copy()))
+    np.testing.assert_array_equal(logs[0][0], logs[1][0])
+    np.testing.assert_array_equal(logs[0][1], logs[1][1])
