@@ -11,7 +11,9 @@ next sample already follows it (switch latency 1 cycle) and p, v, a stay continu
 
 from __future__ import annotations
 
+import atexit
 import enum
+import weakref
 from collections import OrderedDict
 from dataclasses import dataclass, replace
 
@@ -158,6 +160,18 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
     return ""
 
 
+_PLANNERS: weakref.WeakSet = weakref.WeakSet()
+
+
+@atexit.register
+def _release_ruckig_objects() -> None:
+    """Free ruckig objects before interpreter exit (Drake keeps Python systems alive
+    until then, and nanobind would otherwise print leak warnings)."""
+    for planner in list(_PLANNERS):
+        planner._cache.clear()
+        planner._otg = None
+
+
 class OtgPlanner:
     """ruckig wrapper: ``step(state, target) -> state`` at a fixed cycle ``dt``."""
 
@@ -169,6 +183,7 @@ class OtgPlanner:
         self._otg = Ruckig(N, self.dt)
         self._cache: OrderedDict[bytes, tuple[Trajectory, Result]] = OrderedDict()
         self._cache_size = cache_size
+        _PLANNERS.add(self)
 
     def _hand_limits(self, exc: ExcitationParams | None):
         v, a, j = self.limits.v_max.copy(), self.limits.a_max.copy(), self.limits.j_max.copy()
