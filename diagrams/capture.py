@@ -85,7 +85,6 @@ def capture(pile_type: str, n_parts: int, seed: int, out: Path,
     plant.Finalize()
     config = KinectConfig(random_seed=seed)
     chain = add_kinect(builder, plant, scene_graph, config)
-    dropped = chain.not_rendered
     trigger = builder.AddSystem(ConstantVectorSource([1.0]))
     builder.Connect(trigger.get_output_port(), chain.acquire)
     meshcat = Meshcat()
@@ -123,7 +122,7 @@ def capture(pile_type: str, n_parts: int, seed: int, out: Path,
         "marker_fit": {"status": fit.status.value, "bias": fit.bias, "scale": fit.scale,
                        "residuals": _nan_to_none(fit.residuals),
                        "marker_status": [s.value for s in fit.marker_status]},
-        "not_rendered": dropped,
+        "normals_added": chain.normals_added,
     }
     (out / "camera.json").write_text(json.dumps(camera, indent=2))
     parts = [{"name": plant.GetModelInstanceName(m), "model": s.name,

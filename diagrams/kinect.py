@@ -13,7 +13,6 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -24,7 +23,6 @@ from pydrake.geometry import (
     MakeRenderEngineVtk,
     RenderCameraCore,
     RenderEngineVtkParams,
-    Role,
     SceneGraph,
 )
 from pydrake.math import RigidTransform, RotationMatrix
@@ -44,6 +42,7 @@ from systems.kinect.errors import (
 )
 from systems.kinect.images import array_to_image
 from systems.kinect.marker_correction import MarkerCorrectionConfig, MarkerDepthCorrection
+from systems.kinect.meshes import make_meshes_renderable
 from systems.kinect.noise import KinectNoise, KinectNoiseConfig
 
 KINECT_FRAME_NAME = "kinect"  # the camera frame C of the fixtures' Kinect mount
@@ -103,7 +102,7 @@ class KinectChain:
     acquisition_time: OutputPort  # time of the first frame of the latest acquisition [s]
     marker_fit: OutputPort  # abstract MarkerFit
     marker_residuals: OutputPort  # vector [m]
-    not_rendered: list[str] = field(default_factory=list)  # OBJ files VTK could not take
+    normals_added: list[str] = field(default_factory=list)  # OBJs rendered via a copy
 
 
 def default_X_WC() -> RigidTransform:
@@ -139,13 +138,13 @@ def add_kinect(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
         X_WC = _camera_pose(plant)
     elif not isinstance(X_WC, RigidTransform):
         raise KinectTypeError(f"X_WC must be a RigidTransform or None, got {X_WC!r}")
-    not_rendered = []
+    normals_added = []
     if not scene_graph.HasRenderer(config.renderer_name):
         if plant.geometry_source_is_registered():
-            not_rendered = drop_unrenderable_meshes(scene_graph, plant.get_source_id())
-        if not_rendered:
-            logging.getLogger(__name__).warning(
-                "not rendered by the Kinect (OBJ without normals): %s", not_rendered)
+            normals_added = make_meshes_renderable(scene_graph, plant.get_source_id())
+        if normals_added:
+            logging.getLogger(__name__).info(
+                "Kinect renders copies with face normals of %s", normals_added)
         scene_graph.AddRenderer(config.renderer_name,
                                 MakeRenderEngineVtk(RenderEngineVtkParams()))
     intrinsics = CameraIntrinsics.from_spec(KINECT)
@@ -177,7 +176,7 @@ def add_kinect(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
         ready=averager.ready_output_port(),
         acquisition_time=averager.acquisition_time_output_port(),
         marker_fit=correction.fit_output_port(),
-        marker_residuals=correction.residuals_output_port(), not_rendered=not_rendered)
+        marker_residuals=correction.residuals_output_port(), normals_added=normals_added)
 
 
 def time_depth_frame(build_scene: Callable[[MultibodyPlant, object], None] | None = None,
@@ -268,26 +267,6 @@ def cell_scene(plant: MultibodyPlant, parser) -> None:
     add_bins(plant, parser)
     add_fixtures(plant, parser)
     add_cell_floor(plant)
-
-
-def drop_unrenderable_meshes(scene_graph: SceneGraph, source_id) -> list[str]:
-    """RenderEngineVtk refuses OBJ files without normals: such meshes of ``source_id`` lose
-    their perception role (they stay visible in Meshcat).  :func:`add_kinect` calls this
-    before it adds the renderer.  Returns the files concerned."""
-    inspector = scene_graph.model_inspector()
-    dropped = []
-    for gid in inspector.GetAllGeometryIds(Role.kPerception):
-        if not inspector.BelongsToSource(gid, source_id):
-            continue
-        shape = inspector.GetShape(gid)
-        source = shape.source() if hasattr(shape, "source") else None
-        path = Path(source.path()) if source is not None and source.is_path() else None
-        if path is None or path.suffix.lower() != ".obj" or not path.is_file():
-            continue
-        if not any(line.startswith("vn ") for line in path.read_text().splitlines()):
-            scene_graph.RemoveRole(source_id, gid, Role.kPerception)
-            dropped.append(str(path))
-    return sorted(set(dropped))
 
 
 def main(argv=None) -> int:

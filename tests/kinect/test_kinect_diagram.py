@@ -113,28 +113,34 @@ def test_time_depth_frame_reports_every_stage():
         time_depth_frame(n_runs=0)
 
 
-def test_obj_without_normals_is_left_out_of_the_depth_image(tmp_path):
-    """VTK refuses OBJ files without normals: add_kinect drops their perception role."""
-    from pydrake.geometry import Mesh
+def test_obj_without_normals_is_rendered_through_a_copy_with_normals(tmp_path):
+    """VTK refuses OBJ files without normals: add_kinect renders a copy with face normals."""
+    from pydrake.geometry import Mesh, Role
 
     quad = "v -0.1 -0.1 0\nv 0.1 -0.1 0\nv 0.1 0.1 0\nv -0.1 0.1 0\n"
-    (tmp_path / "bare.obj").write_text(quad + "f 1 2 3\nf 1 3 4\n")
+    (tmp_path / "bare.obj").write_text(quad + "f 1 2 3 4\n")
     (tmp_path / "normals.obj").write_text(quad + "vn 0 0 1\nf 1//1 2//1 3//1\nf 1//1 3//1 4//1\n")
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.002)
     x, y = LAYOUT.bin_center_xy
-    for name, dx in (("bare", -0.15), ("normals", 0.15)):
-        plant.RegisterVisualGeometry(plant.world_body(), RigidTransform([x + dx, y, 0.2]),
-                                     Mesh(str(tmp_path / f"{name}.obj")), name,
+    for name, dx, z in (("bare", -0.15, 0.2), ("normals", 0.15, 0.1)):
+        plant.RegisterVisualGeometry(plant.world_body(), RigidTransform([x + dx, y, z]),
+                                     Mesh(str(tmp_path / f"{name}.obj"), 2.0), name,
                                      np.array([1.0, 1.0, 1.0, 1.0]))
     plant.Finalize()
     chain = add_kinect(builder, plant, scene_graph)
-    assert chain.not_rendered == [str(tmp_path / "bare.obj")]
+    assert chain.normals_added == [str(tmp_path / "bare.obj")]
+    n_illustration = scene_graph.model_inspector().NumGeometriesWithRole(Role.kIllustration)
+    assert n_illustration == 2  # Meshcat keeps the originals
     context = builder.Build().CreateDefaultContext()
     depth = chain.depth_ideal.Eval(chain.noise.GetMyContextFromRoot(context)).data[:, :, 0]
-    uv = chain.intrinsics.project_world(chain.X_WC_value, [[x - 0.15, y, 0.2], [x + 0.15, y, 0.2]])
-    (ub, vb, _), (un, vn, zn) = uv
-    assert np.isnan(depth[round(vb), round(ub)])  # nothing else in this scene
+    p_W = [[x - 0.15, y, 0.2], [x - 0.15 + 0.19, y + 0.19, 0.2], [x - 0.15, y + 0.21, 0.2],
+           [x + 0.15, y, 0.1]]
+    uvz = chain.intrinsics.project_world(chain.X_WC_value, p_W)
+    (u, v, z), (u_in, v_in, _), (u_out, v_out, _), (un, vn, zn) = uvz
+    assert depth[round(v), round(u)] == pytest.approx(z, abs=1e-4)  # rendered, scaled x2
+    assert depth[round(v_in), round(u_in)] == pytest.approx(z, abs=1e-4)
+    assert np.isnan(depth[round(v_out), round(u_out)])
     assert depth[round(vn), round(un)] == pytest.approx(zn, abs=1e-4)
 
 
