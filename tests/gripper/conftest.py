@@ -42,6 +42,23 @@ def box_properties(mu: float, hydroelastic: bool = True) -> ProximityProperties:
     return props
 
 
+def add_ring(plant, ring, mu: float):
+    """A ring of 16 compliant box segments (bore radius r_in) with its COM at x_com."""
+    r_in, r_out, t, mass, x_com = ring
+    n = 16
+    width = 2 * r_out * np.tan(np.pi / n)
+    inertia = SpatialInertia.SolidCylinderWithMass(mass, r_out, t, [0, 0, 1]).Shift(
+        -np.array([x_com, 0.0, 0.0]))
+    body = plant.AddRigidBody("ring", plant.AddModelInstance("ring"), inertia)
+    for k in range(n):
+        a = 2 * np.pi * k / n
+        r = (r_in + r_out) / 2
+        X_BS = RigidTransform(RollPitchYaw(0, 0, a), [r * np.cos(a), r * np.sin(a), 0])
+        plant.RegisterCollisionGeometry(body, X_BS, Box(r_out - r_in, width, t), f"s{k}",
+                                        box_properties(mu))
+    return body
+
+
 @dataclass
 class Rig:
     simulator: Simulator
@@ -72,12 +89,15 @@ class Rig:
 
 def build_rig(command: float, box_size=None, box_mass: float = 0.2, box_mu: float = 0.8,
               box_fixed: bool = False, lift_profile=None, initially_closed: bool = False,
-              table: bool = False, box_depth: float = 0.03) -> Rig:
+              table: bool = False, box_depth: float = 0.03, ring=None) -> Rig:
     """Gripper pointing down (z_G = -z_W) with G at (0, 0, Z_G0) when the lift is at 0.
 
     lift_profile: ([t...], [down displacement...]) for the lift's PD set point, or None
     to weld the gripper.  box_size: free (or welded, box_fixed) box on the G axis whose
     top is ``box_depth`` above the jaw tips; table: a table under the box.
+    ring: (r_in, r_out, thickness, mass, x_com) -- instead of the box, a ring of 16 box
+    segments around the G axis (a bore for an inner grasp), with an extra point-like mass
+    share at x_com along world x (an off-centre COM like a piston rod's) [m, kg].
     """
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(default_plant_config(), builder)
@@ -100,7 +120,13 @@ def build_rig(command: float, box_size=None, box_mass: float = 0.2, box_mu: floa
         actuator = plant.AddJointActuator("lift_actuator", lift, 1e4)
         actuator.set_controller_gains(PdControllerGains(p=1e5, d=5e3))
     box = None
-    if box_size is not None:
+    if ring is not None:
+        box = add_ring(plant, ring, box_mu)
+        size_z = ring[2]
+        plant.SetDefaultFloatingBaseBodyPose(
+            box, RigidTransform([0, 0, Z_G0 + box_depth - size_z / 2]))
+        box_size = (0.0, 0.0, size_z)
+    elif box_size is not None:
         inertia = SpatialInertia.SolidBoxWithMass(box_mass, *box_size)
         box = plant.AddRigidBody("box", plant.AddModelInstance("box"), inertia)
         plant.RegisterCollisionGeometry(box, RigidTransform(), Box(*box_size), "box_c",

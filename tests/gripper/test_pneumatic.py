@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from models.specs import GRIPPER
+from models.specs import GRIPPER, PISTON_ROD
 from systems.gripper.pneumatic import PneumaticGripper
 from systems.gripper.pneumatic_model import (
     PneumaticParameterError,
@@ -103,6 +103,28 @@ def test_box_held_by_friction_against_gravity(rig_builder, mass, held):
     else:
         assert abs(rise) < 0.005
         assert rig.G_pose().translation()[2] > rig.z_g0 + lift - 0.002
+
+
+@pytest.mark.parametrize("x_com", [0.0, 0.035])
+def test_inner_grasp_opens_against_a_bore_and_holds_it(rig_builder, x_com):
+    """Closed jaws in the 36 mm big-end bore of a 0.39 kg steel ring open against its wall
+    (60 N each) and lift it by friction, also with the COM 35 mm off the bore axis
+    (a piston rod's), i.e. off the line through the two contacts."""
+    ring = (PISTON_ROD.big_end_bore / 2, PISTON_ROD.big_end_od / 2,
+            PISTON_ROD.ring_thickness, 0.39, x_com)
+    lift = 0.08
+    rig = rig_builder(0.0, ring=ring, initially_closed=True, table=True, box_depth=0.018,
+                      lift_profile=([0, 0.3, 0.8, 1.1], [0, 0, -lift, -lift]))
+    z0 = rig.box_pose().translation()[2]
+    rig.simulator.AdvanceTo(0.3)
+    _, opening = rig.opening_trace()
+    # The jaws' outer faces at the wall: inner-face opening = bore - 2 jaw thicknesses.
+    at_wall = PISTON_ROD.big_end_bore - 2 * GRIPPER.jaw_size[0]
+    assert at_wall - 1e-3 < opening[-1] < at_wall
+    rig.simulator.AdvanceTo(1.1)
+    assert rig.box_pose().translation()[2] - z0 == pytest.approx(lift, abs=0.002)
+    R_WB = rig.box_pose().rotation()
+    assert R_WB.col(2)[2] > np.cos(np.radians(2.0))  # still level: no swing about x_G
 
 
 def test_model_functions_known_answers():

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.analysis import Simulator
 
 from diagrams.robot_plant import (
@@ -147,3 +148,27 @@ def test_pd_gains_errors(kp, kd):
     robot = add_robot(plant, Parser(plant))
     with pytest.raises(GainsError, match="kp and kd"):
         set_arm_pd_gains(plant, robot, kp, kd)
+
+
+NOMINAL_PAYLOAD = 2.5  # RX60 nominal payload (SPEC section 3) [kg]
+
+
+def test_effort_limits_hold_the_nominal_payload_with_the_arm_horizontal():
+    """Static gravity torques, arm stretched out horizontally (the worst case for J2 and
+    J3) with the 2.5 kg nominal payload at G, stay within the effort limits."""
+    plant = MultibodyPlant(0.0)
+    robot = add_robot(plant, Parser(plant))
+    payload = plant.AddRigidBody("payload", plant.AddModelInstance("payload"),
+                                 SpatialInertia.SolidSphereWithMass(NOMINAL_PAYLOAD, 0.03))
+    plant.WeldFrames(robot.gripper_frame, payload.body_frame())
+    plant.Finalize()
+    context = plant.CreateDefaultContext()
+    worst = np.zeros(6)
+    for q2, q5 in [(np.pi / 2, 0.0), (np.pi / 2, -np.pi / 2), (-np.pi / 2, 0.0)]:
+        plant.SetPositions(context, robot.rx60, [0.0, q2, 0.0, 0.0, q5, 0.0])
+        tau = -plant.CalcGravityGeneralizedForces(context)[:6]
+        worst = np.maximum(worst, np.abs(tau))
+    # Sanity of the magnitudes: J2 carries everything at up to ~0.8 m.
+    reach = RX60.a2 + RX60.d4 + RX60.d6 + FT_SENSOR.thickness + GRIPPER.p_SG[2]
+    assert worst[1] > 9.81 * NOMINAL_PAYLOAD * reach  # the payload alone
+    assert np.all(worst < np.array(RX60.effort_max)), (worst, RX60.effort_max)
