@@ -213,16 +213,29 @@ def main(argv=None) -> int:
     all_rows, inner_rows, ap_rows, ap_planner_rows = [], [], [], []
     for p_index, pile_type in enumerate(PILE_TYPES):
         frames, intrinsics, X_WC = [], None, None
-        for s in range(args.piles_per_type):
+        used = 0
+        for s in range(3 * args.piles_per_type):  # a pile that does not settle is skipped
+            if used == args.piles_per_type:
+                break
             seed = args.random_seed + 100 * p_index + s
             make = synthetic_frames if args.synthetic else rendered_frames
-            f, intrinsics, X_WC = make(pile_type, seed, args.parts, args.frames_per_pile)
+            try:
+                f, intrinsics, X_WC = make(pile_type, seed, args.parts, args.frames_per_pile)
+            except (RuntimeError, ValueError) as error:  # PileNotSettled, PileError
+                out.setdefault("excluded_piles", []).append(
+                    {"pile_type": pile_type, "seed": seed, "reason": str(error)[:200]})
+                continue
             if _shows_parts(f[0], bin_roi(X_WC, intrinsics)):
                 frames += f
+                used += 1
             else:
                 out.setdefault("excluded_piles", []).append(
                     {"pile_type": pile_type, "seed": seed, "frames": len(f),
                      "reason": "no part above the bin floor in the image (parts not rendered)"})
+                break  # the same parts would be invisible in every pile of this type
+        if not frames:
+            out["per_pile_type"][pile_type] = {"error": "no usable frames"}
+            continue
         roi = bin_roi(X_WC, intrinsics)
         rows = time_planner(frames, intrinsics, X_WC, GraspMode.OUTER, roi)
         entry = {"outer": summarize(rows)}

@@ -91,7 +91,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     if u1 <= u0 or v1 <= v0:
         return PlanResult(PlanStatus.INVALID_INPUT, message="roi lies outside the image")
     radii = kernel_radii(gripper, params.mode)
-    roi_raw = D[v0:v1, u0:u1]
+    roi_raw = D[v0:v1:2, u0:u1:2]  # every 2nd pixel: only bounds the working crop
     roi_raw = roi_raw[np.isfinite(roi_raw) & (roi_raw > 0)]
     if roi_raw.size == 0:
         return PlanResult(PlanStatus.INVALID_INPUT, message="no valid depth pixel in the roi",
@@ -108,22 +108,28 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     wu1, wv1 = min(u1 + margin_u, w), min(v1 + margin_v, h)
     Dw = D[wv0:wv1, wu0:wu1]
     valid = np.isfinite(Dw) & (Dw > 0)
-    z_far = float(Dw[valid].max())
-    filled = np.where(valid, Dw, np.float32(z_far))
+    valid_u8 = valid.view(np.uint8)
+    if not valid_u8.any():
+        return PlanResult(PlanStatus.INVALID_INPUT, message="no valid depth pixel in the roi",
+                          total_s=time.perf_counter() - t_start)
+    z_far = float(cv2.minMaxLoc(np.nan_to_num(Dw, nan=0.0, posinf=0.0), valid_u8)[1])
+    filled = Dw.copy()
+    np.copyto(filled, np.float32(z_far), where=~valid)
     filled = cv2.medianBlur(filled, 3)  # removes single-pixel spikes before M_d and C
     ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
-    M_d = float(filled[rv0:rv1, ru0:ru1][valid[rv0:rv1, ru0:ru1]].min())  # global minimum
+    M_d = float(cv2.minMaxLoc(filled[rv0:rv1, ru0:ru1],
+                              np.ascontiguousarray(valid_u8[rv0:rv1, ru0:ru1]))[0])  # global min
     crop = CameraIntrinsics(intrinsics.fx, intrinsics.fy, intrinsics.cx - wu0,
                             intrinsics.cy - wv0, wu1 - wu0, wv1 - wv0)
 
-    # Correlation at 1/k resolution; s = M_d / f by the intercept theorem (M_d in 1 mm bins
-    # so that the generated kernel can be cached).
+    # Correlation at 1/k resolution; s = M_d / f by the intercept theorem (M_d rounded to
+    # 1 % bins, i.e. the kernel to a third of a pixel, so that kernels can be cached).
     k = params.correlation_downsample
     hk, wk = max(1, (wv1 - wv0) // k), max(1, (wu1 - wu0) // k)
     small = filled[:hk * k, :wk * k]
     if k > 1:
         small = cv2.resize(small, (wk, hk), interpolation=cv2.INTER_AREA)
-    M_q = max(round(M_d, 3), 1e-3)
+    M_q = math.exp(round(math.log(max(M_d, 1e-3)) / _SCALE_BIN) * _SCALE_BIN)
     px_x, px_y = M_q * k / intrinsics.fx, M_q * k / intrinsics.fy
     kernel = _kernel(gripper, params.mode, px_x, px_y)
     # C = K'_G correlated with the height -I_D (filter2D correlates, it does not flip).
@@ -194,6 +200,9 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     result.correlation_cpu_s = c_corr - c_start
     result.evaluation_cpu_s = c_end - c_corr
     return result
+
+
+_SCALE_BIN = 0.01  # relative bin of M_d for the kernel cache
 
 
 def enclosed_depth(depth: np.ndarray) -> np.ndarray:
