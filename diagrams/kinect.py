@@ -5,6 +5,11 @@ Depth images are ImageDepth32F in metres with NaN = invalid from KinectNoise on;
 RgbdSensor image keeps Drake's convention (0 = closer than z_min, inf = beyond z_max), its
 range-limited version with NaN is ``depth_ideal``.  Only the depth image is ever rendered
 (nobody evaluates the colour and label ports), and only while the FrameAverager acquires.
+OBJ meshes without normals, which RenderEngineVtk refuses, are rendered through cached
+copies with face normals (``systems/kinect/meshes.py``).
+
+``python -m diagrams.kinect [--scene cell|minimal] [--runs 5]`` prints the timing of one
+depth frame through the chain (:func:`time_depth_frame`) as JSON.
 """
 
 
