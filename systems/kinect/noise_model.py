@@ -5,20 +5,22 @@ One noisy frame from an ideal depth image ``z`` (H x W, metres, NaN = invalid), 
   2. IR shadows, computed geometrically: the projector sits ``baseline`` along image +x,
      so a pixel is dark when a nearer surface hides it from the projector (scan of each
      row in projector coordinates ``u_p = u - f b / z``);
-  3. lateral noise: pixels in a band around depth edges take the depth of a neighbour
-     displaced by N(0, sigma_l) px in u and v;
+  3. lateral noise: pixels in a band of ``edge_band_px`` around depth discontinuities
+     (second difference of the depth above ``edge_jump``, so steep planes are not edges)
+     take the depth of a neighbour displaced by N(0, sigma_l) px in u and v;
   4. thermal drift: ``z (1 + scale) + bias``;
   5. axial noise (Nguyen, Izadi, Lovell 2012): sigma_z(z, theta) = 0.0012 +
      0.0019 (z - 0.4)^2 + 0.0001 / sqrt(z) theta^2 / (pi/2 - theta)^2 with theta the angle
-     between the surface normal and the view ray.  The measured sigma of Nguyen et al.
+     between the surface normal (central differences of the ideal depth, not at
+     discontinuities) and the view ray.  The measured sigma of Nguyen et al.
      includes the quantisation, so the Gaussian part is sqrt(sigma_z^2 - step^2 / 12);
   6. disparity quantisation to 1/8 px: step = z^2 / (8 f b);
   7. dropouts (NaN): grazing surfaces (probability ramping with theta) and speckle in the
      band around depth edges.
-The random numbers come from the ``numpy.random.Generator`` passed in, drawn in a fixed
-order, so a Generator seeded with ``(random_seed, frame)`` reproduces a frame exactly.
+The random numbers come from the ``numpy.random.Generator`` passed in (it also seeds
+OpenCV's Gaussian image generator, 3x faster than numpy's), drawn in a fixed order, so a
+Generator seeded with ``(random_seed, frame)`` reproduces a frame exactly.
 """
-
 
 import math
 
