@@ -2,7 +2,10 @@
 
 from systems.planner.core import as_depth_array, plan
 from systems.planner.kernel import kernel_radii, make_kernel, pixel_size
+from systems.planner.planner_system import GripperPosePlanner
+from systems.planner.roi import bin_roi, kinect_X_WC, roi_from_box
 from systems.planner.types import (
+    BestPose,
     CameraIntrinsics,
     GraspMode,
     GraspPose,
@@ -17,6 +20,7 @@ from systems.planner.types import (
 )
 
 __all__ = [
+    "BestPose", "GripperPosePlanner", "bin_roi", "kinect_X_WC", "roi_from_box",
     "CameraIntrinsics", "GraspMode", "GraspPose", "Hypothesis", "PlanDebug",
     "PlannerInputError", "PlannerParams", "PlannerTypeError", "PlanResult", "PlanStatus",
     "Verdict", "as_depth_array", "kernel_radii", "make_kernel", "pixel_size", "plan",

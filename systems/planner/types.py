@@ -258,8 +258,10 @@ class BestPose:
     correlation_s: float  # correlation and extremum search [s]
     evaluation_s: float  # hypothesis evaluation [s]
     message: str = ""
+    cpu_s: float = 0.0  # CPU time of the planning thread [s]
 
     @staticmethod
     def from_result(result: PlanResult) -> BestPose:
         return BestPose(result.status, result.best, result.request_seq, result.total_s,
-                        result.correlation_s, result.evaluation_s, result.message)
+                        result.correlation_s, result.evaluation_s, result.message,
+                        result.cpu_s)
