@@ -177,8 +177,14 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 def main(argv=None) -> int:
+    from diagrams.pile import PileError, PileNotSettled
+
     args = parse_args(argv)
-    summary = capture(args.pile, args.parts, args.seed, args.out)
+    try:
+        summary = capture(args.pile, args.parts, args.seed, args.out)
+    except (PileError, PileNotSettled) as e:
+        print(f"python -m diagrams.capture: error: {e}", file=sys.stderr)
+        return 1
     print(json.dumps(summary))
     return 0
 

@@ -129,3 +129,14 @@ def test_main_prints_a_json_summary(tmp_path, capsys):
                  str(tmp_path)]) == 0
     assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["pile_type"] \
         == "piston_rods"
+
+
+def test_a_pile_that_cannot_be_made_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    import diagrams.pile as pile
+
+    def refuse(config, *args, **kwargs):
+        raise pile.PileError(f"pile.n_parts={config.n_parts} parts do not fit the bin")
+
+    monkeypatch.setattr(pile, "generate_pile", refuse)
+    assert main(["--pile", "rods", "--parts", "500", "--out", str(tmp_path)]) == 1
+    assert "error: pile.n_parts=500" in capsys.readouterr().err
