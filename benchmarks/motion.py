@@ -10,7 +10,9 @@ shared machine):
   * switch_latency_cycles: cycles from a new target on the input to the first output
     sample on the new trajectory (max over random switch instants).
   * tracking_rms_mrad (max over joints) / tracking_rms_mrad_per_joint: the plant's PD +
-    inverse-dynamics feed-forward on the typical transfer with a 0.4 kg part in the hand.
+    inverse-dynamics feed-forward on the typical transfer with a 0.4 kg part in the hand;
+    tracking_alternatives: PD alone, PD + gravity, InverseDynamicsController (with the
+    rig's real-time factor, which includes the part's contact and the pneumatic gripper).
   * transfer_s: the typical bin-to-feeder transfer (above the bin after the depart, to
     above the feeder) at the RX60's limits; transfer_excited_s with the default excitation
     and the data-matrix condition numbers of both.
@@ -27,6 +29,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from models.specs import LAYOUT, RX60
+from systems.motion.arm_control import ArmControlConfig
 from systems.motion.excitation import default_excitation
 from systems.motion.excitation_quality import data_matrix_condition
 from systems.motion.ik import solve_ik_gripper
@@ -165,8 +168,8 @@ def bench_switch_latency(cfg, limits, rng):
     return worst
 
 
-def bench_tracking(cfg, q_from, q_to):
-    rig = build_tracking_rig(cfg.payload_mass, None, q_from)
+def bench_tracking(cfg, q_from, q_to, arm_cfg=None):
+    rig = build_tracking_rig(cfg.payload_mass, arm_cfg, q_from)
     ctx = init_rig_context(rig, q_from)
     otg_ctx = rig.arm.otg.GetMyMutableContextFromRoot(ctx)
     rig.arm.target_input.FixValue(otg_ctx, JointTarget.position(q_to, 0))
@@ -204,6 +207,13 @@ def main(argv=None) -> dict:
                      ("retreat", cycle["retreat"], cycle["place"].q_end))}
     med, p99, n_updates, cpu_med, cpu_p99 = bench_otg(cfg, limits, rng)
     rms, max_err, rtf = bench_tracking(cfg, q_start, q_end)
+    tracking_alternatives = {}
+    for name, arm_cfg in (("pd_only", ArmControlConfig(feedforward="none")),
+                          ("pd_gravity", ArmControlConfig(feedforward="gravity")),
+                          ("idc", ArmControlConfig(tracking="idc"))):
+        r, _, f = bench_tracking(cfg, q_start, q_end, arm_cfg)
+        tracking_alternatives[name] = {"rms_mrad_max_joint": round(float(r.max()), 4),
+                                       "realtime_factor": round(f, 2)}
     out = {
         "otg_update_us_median": round(med, 1),
         "otg_update_us_p99": round(p99, 1),
@@ -216,6 +226,7 @@ def main(argv=None) -> dict:
         "tracking_rms_mrad_per_joint": [round(float(x), 4) for x in rms],
         "tracking_max_mrad": round(max_err, 4),
         "tracking_rig_realtime_factor": round(rtf, 2),
+        "tracking_alternatives": tracking_alternatives,
         "transfer_s": round(len(plain) * planner.dt, 3),
         "transfer_excited_s": round(len(excited) * planner.dt, 3),
         "excitation_amplitude_rad": [round(a, 4) for a in exc.amplitude],

@@ -51,6 +51,7 @@ class TrackingRig:
     otg_log: VectorLogSink  # OTG q, v desired (12)
     driver: GripperDriver  # its command is the diagram input "gripper_command" (1 = close)
     pneumatic: PneumaticGripper
+    cfg: ArmControlConfig
 
 
 def build_tracking_rig(payload_mass: float = 0.4, cfg: ArmControlConfig | None = None,
@@ -60,7 +61,8 @@ def build_tracking_rig(payload_mass: float = 0.4, cfg: ArmControlConfig | None =
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(cell_plant_config(cfg.dt), builder)
     robot = add_robot(plant, Parser(plant))
-    prepare_arm_pd(plant, robot, cfg)
+    if cfg.tracking == "plant_pd":
+        prepare_arm_pd(plant, robot, cfg)
     payload = None
     if payload_mass > 0:
         height = payload_mass / (DENSITY["steel"] * PAYLOAD_WIDTH * PAYLOAD_WIDTH)
@@ -90,7 +92,8 @@ def build_tracking_rig(payload_mass: float = 0.4, cfg: ArmControlConfig | None =
     otg_log = builder.AddSystem(VectorLogSink(12, cfg.dt))
     builder.Connect(arm.otg.state_desired_port, otg_log.get_input_port())
     diagram = builder.Build()
-    return TrackingRig(diagram, plant, robot, arm, payload, arm_log, otg_log, driver, gripper)
+    return TrackingRig(diagram, plant, robot, arm, payload, arm_log, otg_log, driver, gripper,
+                       cfg)
 
 
 def init_rig_context(rig: TrackingRig, q0, close: bool = True) -> object:
@@ -119,11 +122,19 @@ def init_rig_context(rig: TrackingRig, q0, close: bool = True) -> object:
     return ctx
 
 
+def setpoint_delay_cycles(cfg: ArmControlConfig) -> int:
+    """Cycles between an OTG sample and the time the arm is meant to be there: the plant's
+    implicit PD reaches the sample held during a step at the step's end (1); the explicit
+    InverseDynamicsController's feed-forward already aims at the sample's own time (0)."""
+    return 1 if cfg.tracking == "plant_pd" else 0
+
+
 def tracking_errors(rig: TrackingRig, ctx) -> np.ndarray:
-    """(T, 6) joint error q(t_k+1) - q_d applied over [t_k, t_k+1] [rad]."""
+    """(T, 6) joint error q(t_k + d dt) - q_d(t_k) [rad], d = ``setpoint_delay_cycles``."""
     q = rig.arm_log.FindLog(ctx).data()[:6].T
     qd = rig.otg_log.FindLog(ctx).data()[:6].T
-    return q[1:] - qd[:-1]
+    d = setpoint_delay_cycles(rig.cfg)
+    return q[d:] - qd[:len(qd) - d]
 
 
 assert GRIPPER.opening_min < PAYLOAD_WIDTH < GRIPPER.opening_max  # fits the stroke

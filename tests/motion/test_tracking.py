@@ -35,8 +35,9 @@ def _transfer(payload_mass, cfg, t_end):
     return rig, ctx
 
 
-def test_transfer_with_04kg_part_tracks_within_1_mrad_rms():
-    rig, ctx = _transfer(0.4, ArmControlConfig(), 1.0)
+@pytest.mark.parametrize("tracking", ["plant_pd", "idc"])
+def test_transfer_with_04kg_part_tracks_within_1_mrad_rms(tracking):
+    rig, ctx = _transfer(0.4, ArmControlConfig(tracking=tracking), 1.0)
     assert rig.arm.target_reached.Eval(rig.arm.otg.GetMyContextFromRoot(ctx))[0] == 1.0
     e = tracking_errors(rig, ctx)
     rms = np.sqrt(np.mean(e**2, axis=0))
@@ -62,6 +63,8 @@ def test_config_and_wiring_errors():
         ArmControlConfig(kp=(1.0, 2.0))
     with pytest.raises(ArmControlConfigError, match="feedforward"):
         ArmControlConfig(feedforward="magic")
+    with pytest.raises(ArmControlConfigError, match="tracking"):
+        ArmControlConfig(tracking="telepathy")
     plant = MultibodyPlant(0.002)
     robot = add_robot(plant, Parser(plant))
     with pytest.raises(ArmControlConfigError, match="finalized"):
