@@ -48,8 +48,11 @@ def _vec3(name: str, v) -> np.ndarray:
 def data_matrix(a_S, g_S, omega_S, alpha_S) -> np.ndarray:
     """V(a, g, omega, alpha) of Eq. 3 (6 x 10); all arguments 3-vectors in S [SI]."""
     a = _vec3("a_S", a_S) - _vec3("g_S", g_S)
-    w = _vec3("omega_S", omega_S)
-    al = _vec3("alpha_S", alpha_S)
+    return data_matrix_unchecked(a, _vec3("omega_S", omega_S), _vec3("alpha_S", alpha_S))
+
+
+def data_matrix_unchecked(a, w, al) -> np.ndarray:
+    """V from (a - g, omega, alpha) without argument checks (the 500 Hz path)."""
     V = np.zeros((6, 10))
     V[0:3, 0] = a
     V[0:3, 1:4] = skew(al) + skew(w) @ skew(w)

@@ -28,6 +28,7 @@ from scipy.spatial import cKDTree
 
 from models.specs import GRIPPER, GripperSpec
 from systems.inertial.consistency import com_and_central_inertia
+from systems.inertial.inner_refine import inner_angle_candidates
 
 M_SET = (
     ("E", RotationMatrix()),
@@ -76,9 +77,12 @@ class ObjectModel:
     X_OP: RigidTransform
     points_O: np.ndarray  # (N, 3), filling the solid
     point_volume: float  # solid volume each point stands for [m^3]
+    hole_centers_O: tuple = ()  # centres of holes an inner grasp may use [m]
+    hole_diameters: tuple = ()  # their diameters [m]
 
     @staticmethod
-    def from_inertia(p_OC, I_C_O, points_O, point_volume: float) -> ObjectModel:
+    def from_inertia(p_OC, I_C_O, points_O, point_volume: float,
+                     hole_centers_O=(), hole_diameters=()) -> ObjectModel:
         ev, R = np.linalg.eigh(np.asarray(I_C_O, dtype=float))
         if np.linalg.det(R) < 0.0:
             R[:, 2] *= -1.0
@@ -88,7 +92,8 @@ class ObjectModel:
         if not point_volume > 0.0:
             raise PoseArgumentError(f"point_volume must be positive [m^3], got {point_volume}")
         return ObjectModel(RigidTransform(RotationMatrix(R), np.asarray(p_OC, float)), pts,
-                           float(point_volume))
+                           float(point_volume), tuple(tuple(h) for h in hole_centers_O),
+                           tuple(float(d) for d in hole_diameters))
 
 
 @dataclass(frozen=True)
@@ -121,6 +126,7 @@ class PoseResult:
     costs: np.ndarray  # geometric cost per hypothesis [m]
     chosen: int  # index into M_SET
     confidence: float  # [0, 1]
+    angle_sigma: float = float("nan")  # std of the angle about the approach axis [rad]
 
 
 def _jaw_and_palm_boxes_G(geo: GraspGeometry):
@@ -150,27 +156,58 @@ def _gap(pts, centre, half):
 def geometric_cost(points_G: np.ndarray, point_volume: float, geo: GraspGeometry,
                    tol: float) -> float:
     """[m]: jaw gaps beyond ``tol`` plus the object volume inside the gripper's keep-out
-    region (jaws and palm; for inner grasps the whole span between the outer jaw faces)
-    divided by the jaw face area (a mean penetration depth)."""
+    region (jaws and palm; for inner grasps the whole span between the outer jaw faces),
+    shrunk by ``tol / 2`` on the jaw-plane sides (contact compliance, faceted holes), per
+    unit of the region's footprint area (a mean penetration depth along z)."""
     jaws, (pc, ph) = _jaw_and_palm_boxes_G(geo)
+    shrink = np.array([0.5 * tol, 0.5 * tol, 0.0])
     inside = _inside(points_G, pc, ph)
-    if geo.grasp_type == GraspType.INNER:
-        c, h = jaws[0]
-        span = np.array([c[0] + h[0], h[1], h[2]])
-        inside |= _inside(points_G, np.array([0.0, 0.0, c[2]]), span)
-    else:
-        for c, h in jaws:
-            inside |= _inside(points_G, c, h)
     c, h = jaws[0]
-    cost = float(np.count_nonzero(inside)) * point_volume / (4.0 * h[1] * h[2])
-    for c, h in jaws:
-        cost += max(0.0, _gap(points_G, c, h) - tol)
+    if geo.grasp_type == GraspType.INNER:
+        span = np.array([c[0] + h[0], h[1], h[2]])
+        inside |= _inside(points_G, np.array([0.0, 0.0, c[2]]), span - shrink)
+        area = 4.0 * span[0] * span[1]
+    else:
+        for cj, hj in jaws:
+            inside |= _inside(points_G, cj, hj - shrink)
+        area = 8.0 * h[0] * h[1]
+    cost = float(np.count_nonzero(inside)) * point_volume / area
+    for cj, hj in jaws:
+        cost += max(0.0, _gap(points_G, cj, hj) - tol)
     return cost
 
 
 def cloud_distance(points: np.ndarray, tree: cKDTree) -> float:
     """Largest distance from a point to the other cloud (symmetric for equal-size sets)."""
     return float(np.max(tree.query(points)[0]))
+
+
+def _hole_for_opening(model: ObjectModel, geo: GraspGeometry, X_GO: RigidTransform):
+    """The hole whose diameter fits the jaws' outer span (else the one nearest the axis)."""
+    span = geo.opening + 2.0 * geo.gripper.jaw_size[0]
+    holes = [np.asarray(h, dtype=float) for h in model.hole_centers_O]
+    if len(model.hole_diameters) == len(holes):
+        fits = [h for h, d in zip(holes, model.hole_diameters) if abs(d - span) < 0.004]
+        if len(fits) == 1:
+            return fits[0]
+    return min(holes, key=lambda h: np.linalg.norm((X_GO @ h)[:2]))
+
+
+def _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params):
+    """The jaw-constraint candidate the gripper geometry accepts best."""
+    hole = _hole_for_opening(model, geo, X_GO)
+    cands = inner_angle_candidates(X_GO, phi, Sigma_phi, X_GS, model.X_OP.translation(),
+                                   hole)
+    if not cands:
+        return X_GO, float("nan"), False
+    costs = [geometric_cost((X @ model.points_O.T).T, model.point_volume, geo,
+                            params.contact_tolerance) for X, _ in cands]
+    i = int(np.argmin(costs))
+    X_i, sig_i = cands[i]
+    if len(cands) == 2 and abs(costs[1] - costs[0]) < params.ambiguity_margin and \
+            abs(angle_about_approach(cands[0][0], cands[1][0])) > 3.0 * sig_i:
+        return X_i, sig_i, False
+    return X_i, sig_i, True
 
 
 def _snap_inner(X_GO: RigidTransform, p_GC: np.ndarray, p_OC: np.ndarray) -> RigidTransform:
@@ -185,8 +222,12 @@ def _snap_inner(X_GO: RigidTransform, p_GC: np.ndarray, p_OC: np.ndarray) -> Rig
 
 def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
                         X_SG: RigidTransform | None = None, clue_points_G=None,
-                        params: DisambiguationParams = DisambiguationParams()) -> PoseResult:
-    """Hypotheses, disambiguation and the chosen G_P_O for an object estimate phi (in S)."""
+                        params: DisambiguationParams = DisambiguationParams(),
+                        Sigma_phi=None) -> PoseResult:
+    """Hypotheses, disambiguation and the chosen G_P_O for an object estimate phi (in S).
+
+    With ``Sigma_phi`` and a model with holes, an INNER grasp's angle is refined with the
+    jaw-centring constraint (:mod:`.inner_refine`)."""
     X_SG = X_SG if X_SG is not None else RigidTransform(GRIPPER.p_SG)
     X_GS = X_SG.inverse()
     X_PO = model.X_OP.inverse()
@@ -229,10 +270,17 @@ def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
     if status == PoseStatus.AMBIGUOUS:
         confidence = min(confidence, 0.5)
     X_GO = hyps[chosen]
+    sigma = float("nan")
     if geo.grasp_type == GraspType.INNER:
         X_GO = _snap_inner(X_GO, (X_GS @ pose_hypotheses(phi)[0]).translation(),
                            model.X_OP.translation())
-    return PoseResult(status, X_GO, tuple(hyps), costs, chosen, confidence)
+        if Sigma_phi is not None and model.hole_centers_O:
+            X_GO, sigma, unique = _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params)
+            if unique and status == PoseStatus.AMBIGUOUS:
+                status, confidence = PoseStatus.UNIQUE, max(confidence, 0.5)
+            elif not unique and status == PoseStatus.UNIQUE:
+                status, confidence = PoseStatus.AMBIGUOUS, min(confidence, 0.5)
+    return PoseResult(status, X_GO, tuple(hyps), costs, chosen, confidence, float(sigma))
 
 
 def angle_about_approach(X_GO_a: RigidTransform, X_GO_b: RigidTransform) -> float:

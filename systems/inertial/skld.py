@@ -2,8 +2,11 @@
 and the symmetric Kullback-Leibler divergence J_KL of Eq. 7.
 
 ``Sigma_fQ`` of the reference (documented choice): independent manufacturing
-tolerances, ``sigma_m = rel_sigma_mass * m`` and ``sigma_Ii = rel_sigma_inertia * Ii``
-(defaults 1 % and 2 %: forged steel rods within a few per cent of their CAD mass).
+tolerances, ``sigma_m = rel_sigma_mass * m`` and ``sigma_Ii = max(rel_sigma_inertia * Ii,
+abs_sigma_inertia)`` (SkldConfig defaults 2 %, 2 % and 1e-4 kg m^2: forged steel rods
+within a few per cent of their CAD values; the absolute floor because the rod's smallest
+moment, 8e-5 kg m^2 about its long axis, is below what a sub-second transfer resolves and
+does not decide the pose, which rests on the COM and the in-plane axes).
 Because Eq. 7 contains ``tr(Sigma_fo^-1 Sigma_fQ)``, J_KL is small only when the estimate's
 spread is comparable to the reference's: the switch latches the first time it falls below
 the threshold.
@@ -71,11 +74,15 @@ def feature_distribution(phi, Sigma_phi, params: UnscentedParams = UnscentedPara
     return scaled_unscented_transform(inertial_features, phi, Sigma_phi, params)
 
 
-def reference_covariance(f_Q, rel_sigma_mass: float = 0.01,
-                         rel_sigma_inertia: float = 0.02) -> np.ndarray:
+def reference_covariance(f_Q, rel_sigma_mass: float = 0.01, rel_sigma_inertia: float = 0.02,
+                         abs_sigma_inertia: float = 0.0) -> np.ndarray:
+    """diag(sigma^2): relative tolerances, the moments' sigmas at least ``abs_sigma_inertia``
+    [kg m^2] (a long part's smallest moment is tiny; its absolute error is what matters)."""
     f_Q = np.asarray(f_Q, dtype=float)
     rel = np.array([rel_sigma_mass] + [rel_sigma_inertia] * (f_Q.size - 1))
-    return np.diag((rel * f_Q) ** 2)
+    sig = rel * f_Q
+    sig[1:] = np.maximum(sig[1:], abs_sigma_inertia)
+    return np.diag(sig**2)
 
 
 def symmetric_kl(f_o, Sigma_fo, f_Q, Sigma_fQ) -> float:

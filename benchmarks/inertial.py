@@ -1,0 +1,401 @@
+"""Inertial grasp-pose estimation on the simulated RX60 carrying a piston rod (issue 5).
+
+``python -m benchmarks.inertial [--trials N] [--seed S] [--transfer-time T]`` prints one
+JSON object.  Per seeded trial: the rod lies on a pedestal (random yaw, flipped or not,
+bore-centre offset, jaw depth); the RX60 (plant PD actuators, real MultibodyPlant
+dynamics, hydroelastic contact) holds the gripper still and empty above it while the
+estimators calibrate the sensor offsets, the jaws open inside the big-end bore (the rod is
+held by contact and friction only), then an excited transfer (lift and traverse with
+sinusoids in J4..J6, ``systems.motion.excitation``) starts.  RIV, RLS and RTLS run side by
+side on the same F/T, IMU and encoder signals, each with its own SkldSwitch; at each
+estimator's switch (or at the end of the window if it never switches) its phi-hat goes
+through InertialPose and is compared with the rod's true pose in the gripper (from the
+plant).
+
+The gripper is the project's generated gripper (``models.gripper.generate``) except for the
+jaw tips' y extent (``jaw_tip_width``, 10 mm): the spec's 24 mm jaws closed (29 x 24 mm)
+do not fit in the 36 mm big-end bore (their corners lie on an 18.8 mm radius).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Demultiplexer,
+    MatrixGain,
+    TrajectorySource,
+)
+from pydrake.trajectories import PiecewisePolynomial
+
+import models
+from diagrams.plant_config import BIN_CONTACT, cell_plant_config, proximity_properties
+from diagrams.robot_plant import RX60_URL, RobotModel
+from models.gripper.generate import gripper_sdf
+from models.parts import PART_LIBRARY
+from models.specs import GRIPPER
+from systems.inertial.consistency import EstimateStatus
+from systems.inertial.data_matrix import phi_from_parts
+from systems.inertial.estimator_system import (
+    EstimatorConfig,
+    EstimatorMode,
+    InertialParameterEstimator,
+)
+from systems.inertial.estimators import EstimatorMethod
+from systems.inertial.pose import GraspType, ObjectModel, angle_about_approach
+from systems.inertial.pose_system import InertialPose
+from systems.inertial.reference import _own_gripper_phi_S, rod_solid_points
+from systems.inertial.skld import inertial_features
+from systems.inertial.skld_system import SkldConfig, SkldSwitch
+from systems.motion.arm_control import prepare_arm_pd
+from systems.motion.excitation import ExcitationParams, excitation_offset
+from systems.motion.ik import solve_ik_or_raise
+from systems.motion.kinematics import make_pose, rot_z
+from systems.sensors.encoder_kf import EncoderKalmanFilter
+from systems.sensors.frame_kinematics import SensorFrameKinematics
+from systems.sensors.ft_sensor import ForceTorqueSensor
+from systems.sensors.imu import add_imu
+
+METHODS = (EstimatorMethod.RIV, EstimatorMethod.RLS, EstimatorMethod.RTLS)
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    n_trials: int = 50
+    # seeds the trial draws and every sensor's noise; seed 0 was used for tuning the
+    # SKLD threshold, so the reported benchmark uses seed 1
+    random_seed: int = 1
+    jaw_tip_width: float = 0.010  # y extent of the jaws [m] (see the module docstring)
+    pedestal_top_z: float = 0.05  # [m]
+    p_W_pick_xy: tuple = (0.42, 0.05)  # bore centre [m]
+    place_offset: tuple = (-0.10, 0.20, 0.20)  # transfer displacement of G [m]
+    t_calibrate: tuple = (0.05, 0.25)  # still and empty: offset calibration [s]
+    t_grip: float = 0.25  # jaws open inside the bore [s]
+    t_transfer: float = 0.45  # transfer (estimation trajectory) starts [s]
+    # the estimators start once the depart has lifted the rod off the pedestal: before
+    # that the pedestal's contact forces pass through the rod into the F/T sensor
+    estimate_delay: float = 0.1  # [s]
+    transfer_time: float = 1.2  # duration of the excited transfer [s]
+    window: float = 1.0  # simulated time after the transfer start [s]
+    close_force: float = 15.0  # jaw force while closed [N]
+    excitation: ExcitationParams = field(default_factory=lambda: ExcitationParams(
+        amplitude=(0.27, 0.155, 0.16), frequency=(1.5, 2.0, 2.5), phase=(0.0, 2.1, 4.2),
+        ramp_time=0.1, min_duration=0.2))  # A (2 pi f)^2 ~ a_max, within j_max of J4..J6
+    skld: SkldConfig = field(default_factory=SkldConfig)
+
+
+@dataclass(frozen=True)
+class Trial:
+    seed: int
+    theta: float  # rod yaw relative to the gripper's x axis [rad]
+    flip: bool  # rod upside down
+    offset_G: tuple  # bore centre offset from the G axis in G x, y [m]
+    depth: float  # jaw tips below the rod's top face [m]
+    pick_yaw: float  # gripper yaw about world z [rad]
+
+
+def draw_trials(cfg: BenchConfig) -> list[Trial]:
+    rng = np.random.default_rng(cfg.random_seed)
+    return [Trial(int(rng.integers(2**31)), float(rng.uniform(-np.pi, np.pi)),
+                  bool(rng.integers(2)), tuple(rng.uniform(-0.0015, 0.0015, 2)),
+                  float(rng.uniform(0.008, 0.016)), float(rng.uniform(-0.6, 0.6)))
+            for _ in range(cfg.n_trials)]
+
+
+def _gripper_spec(cfg: BenchConfig):
+    jx, _, jz = GRIPPER.jaw_size
+    return replace(GRIPPER, jaw_size=(jx, cfg.jaw_tip_width, jz))
+
+
+def _min_jerk(x):
+    x = np.clip(x, 0.0, 1.0)
+    return 10 * x**3 - 15 * x**4 + 6 * x**5
+
+
+def _transfer_trajectory(cfg: BenchConfig, X_WG_pick: np.ndarray) -> PiecewisePolynomial:
+    """Joint trajectory: hold at the pick pose, then lift + traverse with excitation."""
+    q_pick = solve_ik_or_raise(X_WG_pick)
+    dt = 0.004
+    T_end = cfg.t_transfer + cfg.window + 0.1
+    ts = np.arange(0.0, T_end + dt, dt)
+    d = np.asarray(cfg.place_offset)
+    qs, q_prev = [], q_pick
+    for t in ts:
+        tau = t - cfg.t_transfer
+        X = X_WG_pick.copy()
+        if tau > 0.0:
+            s = _min_jerk(tau / cfg.transfer_time)
+            s_lift = _min_jerk(tau / (0.5 * cfg.transfer_time))
+            X[:3, 3] += np.array([d[0] * s, d[1] * s, d[2] * s_lift])
+        q = solve_ik_or_raise(X, q_prev)
+        q_prev = q
+        q = q.copy()
+        if tau > 0.0:
+            q[3:6] += excitation_offset(cfg.excitation, tau, cfg.transfer_time)[0]
+        qs.append(q)
+    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(ts, np.array(qs).T,
+                                                                     np.zeros(6), np.zeros(6))
+
+
+class _Schedule(LeafSystem):
+    """Estimator mode and jaw forces as functions of time.
+
+    """
+
+    def __init__(self, cfg: BenchConfig):
+        super().__init__()
+        self._cfg = cfg
+        self.mode_output = self.DeclareVectorOutputPort("mode", 1, self._mode)
+        self.jaw_force_output = self.DeclareVectorOutputPort("jaw_forces", 2, self._force)
+
+    def _mode(self, context, out: BasicVector):
+        t, c = context.get_time(), self._cfg
+        m = EstimatorMode.IDLE
+        if c.t_calibrate[0] <= t < c.t_calibrate[1]:
+            m = EstimatorMode.CALIBRATE
+        elif t >= c.t_transfer + c.estimate_delay:
+            m = EstimatorMode.ESTIMATE
+        out.SetFromVector([float(m)])
+
+    def _force(self, context, out: BasicVector):
+        f = GRIPPER.grip_force if context.get_time() >= self._cfg.t_grip else \
+            -self._cfg.close_force
+        out.SetFromVector([f, f])
+
+
+def build_rig(cfg: BenchConfig, trial: Trial):
+    """The diagram and the handles of one trial."""
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
+    parser = Parser(plant)
+    models.add_package(parser.package_map())
+    (rx60,) = parser.AddModels(url=RX60_URL)
+    gspec = _gripper_spec(cfg)
+    (gripper,) = parser.AddModelsFromString(gripper_sdf(gspec), "sdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", rx60))
+    plant.WeldFrames(plant.GetFrameByName("flange", rx60),
+                     plant.GetFrameByName("sensor_mount", gripper))
+    robot = RobotModel(rx60=rx60, gripper=gripper,
+                       flange=plant.GetFrameByName("flange", rx60),
+                       sensor_frame=plant.GetFrameByName("S", gripper),
+                       gripper_frame=plant.GetFrameByName("G", gripper),
+                       ft_weld=plant.GetJointByName("ft_weld", gripper),
+                       jaw_joints=tuple(plant.GetJointByName(n, gripper)
+                                        for n in ("jaw_left_joint", "jaw_right_joint")))
+    rod_spec = PART_LIBRARY["piston_rod"]
+    (rod_inst,) = parser.AddModels(str(rod_spec.sdf))
+    rod = plant.GetBodyByName("piston_rod", rod_inst)
+    # pedestal under the bore and the COM (rotated with the rod), top at pedestal_top_z
+    yaw_W = trial.pick_yaw + trial.theta
+    R_ped = RotationMatrix.MakeZRotation(yaw_W)
+    p_bore = np.array([*cfg.p_W_pick_xy, cfg.pedestal_top_z])
+    ped_c = p_bore + R_ped @ np.array([0.02, 0.0, -0.02])
+    X_WP = RigidTransform(R_ped, ped_c)
+    plant.RegisterCollisionGeometry(plant.world_body(), X_WP, Box(0.10, 0.07, 0.04),
+                                    "pedestal", proximity_properties(BIN_CONTACT))
+    plant.RegisterVisualGeometry(plant.world_body(), X_WP, Box(0.10, 0.07, 0.04),
+                                 "pedestal_v", np.array([0.5, 0.5, 0.5, 1.0]))
+    prepare_arm_pd(plant, robot)
+    # a parallel gripper's jaws are mechanically synchronised: without the coupler the
+    # pair and the part float along the jaw axis under inertial loads
+    plant.AddCouplerConstraint(robot.jaw_joints[0], robot.jaw_joints[1], 1.0, 0.0)
+    plant.Finalize()
+    geoms = GeometrySet([g for m in (rx60, gripper) for b in plant.GetBodyIndices(m)
+                         for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))])
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeWithin(geoms))
+
+    # pick pose: G on the bore axis (with the trial's offset), approach = world -z
+    R_WG = rot_z(trial.pick_yaw) @ np.diag([1.0, -1.0, -1.0])
+    half_t = float(PART_LIBRARY["piston_rod"].aabb_O[1][2])  # half ring thickness [m]
+    ring_top = cfg.pedestal_top_z + 2.0 * half_t
+    p_WG = p_bore - R_WG @ np.array([*trial.offset_G, 0.0])
+    p_WG[2] = ring_top - trial.depth
+    X_WG_pick = make_pose(R_WG, p_WG)
+    traj = _transfer_trajectory(cfg, X_WG_pick)
+    src = builder.AddSystem(TrajectorySource(traj, output_derivative_order=1))
+    builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(rx60))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(6))).get_output_port(),
+                    plant.get_actuation_input_port(rx60))
+    sched = builder.AddSystem(_Schedule(cfg))
+    builder.Connect(sched.jaw_force_output, plant.get_actuation_input_port(gripper))
+
+    # sensors
+    ft = builder.AddSystem(ForceTorqueSensor(robot.ft_weld.index(), random_seed=trial.seed))
+    builder.Connect(plant.get_reaction_forces_output_port(), ft.reaction_forces_input)
+    imu = add_imu(builder, plant, robot.sensor_frame.body(),
+                  robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=trial.seed)
+    demux = builder.AddSystem(Demultiplexer([6, 6]))
+    builder.Connect(plant.get_state_output_port(rx60), demux.get_input_port())
+    enc = builder.AddSystem(EncoderKalmanFilter(6))
+    builder.Connect(demux.get_output_port(0), enc.q_true_input)
+    kin = builder.AddSystem(SensorFrameKinematics(plant, robot.sensor_frame, rx60))
+    builder.Connect(enc.q_v_a_output, kin.q_v_a_input)
+    opening = builder.AddSystem(MatrixGain(np.array([[1.0, 1.0, 0.0, 0.0]])))
+    builder.Connect(plant.get_state_output_port(gripper), opening.get_input_port())
+
+    mp = PART_LIBRARY["piston_rod"]
+    model = ObjectModel.from_inertia(mp.p_OBcm, mp.I_BBcm_O, rod_solid_points(spacing=0.003),
+                                     point_volume=0.003**3,
+                                     hole_centers_O=[(0.0, 0.0, 0.0), (0.110, 0.0, 0.0)],
+                                     hole_diameters=[0.036, 0.014])
+    est, sw, pose = {}, {}, {}
+    for m in METHODS:
+        e = builder.AddSystem(InertialParameterEstimator(
+            EstimatorConfig(method=m), gripper_phi=lambda o, g=gspec: _own_gripper_phi_S(
+                float(np.clip(o, g.opening_min, g.opening_max)), g)))
+        builder.Connect(ft.wrench_output, e.wrench_input)
+        builder.Connect(imu.gyro_output, e.gyro_input)
+        builder.Connect(imu.accel_output, e.accel_input)
+        builder.Connect(kin.kinematics_output, e.kinematics_input)
+        builder.Connect(opening.get_output_port(), e.jaw_opening_input)
+        builder.Connect(sched.mode_output, e.mode_input)
+        s = builder.AddSystem(SkldSwitch(cfg.skld, f_Q=mp.f_Q))
+        builder.Connect(e.phi_output, s.phi_input)
+        builder.Connect(e.Sigma_output, s.Sigma_input)
+        builder.Connect(e.status_output, s.status_input)
+        p = builder.AddSystem(InertialPose(model, GraspType.INNER, gripper=gspec,
+                                           X_SG=RigidTransform(gspec.p_SG)))
+        builder.Connect(e.phi_output, p.phi_input)
+        builder.Connect(e.Sigma_output, p.Sigma_input)
+        builder.Connect(e.status_output, p.status_input)
+        builder.Connect(opening.get_output_port(), p.jaw_opening_input)
+        est[m], sw[m], pose[m] = e, s, p
+    diagram = builder.Build()
+
+    context = diagram.CreateDefaultContext()
+    pc = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(pc, rx60, traj.value(0.0).ravel())
+    for j in robot.jaw_joints:
+        j.set_translation(pc, gspec.opening_min / 2)
+    R_WO = R_ped if not trial.flip else R_ped @ RotationMatrix.MakeXRotation(np.pi)
+    plant.SetFreeBodyPose(pc, rod, RigidTransform(
+        R_WO, p_bore + np.array([0.0, 0.0, half_t + 1e-4])))
+    return dict(diagram=diagram, context=context, plant=plant, robot=robot, rod=rod,
+                est=est, sw=sw, pose=pose, mass=mp)
+
+
+def _truth(h, context):
+    plant, robot, rod, mp = h["plant"], h["robot"], h["rod"], h["mass"]
+    pc = plant.GetMyContextFromRoot(context)
+    X_WS = robot.sensor_frame.CalcPoseInWorld(pc)
+    X_WG = robot.gripper_frame.CalcPoseInWorld(pc)
+    X_WO = rod.EvalPoseInWorld(pc)
+    X_SO = X_WS.inverse() @ X_WO
+    R = X_SO.rotation().matrix()
+    phi = phi_from_parts(mp.mass, X_SO @ mp.p_OBcm, R @ mp.I_BBcm_O @ R.T)
+    return phi, X_WG.inverse() @ X_WO
+
+
+def run_trial(cfg: BenchConfig, trial: Trial) -> dict:
+    h = build_rig(cfg, trial)
+    sim = Simulator(h["diagram"], h["context"])
+    sim.Initialize()
+    ctx = sim.get_context()
+    results = {}
+    t_end = cfg.t_transfer + cfg.window
+    t = cfg.t_transfer
+    sim.AdvanceTo(t)
+    while t < t_end - 1e-9 and len(results) < len(METHODS):
+        t = min(t_end, t + 0.002)
+        sim.AdvanceTo(t)
+        for m in METHODS:
+            if m in results:
+                continue
+            sctx = h["sw"][m].GetMyContextFromRoot(ctx)
+            switched = h["sw"][m].switch_output.Eval(sctx)[0] > 0.5
+            if switched or t >= t_end - 1e-9:
+                results[m] = _evaluate(h, m, ctx, switched,
+                                       h["sw"][m].switch_time_output.Eval(sctx)[0]
+                                       - cfg.t_transfer)
+    return {m.name: r for m, r in results.items()}
+
+
+def _evaluate(h, m, ctx, switched, t_switch):
+    phi_true, X_GO_true = _truth(h, ctx)
+    e = h["est"][m]
+    ectx = e.GetMyContextFromRoot(ctx)
+    phi = e.phi_output.Eval(ectx)
+    status = EstimateStatus(int(e.status_output.Eval(ectx)[0]))
+    res = h["pose"][m].pose_result_output.Eval(h["pose"][m].GetMyContextFromRoot(ctx))
+    f, f_true = inertial_features(phi), inertial_features(phi_true)
+    out = dict(switched=bool(switched), switch_time_s=float(t_switch) if switched else None,
+               status=status.name, pose_status=res.status.name,
+               mass_error_pct=float(100 * abs(phi[0] - phi_true[0]) / phi_true[0]),
+               com_error_mm=float(1e3 * np.linalg.norm(phi[1:4] / phi[0]
+                                                       - phi_true[1:4] / phi_true[0])),
+               moment_error_pct=[float(x) for x in 100 * np.abs(f[1:] - f_true[1:])
+                                 / f_true[1:]],
+               angle_error_deg=None)
+    if res.status.name in ("UNIQUE", "RESOLVED_BY_IMAGE", "AMBIGUOUS"):
+        out["angle_error_deg"] = float(abs(np.degrees(angle_about_approach(res.X_GO,
+                                                                           X_GO_true))))
+        out["confidence"] = float(res.confidence)
+    return out
+
+
+def _summary(rows: list[dict]) -> dict:
+    ang = np.array([r["angle_error_deg"] for r in rows if r["angle_error_deg"] is not None])
+    sw = np.array([r["switch_time_s"] for r in rows if r["switched"]])
+
+    def med(key):
+        return float(np.median([r[key] for r in rows]))
+
+    mom = np.array([r["moment_error_pct"] for r in rows])
+    return dict(
+        angle_error_deg_mean=float(ang.mean()) if ang.size else None,
+        angle_error_deg_max=float(ang.max()) if ang.size else None,
+        angle_error_deg_median=float(np.median(ang)) if ang.size else None,
+        wrong_hypothesis_count=int(np.sum(ang > 90.0)),
+        pose_available=int(ang.size),
+        switch_time_s_median=float(np.median(sw)) if sw.size else None,
+        switch_time_s_max=float(sw.max()) if sw.size else None,
+        switched=int(sw.size),
+        mass_error_pct_median=med("mass_error_pct"),
+        com_error_mm_median=med("com_error_mm"),
+        com_error_mm_max=float(max(r["com_error_mm"] for r in rows)),
+        principal_moment_error_pct_median=[float(x) for x in np.median(mom, axis=0)],
+        trials=len(rows),
+    )
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=BenchConfig.n_trials)
+    ap.add_argument("--seed", type=int, default=BenchConfig.random_seed)
+    ap.add_argument("--transfer-time", type=float, default=BenchConfig.transfer_time)
+    args = ap.parse_args(argv)
+    cfg = BenchConfig(n_trials=args.trials, random_seed=args.seed,
+                      transfer_time=args.transfer_time)
+    t0 = time.perf_counter()
+    rows = {m.name: [] for m in METHODS}
+    for trial in draw_trials(cfg):
+        for k, r in run_trial(cfg, trial).items():
+            rows[k].append(r)
+    blocks = {k: _summary(v) for k, v in rows.items()}
+    out = dict(blocks["RIV"])
+    out.update(
+        estimators=blocks,
+        plant="RX60 (models/rx60) + generated gripper with 10 mm jaw tips + piston rod held "
+              "by hydroelastic contact and friction; plant PD arm control",
+        goals=dict(angle_error_deg_mean=1.0, switch_time_s=0.6, paper_angle_error_deg=2.7),
+        n_trials=cfg.n_trials, random_seed=cfg.random_seed,
+        transfer_time_s=cfg.transfer_time, skld_threshold=cfg.skld.threshold,
+        wall_time_s=round(time.perf_counter() - t0, 1),
+    )
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

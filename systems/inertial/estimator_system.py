@@ -1,0 +1,202 @@
+"""InertialParameterEstimator: the LeafSystem around :mod:`.estimators` (paper Sec. III-A).
+
+Per 500 Hz sample, in mode ESTIMATE:
+  * regressor  V = V(accel - b_a, gyro - b_g, alpha)  with alpha the backward difference
+    of the bias-corrected gyroscope (IMU signals; ``accel`` is proper, g is not re-added);
+  * instrument Z = V(a, g, omega, alpha) from the Kalman-filtered encoders through the
+    robot kinematics (``kinematics_S``);
+  * y = wrench_S - offset - V phi_gripper(opening)   (Eq. 4 on the measurement side, at the
+    current jaw opening; equal to subtracting phi_gripper from phi_total);
+  * y, V and Z pass through the same low-pass (:mod:`.prefilter`), then one RIV / RLS /
+    RTLS step.
+In mode CALIBRATE (gripper still and empty, before the part loads it) the sensor offsets
+are averaged: F/T offset = wrench - Z phi_gripper, gyro bias = gyro - omega_enc, accel bias
+= accel - (a_enc - g_enc).  Entering ESTIMATE resets the estimate and the filter.
+"""
+
+from __future__ import annotations
+
+import enum
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from models.specs import FT_SENSOR, IMU
+from systems.inertial.consistency import EstimateStatus, ObservabilityBounds, classify
+from systems.inertial.data_matrix import data_matrix_unchecked
+from systems.inertial.estimators import (
+    EstimatorMethod,
+    EstimatorState,
+    covariance,
+    init_state,
+    regressor_column_noise,
+    update,
+)
+from systems.inertial.prefilter import Prefilter, correlation_factor
+from systems.inertial.reference import gripper_phi_S
+from systems.sensors.ft_sensor import ft_sigmas
+from systems.sensors.imu import gyro_sigma
+
+
+class EstimatorMode(enum.IntEnum):
+    IDLE = 0
+    CALIBRATE = 1
+    ESTIMATE = 2
+
+
+class EstimatorConfigError(ValueError):
+    """Bad rate, prior or prefilter of the InertialParameterEstimator."""
+
+
+@dataclass(frozen=True)
+class EstimatorConfig:
+    method: EstimatorMethod = EstimatorMethod.RIV
+    rate_hz: float = FT_SENSOR.rate_hz  # sample rate of the sensors [Hz]
+    prefilter_cutoff_hz: float = 10.0  # both-sides low-pass [Hz]
+    prefilter_order: int = 4
+    # prior variances of phi [kg^2, (kg m)^2 x3, (kg m^2)^2 x6]
+    P0_diag: tuple = (1.0,) + (1e-2,) * 3 + (1e-4,) * 6
+    bounds: ObservabilityBounds = field(default_factory=ObservabilityBounds)
+    ft_sigma: tuple = tuple(ft_sigmas(FT_SENSOR))  # [N x3, N m x3]
+
+    def __post_init__(self):
+        if not self.rate_hz > 0.0:
+            raise EstimatorConfigError(f"rate_hz must be positive [Hz], got {self.rate_hz}")
+        if len(self.P0_diag) != 10 or min(self.P0_diag) <= 0.0:
+            raise EstimatorConfigError("P0_diag must be ten positive prior variances")
+
+
+@dataclass(frozen=True)
+class _State:
+    est: EstimatorState
+    zf: np.ndarray  # prefilter state (order, 126)
+    mode: int
+    calib_sum: np.ndarray  # (12,) ft offset, gyro bias, accel bias sums
+    calib_n: int
+    offsets: np.ndarray  # (12,)
+    omega_prev: np.ndarray | None
+
+    def __deepcopy__(self, memo):  # immutable (only ever replaced): no copy needed
+        return self
+
+
+class InertialParameterEstimator(LeafSystem):
+    """
+    .. pydrake_system::
+
+        name: InertialParameterEstimator
+        input_ports:
+        - wrench_S
+        - gyro
+        - accel
+        - kinematics_S
+        - jaw_opening
+        - mode
+        output_ports:
+        - phi
+        - Sigma_phi
+        - status
+        - n_samples
+
+    Args:
+        config: method, rate, prefilter, prior, observability bounds, F/T sigmas.
+        gripper_phi: phi of the gripper as a function of the jaw opening [m].
+
+    ``wrench_S`` (6) [N, N m], ``gyro`` (3) [rad/s], ``accel`` (3, proper) [m/s^2],
+    ``kinematics_S`` (12) = [a, g, omega, alpha] from the encoders, ``jaw_opening`` (1)
+    [m], ``mode`` (1) an :class:`EstimatorMode`.  ``phi`` (10) is the object's estimate,
+    ``Sigma_phi`` (100, row-major), ``status`` (1) an EstimateStatus, ``n_samples`` (1).
+    """
+
+    def __init__(self, config: EstimatorConfig = EstimatorConfig(),
+                 gripper_phi: Callable[[float], np.ndarray] = gripper_phi_S):
+        super().__init__()
+        self._cfg = config
+        self._dt = 1.0 / config.rate_hz
+        self._gripper_phi = functools.lru_cache(maxsize=4096)(
+            lambda o_um: np.asarray(gripper_phi(o_um * 1e-6), dtype=float))
+        self._filter = Prefilter.butterworth(config.prefilter_cutoff_hz, config.rate_hz,
+                                             config.prefilter_order)
+        self._kcorr = correlation_factor(config.prefilter_cutoff_hz, config.rate_hz)
+        bw = np.sqrt(config.prefilter_cutoff_hz / (0.5 * config.rate_hz))
+        self._sigma = np.asarray(config.ft_sigma) * bw
+        sg = gyro_sigma(IMU)
+        self._col_noise = regressor_column_noise(
+            self._sigma, IMU.accel_noise_sigma * bw, sg * bw,
+            np.sqrt(2.0) * sg / self._dt * bw**3)
+        self.wrench_input = self.DeclareVectorInputPort("wrench_S", 6)
+        self.gyro_input = self.DeclareVectorInputPort("gyro", 3)
+        self.accel_input = self.DeclareVectorInputPort("accel", 3)
+        self.kinematics_input = self.DeclareVectorInputPort("kinematics_S", 12)
+        self.jaw_opening_input = self.DeclareVectorInputPort("jaw_opening", 1)
+        self.mode_input = self.DeclareVectorInputPort("mode", 1)
+        self._state = self.DeclareAbstractState(AbstractValue.Make(self._fresh()))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(self._dt, 0.0, self._update)
+        self.phi_output = self.DeclareVectorOutputPort(
+            "phi", 10, lambda c, o: o.SetFromVector(self._st(c).est.phi))
+        self.Sigma_output = self.DeclareVectorOutputPort(
+            "Sigma_phi", 100, lambda c, o: o.SetFromVector(self.sigma_phi(c).ravel()))
+        self.status_output = self.DeclareVectorOutputPort(
+            "status", 1, lambda c, o: o.SetFromVector([float(self.status(c))]))
+        self.n_samples_output = self.DeclareVectorOutputPort(
+            "n_samples", 1, lambda c, o: o.SetFromVector([float(self._st(c).est.n)]))
+
+    def _fresh(self) -> _State:
+        return _State(self._fresh_est(), self._filter.initial_state(126), 0,
+                      np.zeros(12), 0, np.zeros(12), None)
+
+    def _fresh_est(self) -> EstimatorState:
+        return init_state(self._cfg.method, np.zeros(10), np.asarray(self._cfg.P0_diag),
+                          column_noise=self._col_noise)
+
+    def _st(self, context) -> _State:
+        return context.get_abstract_state(self._state).get_value()
+
+    def sigma_phi(self, context) -> np.ndarray:
+        return covariance(self._st(context).est) * self._kcorr
+
+    def status(self, context) -> EstimateStatus:
+        st = self._st(context)
+        return classify(st.est.phi, self.sigma_phi(context), st.est.n, self._cfg.bounds)
+
+    def offsets(self, context) -> np.ndarray:
+        """[F/T offset (6), gyro bias (3), accel bias (3)] from the calibration."""
+        return self._st(context).offsets.copy()
+
+    def _update(self, context, state):
+        st = self._st(context)
+        mode = int(round(self.mode_input.Eval(context)[0]))
+        y_raw = self.wrench_input.Eval(context)
+        gyro = self.gyro_input.Eval(context)
+        accel = self.accel_input.Eval(context)
+        kin = self.kinematics_input.Eval(context)
+        opening = float(self.jaw_opening_input.Eval(context)[0])
+        a_e, g_e, w_e, al_e = kin[0:3], kin[3:6], kin[6:9], kin[9:12]
+        Z = data_matrix_unchecked(a_e - g_e, w_e, al_e)
+        phi_g = self._gripper_phi(int(round(opening * 1e6)))  # cached per micrometre
+        if mode == EstimatorMode.CALIBRATE:
+            sample = np.concatenate([y_raw - Z @ phi_g, gyro - w_e, accel - (a_e - g_e)])
+            s = st.calib_sum + sample if st.mode == EstimatorMode.CALIBRATE else sample
+            n = st.calib_n + 1 if st.mode == EstimatorMode.CALIBRATE else 1
+            st = replace(st, calib_sum=s, calib_n=n, offsets=s / n, mode=mode)
+        elif mode == EstimatorMode.ESTIMATE:
+            w = gyro - st.offsets[6:9]
+            acc = accel - st.offsets[9:12]
+            if st.mode != EstimatorMode.ESTIMATE or st.omega_prev is None:
+                st = replace(st, est=self._fresh_est(), zf=self._filter.initial_state(126),
+                             omega_prev=w)
+            alpha = (w - st.omega_prev) / self._dt
+            V = data_matrix_unchecked(acc, w, alpha)
+            y = y_raw - st.offsets[:6] - V @ phi_g
+            zf, out = self._filter.step(st.zf, np.concatenate([y, V.ravel(), Z.ravel()]))
+            est = update(st.est, out[6:66].reshape(6, 10),
+                         out[66:].reshape(6, 10) if self._cfg.method == EstimatorMethod.RIV
+                         else None, out[:6], self._sigma)
+            st = replace(st, est=est, zf=zf, omega_prev=w, mode=mode)
+        else:
+            st = replace(st, mode=mode)
+        state.get_mutable_abstract_state(self._state).set_value(st)

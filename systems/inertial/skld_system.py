@@ -1,0 +1,114 @@
+"""SkldSwitch: J_KL (Eq. 7) of the estimate against f_Q, and the latched switch signal."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from models.specs import FT_SENSOR
+from systems.inertial.consistency import EstimateStatus
+from systems.inertial.reference import rod_f_Q
+from systems.inertial.skld import (
+    UnscentedParams,
+    feature_distribution,
+    reference_covariance,
+    symmetric_kl,
+)
+
+
+class SkldConfigError(ValueError):
+    """Non-positive threshold or a bad reference."""
+
+
+@dataclass(frozen=True)
+class SkldConfig:
+    # J_KL threshold and Sigma_fQ were chosen on tuning trials (benchmark seed 0, trials
+    # 0-1): J falls below 40 when the angle about the approach axis is within about 1 deg
+    threshold: float = 40.0  # switch when J_KL falls below [-]
+    rel_sigma_mass: float = 0.02  # Sigma_fQ: manufacturing tolerance of m [-]
+    rel_sigma_inertia: float = 0.02  # Sigma_fQ: tolerance of I1..I3 [-]
+    abs_sigma_inertia: float = 1e-4  # Sigma_fQ: floor of the moments' sigma [kg m^2]
+    rate_hz: float = FT_SENSOR.rate_hz  # evaluation rate [Hz]
+    unscented: UnscentedParams = field(default_factory=UnscentedParams)
+
+    def __post_init__(self):
+        if not self.threshold > 0.0:
+            raise SkldConfigError(f"threshold must be positive, got {self.threshold!r}")
+
+
+class SkldSwitch(LeafSystem):
+    """
+    .. pydrake_system::
+
+        name: SkldSwitch
+        input_ports:
+        - phi
+        - Sigma_phi
+        - status
+        output_ports:
+        - J_KL
+        - switch
+        - switch_time
+        - features
+
+    Args:
+        config: threshold, Sigma_fQ tolerances, rate, unscented-transform parameters.
+        f_Q: reference features [m, I1, I2, I3] (default: the piston rod's).
+
+    ``phi`` (10) and ``Sigma_phi`` (100) from the estimator, ``status`` (1) its
+    EstimateStatus.  J_KL is evaluated for CONSISTENT estimates only (else +inf);
+    ``switch`` (1) latches to 1 the first time J_KL < threshold, ``switch_time`` (1) [s]
+    (NaN before); ``features`` = [f_o (4), diag Sigma_fo (4)].  An estimator reset
+    (status NOT_STARTED) clears the latch.
+    """
+
+    def __init__(self, config: SkldConfig = SkldConfig(), f_Q=None):
+        super().__init__()
+        self._cfg = config
+        f_Q = rod_f_Q() if f_Q is None else np.asarray(f_Q, dtype=float)
+        if f_Q.shape != (4,) or f_Q[0] <= 0.0:
+            raise SkldConfigError("f_Q must be [m, I1, I2, I3] with m > 0")
+        self._f_Q = f_Q
+        self._S_Q = reference_covariance(f_Q, config.rel_sigma_mass, config.rel_sigma_inertia,
+                                         config.abs_sigma_inertia)
+        self.phi_input = self.DeclareVectorInputPort("phi", 10)
+        self.Sigma_input = self.DeclareVectorInputPort("Sigma_phi", 100)
+        self.status_input = self.DeclareVectorInputPort("status", 1)
+        init = np.concatenate([[np.inf, 0.0, np.nan], np.full(8, np.nan)])
+        self._state = self.DeclareDiscreteState(init)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
+        self.J_output = self.DeclareVectorOutputPort("J_KL", 1, self._out(0, 1))
+        self.switch_output = self.DeclareVectorOutputPort("switch", 1, self._out(1, 2))
+        self.switch_time_output = self.DeclareVectorOutputPort("switch_time", 1,
+                                                               self._out(2, 3))
+        self.features_output = self.DeclareVectorOutputPort("features", 8, self._out(3, 11))
+
+    def _out(self, i, j):
+        return lambda c, o: o.SetFromVector(c.get_discrete_state(self._state).value()[i:j])
+
+    def evaluate(self, phi, Sigma_phi) -> tuple[float, np.ndarray, np.ndarray]:
+        f_o, S_o = feature_distribution(phi, Sigma_phi, self._cfg.unscented)
+        S_o = 0.5 * (S_o + S_o.T) + 1e-30 * np.eye(4)
+        return symmetric_kl(f_o, S_o, self._f_Q, self._S_Q), f_o, S_o
+
+    def _update(self, context, discrete_state):
+        x = context.get_discrete_state(self._state).value().copy()
+        status = int(round(self.status_input.Eval(context)[0]))
+        if status == EstimateStatus.NOT_STARTED:
+            x[:] = np.concatenate([[np.inf, 0.0, np.nan], np.full(8, np.nan)])
+        elif status == EstimateStatus.CONSISTENT:
+            try:
+                J, f_o, S_o = self.evaluate(self.phi_input.Eval(context),
+                                            self.Sigma_input.Eval(context).reshape(10, 10))
+            except (np.linalg.LinAlgError, ValueError):
+                J, f_o, S_o = np.inf, np.full(4, np.nan), np.full((4, 4), np.nan)
+            x[0] = J
+            x[3:11] = np.concatenate([f_o, np.diag(S_o)])
+            if x[1] == 0.0 and J < self._cfg.threshold:
+                x[1] = 1.0
+                x[2] = context.get_time()
+        else:
+            x[0] = np.inf
+        discrete_state.get_mutable_vector(self._state).SetFromVector(x)
