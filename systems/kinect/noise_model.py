@@ -143,9 +143,10 @@ def ir_shadow_mask(z: np.ndarray, intrinsics: CameraIntrinsics, baseline: float)
 
 def lateral_jitter(z: np.ndarray, band: np.ndarray, sigma_px: float,
                    rng: np.random.Generator) -> np.ndarray:
-    """Pixels in ``band`` take the depth at a neighbour displaced by N(0, sigma_px) px."""
+    """Pixels in ``band`` (a mask or its ``np.nonzero`` indices) take the depth at a
+    neighbour displaced by N(0, sigma_px) px."""
     out = z.copy()
-    v, u = np.nonzero(band)
+    v, u = band if isinstance(band, tuple) else np.nonzero(band)
     if v.size == 0 or sigma_px <= 0:
         return out
     d = np.rint(rng.standard_normal((2, v.size), dtype=np.float32) * sigma_px).astype(np.intp)
@@ -173,7 +174,7 @@ def kinect_frame(z_ideal: np.ndarray, intrinsics: CameraIntrinsics, cfg: KinectN
     gauss = standard_normal_image(rng, z.shape)
     edges = depth_edges(z, cfg.edge_jump)
     size = 2 * cfg.edge_band_px + 1
-    band = cv2.dilate(edges.view(np.uint8), np.ones((size, size), np.uint8)).view(bool)
+    band = np.nonzero(cv2.dilate(edges.view(np.uint8), np.ones((size, size), np.uint8)))
     out = z.copy()
     if cfg.shadows:
         out[ir_shadow_mask(z, intrinsics, cfg.baseline)] = np.nan
@@ -228,8 +229,9 @@ def _drop(out: np.ndarray, steep, theta: np.ndarray, band: np.ndarray,
     """Grazing-surface and edge-speckle dropouts, in place (NaN)."""
     p = np.zeros(out.shape, dtype=np.float32)
     span = np.float32(cfg.grazing_angle_full - cfg.grazing_angle_start)
-    p[steep] = np.clip((theta - np.float32(cfg.grazing_angle_start)) / span, 0.0, 1.0)
-    p[band] = np.maximum(p[band], np.float32(cfg.edge_dropout_probability))
+    p[band] = np.float32(cfg.edge_dropout_probability)  # band: np.nonzero indices
+    p[steep] = np.maximum(p[steep], np.clip(
+        (theta - np.float32(cfg.grazing_angle_start)) / span, 0.0, 1.0))
     cand = np.nonzero(p > 0)
     drop = rng.random(cand[0].size, dtype=np.float32) < p[cand]
     out[cand[0][drop], cand[1][drop]] = np.nan
