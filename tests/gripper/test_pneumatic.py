@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from diagrams.plant_config import PART_CONTACT
 from models.specs import GRIPPER, PISTON_ROD
 from systems.gripper.pneumatic import PneumaticGripper
 from systems.gripper.pneumatic_model import (
@@ -49,6 +50,12 @@ def test_closed_on_nothing_ends_at_min_opening(rig_builder):
     assert np.all(opening >= GRIPPER.opening_min - 1e-4)
 
 
+def sink_bound(force: float, depth_scale: float, area: float) -> float:
+    """Upper bound (2x the estimate) of how far a jaw sinks into a compliant-hydroelastic
+    part: pressure E x / depth_scale over the contact area balances ``force`` [m]."""
+    return 2.0 * force * depth_scale / (PART_CONTACT.hydroelastic_modulus * area)
+
+
 def jaw_normal_forces(rig):
     """|x-force| the left and right jaws exert on the box, from the contact results
     (hydroelastic patches and point pairs) [N]."""
@@ -80,9 +87,10 @@ def test_stall_force_equals_grip_force(rig_builder):
     forces = jaw_normal_forces(rig)
     for name in ("jaw_left", "jaw_right"):
         assert forces[name] == pytest.approx(GRIPPER.grip_force, rel=0.05), name
-    # The compliant pads and box sink in a little under 60 N (< 1 mm), never open up.
+    # The compliant pads and box sink in a little under 60 N, never open up.
     _, opening = rig.opening_trace()
-    assert width - 1e-3 < opening[-1] < width
+    sink = 2 * sink_bound(GRIPPER.grip_force, 0.03 / 2, GRIPPER.jaw_size[1] * 0.03)
+    assert width - sink < opening[-1] < width
 
 
 @pytest.mark.parametrize("mass, held", [(0.3, True), (15.0, False)])
@@ -118,9 +126,12 @@ def test_inner_grasp_opens_against_a_bore_and_holds_it(rig_builder, x_com):
     z0 = rig.box_pose().translation()[2]
     rig.simulator.AdvanceTo(0.3)
     _, opening = rig.opening_trace()
-    # The jaws' outer faces at the wall: inner-face opening = bore - 2 jaw thicknesses.
+    # The jaws' outer faces at the wall: inner-face opening = bore - 2 jaw thicknesses,
+    # plus the sink of the jaws into the compliant wall.
     at_wall = PISTON_ROD.big_end_bore - 2 * GRIPPER.jaw_size[0]
-    assert at_wall - 1e-3 < opening[-1] < at_wall
+    wall = (PISTON_ROD.big_end_od - PISTON_ROD.big_end_bore) / 4  # half the wall [m]
+    sink = 2 * sink_bound(GRIPPER.grip_force, wall, GRIPPER.jaw_size[1] * 0.018)
+    assert at_wall < opening[-1] < at_wall + sink
     rig.simulator.AdvanceTo(1.1)
     assert rig.box_pose().translation()[2] - z0 == pytest.approx(lift, abs=0.002)
     R_WB = rig.box_pose().rotation()

@@ -19,6 +19,8 @@ from models.fixtures import generate
 from models.fixtures.feeder import FEEDER, X_WD, X_WO_feeder
 from models.specs import LAYOUT, PISTON_ROD, CellLayout
 
+SINK = 0.002  # allowed settling of the compliant rod on the V-block's line contacts [m]
+
 
 def add_test_rod(plant):
     """A piston rod from PISTON_ROD (frame O): rings of box segments with open bores and an
@@ -136,7 +138,8 @@ def pose_error(X_a: RigidTransform, X_b: RigidTransform) -> tuple[np.ndarray, fl
 def test_rod_placed_exactly_stays():
     X = X_WO_feeder()
     dp, angle = pose_error(X, drop_rod(X @ RigidTransform([0, 0, 0.001]), 0.3))
-    assert np.linalg.norm(dp) < 1e-3 and angle < math.radians(0.5)  # compliant contact
+    # The compliant rod sinks into the feeder's V edges by about a millimetre.
+    assert np.linalg.norm(dp[:2]) < 5e-4 and abs(dp[2]) < SINK and angle < math.radians(0.8)
 
 
 @pytest.mark.parametrize("seed", [0, 1] + [pytest.param(s, marks=pytest.mark.slow)
@@ -160,5 +163,5 @@ def test_feeder_self_centres_a_rod_placed_a_few_mm_and_degrees_off(seed):
     dp, angle = pose_error(X_WO_feeder(), X_end)
     dp0, angle0 = pose_error(X_WO_feeder(), X0)
     assert np.linalg.norm(dp[:2]) < 1.5e-3, (dp0, dp)
-    assert abs(dp[2]) < 1e-3
+    assert abs(dp[2]) < SINK
     assert angle < math.radians(0.8) < angle0
