@@ -18,8 +18,6 @@ shared machine):
     and the data-matrix condition numbers of both.
 """
 
-from __future__ import annotations
-
 import argparse
 import json
 import time
@@ -50,8 +48,10 @@ from systems.motion.tracking_rig import build_tracking_rig, init_rig_context, tr
 Q_HOME = np.array([0.0, 0.3, 1.5, 0.0, 1.3, 0.0])
 
 
-@dataclass(frozen=True)
+@dataclass
 class MotionBenchmarkConfig:
+    """Benchmark settings (YAML-loadable with ``yaml_load_typed``)."""
+
     random_seed: int = 20140601  # seeds every random draw below
     n_ik: int = 2000  # IK solves timed
     otg_sim_time: float = 4.0  # simulated time of the timed OTG run [s]

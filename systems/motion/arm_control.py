@@ -15,9 +15,7 @@ feed-forward aims at the sample's own time.  ``tracking_rig.tracking_errors`` me
 each against its own timing.
 """
 
-from __future__ import annotations
-
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.multibody.parsing import Parser
@@ -39,19 +37,27 @@ class ArmControlConfigError(ValueError):
     """An arm-control parameter (gains, feed-forward mode) has the wrong form."""
 
 
-@dataclass(frozen=True)
+@dataclass
 class ArmControlConfig:
-    kp: tuple[float, ...] = (3.0e4, 3.0e4, 1.5e4, 2.0e3, 2.0e3, 1.0e3)  # [N m/rad]
-    kd: tuple[float, ...] = (6.0e2, 6.0e2, 3.0e2, 2.0e1, 2.0e1, 8.0)  # [N m s/rad]
+    """Arm tracking parameters (YAML-loadable with ``yaml_load_typed``)."""
+
+    kp: list[float] = field(
+        default_factory=lambda: [3.0e4, 3.0e4, 1.5e4, 2.0e3, 2.0e3, 1.0e3])  # [N m/rad]
+    kd: list[float] = field(
+        default_factory=lambda: [6.0e2, 6.0e2, 3.0e2, 2.0e1, 2.0e1, 8.0])  # [N m s/rad]
     feedforward: str = "inverse_dynamics"  # one of FEEDFORWARD_MODES (for "plant_pd")
     dt: float = 0.002  # OTG cycle [s]
     # "plant_pd": the plant's implicit PD actuators (kp, kd) + feed-forward; "idc": Drake's
     # InverseDynamicsController (explicit, acceleration-level gains idc_kp, idc_kd).
     tracking: str = "plant_pd"
-    idc_kp: tuple[float, ...] = (1.0e4,) * 6  # [1/s^2] (omega_n = 100 rad/s)
-    idc_kd: tuple[float, ...] = (2.0e2,) * 6  # [1/s] (critically damped)
+    idc_kp: list[float] = field(default_factory=lambda: [1.0e4] * 6)  # [1/s^2] (100 rad/s)
+    idc_kd: list[float] = field(default_factory=lambda: [2.0e2] * 6)  # [1/s] (critical)
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ArmControlConfigError if a field has the wrong form (also after YAML)."""
         for name in ("kp", "kd", "idc_kp", "idc_kd"):
             g = np.asarray(getattr(self, name), dtype=float)
             if g.shape != (6,) or np.any(~np.isfinite(g)) or np.any(g < 0):
@@ -81,8 +87,10 @@ class ArmController:
 
 
 def prepare_arm_pd(plant: MultibodyPlant, robot: RobotModel,
-                   cfg: ArmControlConfig = ArmControlConfig()) -> None:
+                   cfg: ArmControlConfig | None = None) -> None:
     """Give the six arm actuators PD gains (call before ``plant.Finalize()``)."""
+    cfg = ArmControlConfig() if cfg is None else cfg
+    cfg.validate()
     if plant.is_finalized():
         raise ArmControlConfigError("prepare_arm_pd must be called before plant.Finalize()")
     # (diagrams.robot_plant.set_arm_pd_gains calls GetJointActuatorIndices, which is empty
@@ -161,6 +169,7 @@ def add_arm_controller(builder: DiagramBuilder, plant: MultibodyPlant, robot: Ro
     "plant_pd" tracking with PD gains set by ``prepare_arm_pd``); returns the ports the
     supervisor needs."""
     cfg = ArmControlConfig() if cfg is None else cfg
+    cfg.validate()
     if not plant.is_finalized():
         raise ArmControlConfigError("add_arm_controller needs a finalized plant")
     actuators = [plant.get_joint_actuator(a) for a in plant.GetJointActuatorIndices(robot.rx60)]

@@ -11,9 +11,7 @@ p, v, a).  ``excitation_bounds`` gives conservative bounds of |s|, |s'|, |s''|, 
 the OTG subtracts from the hand joints' limits, so the sum always respects them.
 """
 
-from __future__ import annotations
-
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -29,9 +27,9 @@ class ExcitationParamError(ValueError):
     """An excitation parameter has the wrong shape, sign or magnitude."""
 
 
-@dataclass(frozen=True)
+@dataclass
 class ExcitationParams:
-    """Sinusoids in J4..J6 (one entry per hand joint).
+    """Sinusoids in J4..J6 (one entry per hand joint); YAML-loadable (``yaml_load_typed``).
 
     Args:
         amplitude: A_i [rad], >= 0.
@@ -43,14 +41,17 @@ class ExcitationParams:
             (the paper reports about +20 %).
     """
 
-    amplitude: tuple[float, float, float] = (0.5, 0.5, 0.5)
-    frequency: tuple[float, float, float] = (0.7, 0.9, 1.15)
-    phase: tuple[float, float, float] = (0.0, 2.1, 4.2)
+    amplitude: list[float] = field(default_factory=lambda: [0.5, 0.5, 0.5])  # [rad]
+    frequency: list[float] = field(default_factory=lambda: [0.7, 0.9, 1.15])  # [Hz]
+    phase: list[float] = field(default_factory=lambda: [0.0, 2.1, 4.2])  # [rad]
     ramp_time: float = 0.4
     min_duration: float = 0.8
     lengthen: float = 1.2
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
         for name in ("amplitude", "frequency", "phase"):
             arr = np.asarray(getattr(self, name), dtype=float)
             if arr.shape != (3,) or not np.all(np.isfinite(arr)):
@@ -147,7 +148,7 @@ def scale_to_limits(
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(b[1:] > 0, share * lim / b[1:], np.inf)
     k = np.minimum(1.0, ratio.min(axis=0))
-    A = tuple(float(x) for x in np.asarray(params.amplitude) * k)
+    A = [float(x) for x in np.asarray(params.amplitude) * k]
     return replace(params, amplitude=A)
 
 

@@ -8,8 +8,6 @@ after a command change the jaws have not started yet, so for ``settle_time`` the
 CLOSING/OPENING regardless of the rate.
 """
 
-from __future__ import annotations
-
 import enum
 from dataclasses import dataclass
 
@@ -33,22 +31,31 @@ class GripperDriverConfigError(ValueError):
     """A GripperDriver parameter has the wrong sign or size."""
 
 
-@dataclass(frozen=True)
+@dataclass
 class GripperDriverParams:
+    """Classification tolerances (YAML-loadable with ``yaml_load_typed``)."""
+
     rate_tol: float = 0.005  # |d opening / dt| below this counts as stalled [m/s]
     opening_tol: float = 0.001  # distance to the stroke ends that counts as "at the end" [m]
     settle_time: float = 0.02  # after a command change the jaws count as moving [s]
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
         for name in ("rate_tol", "opening_tol", "settle_time"):
             if not getattr(self, name) > 0:
                 raise GripperDriverConfigError(f"GripperDriverParams.{name} must be > 0")
 
 
+_DEFAULT_PARAMS = GripperDriverParams()
+
+
 def classify_gripper(close: bool, opening: float, rate: float, time_since_command: float,
-                     params: GripperDriverParams = GripperDriverParams(),
+                     params: GripperDriverParams | None = None,
                      spec: GripperSpec = GRIPPER) -> GripperState:
     """The gripper state from the valve command, jaw opening [m] and its rate [m/s]."""
+    params = _DEFAULT_PARAMS if params is None else params
     moving = abs(rate) > params.rate_tol or time_since_command < params.settle_time
     if close:
         if moving:
@@ -96,6 +103,7 @@ class GripperDriver(LeafSystem):
         if not period > 0:
             raise GripperDriverConfigError("GripperDriver period [s] must be > 0")
         self._params = GripperDriverParams() if params is None else params
+        self._params.validate()
         self._spec = spec
         # discrete state: [latched command (0/1), time of the last change [s]]
         self._cmd_index = self.DeclareDiscreteState(np.array([float(closed_initially)]))

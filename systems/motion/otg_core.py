@@ -23,6 +23,7 @@ from ruckig import ControlInterface, InputParameter, Result, Ruckig, Synchroniza
 from models.specs import RX60, RX60Spec
 from systems.motion.excitation import (
     HAND_JOINTS,
+    ExcitationParamError,
     ExcitationParams,
     excitation_bounds,
     excitation_offset,
@@ -157,6 +158,13 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
                     f"[{limits.q_lower[j]:.4g}, {limits.q_upper[j]:.4g}] rad")
     elif target.excitation is not None:
         return "excitation is only allowed with position targets"
+    if target.excitation is not None:
+        if not isinstance(target.excitation, ExcitationParams):
+            return "target excitation must be an ExcitationParams"
+        try:
+            target.excitation.validate()
+        except ExcitationParamError as err:
+            return str(err)
     return ""
 
 

@@ -13,8 +13,6 @@ camera axis (world -z, ``R_WG = RotZ(phi) RotX(pi)``); the approach ends ``d_gra
 it along z_G.  The place pose X_WG_place is where G must be when the part is released.
 """
 
-from __future__ import annotations
-
 import enum
 from dataclasses import dataclass, field
 
@@ -39,8 +37,10 @@ class PrimitiveConfigError(ValueError):
     """A primitive parameter (height, depth, speed) has the wrong sign or size."""
 
 
-@dataclass(frozen=True)
+@dataclass
 class PrimitiveConfig:
+    """Geometry of the primitives (YAML-loadable with ``yaml_load_typed``)."""
+
     pregrasp_height: float = 0.10  # start of the approach above X_WG_pick [m]
     depth_clearance: float = 0.003  # stay this far short of the planned d_a [m]
     depart_height: float = 0.12  # lift after the grasp [m]
@@ -49,6 +49,9 @@ class PrimitiveConfig:
     line_tol: float = 1e-3  # max deviation of G from a straight-line primitive [m]
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self) -> None:
         for name in ("pregrasp_height", "depart_height", "preplace_height", "retreat_height",
                      "line_tol"):
             if not getattr(self, name) > 0:
@@ -80,6 +83,12 @@ class Primitive:
         """OTG targets, sequence numbers seq0, seq0 + 1, ..."""
         return [JointTarget.position(w.q, seq0 + i, w.v, self.excitation, self.straight)
                 for i, w in enumerate(self.waypoints)]
+
+
+def _cfg(cfg: PrimitiveConfig | None) -> PrimitiveConfig:
+    cfg = PrimitiveConfig() if cfg is None else cfg
+    cfg.validate()
+    return cfg
 
 
 def gripper_pose(p_WG, phi: float) -> np.ndarray:
@@ -138,8 +147,9 @@ def _shift(X: np.ndarray, dz_W: float) -> np.ndarray:
 
 
 def approach(X_WG_pick: np.ndarray, d_a: float, q_now: np.ndarray,
-             cfg: PrimitiveConfig = PrimitiveConfig()) -> tuple[Primitive, Primitive]:
+             cfg: PrimitiveConfig | None = None) -> tuple[Primitive, Primitive]:
     """(joint move to the pre-grasp pose, straight line along z_G to the grasp depth)."""
+    cfg = _cfg(cfg)
     if not d_a > cfg.depth_clearance:
         raise PrimitiveConfigError(f"approach depth d_a = {d_a} m must exceed the clearance "
                                    f"{cfg.depth_clearance} m")
@@ -164,24 +174,28 @@ def open_gripper() -> Primitive:
 
 
 def vertical(name: str, X_WG_now: np.ndarray, q_now: np.ndarray, height: float,
-             cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+             cfg: PrimitiveConfig | None = None) -> Primitive:
     """Straight up by ``height`` (world +z)."""
+    cfg = _cfg(cfg)
     X_up = _shift(X_WG_now, height)
     return Primitive(name, line_waypoints(X_WG_now, X_up, q_now, cfg, name), straight=True)
 
 
-def depart(X_WG_now, q_now, cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+def depart(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
+    cfg = _cfg(cfg)
     return vertical("depart", X_WG_now, q_now, cfg.depart_height, cfg)
 
 
-def retreat(X_WG_now, q_now, cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+def retreat(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
+    cfg = _cfg(cfg)
     return vertical("retreat", X_WG_now, q_now, cfg.retreat_height, cfg)
 
 
 def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,
              excitation: ExcitationParams | None = None,
-             cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+             cfg: PrimitiveConfig | None = None) -> Primitive:
     """One time-optimal joint move to the pre-place pose (with or without excitation)."""
+    cfg = _cfg(cfg)
     X_pre = _shift(X_WG_place, cfg.preplace_height)
     q_pre = _ik(X_pre, q_now, "pre-place pose")
     name = "transfer_excited" if excitation is not None else "transfer"
@@ -189,8 +203,9 @@ def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,
 
 
 def place(X_WG_place: np.ndarray, q_now: np.ndarray,
-          cfg: PrimitiveConfig = PrimitiveConfig()) -> Primitive:
+          cfg: PrimitiveConfig | None = None) -> Primitive:
     """Straight down from the pre-place pose to X_WG_place."""
+    cfg = _cfg(cfg)
     X_pre = _shift(X_WG_place, cfg.preplace_height)
     return Primitive("place", line_waypoints(X_pre, X_WG_place, q_now, cfg, "place"),
                      straight=True)
