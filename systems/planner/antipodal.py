@@ -28,6 +28,11 @@ from pydrake.systems.framework import DiagramBuilder
 from models.specs import FT_SENSOR, GRIPPER, GripperSpec
 
 TIP_Y = 0.1125  # WSG-50 finger-region far edge in the body frame [m]
+# The finger region hard-coded in GraspCandidateCost (crop_min, crop_max) [m]: a candidate
+# is only counted as a grasp if some cloud point lies in it (the package's cost is finite
+# for an empty gripper too).
+WSG_CROP_MIN = np.array([-0.05, 0.1, -0.00625])
+WSG_CROP_MAX = np.array([0.05, 0.1125, 0.00625])
 GEOMETRY_NOTES = (
     "antipodal baseline: manipulation.clutter.GenerateAntipodalGraspCandidate / "
     "GraspCandidateCost called unchanged on a free-floating rigid copy of our gripper "
@@ -115,9 +120,17 @@ def depth_to_cloud(depth: np.ndarray, intrinsics, X_WC: RigidTransform, lo_W, hi
     return cloud
 
 
+def holds_points(X_WB: RigidTransform, cloud: PointCloud) -> bool:
+    """True if some cloud point lies in the WSG finger region of the candidate."""
+    p_B = X_WB.inverse().multiply(cloud.xyzs())
+    return bool(np.any(np.all((p_B >= WSG_CROP_MIN[:, None]) & (p_B <= WSG_CROP_MAX[:, None]),
+                              axis=0)))
+
+
 def first_valid_grasp(scene: AntipodalScene, cloud: PointCloud, rng: np.random.Generator,
                       max_samples: int, max_time_s: float):
-    """Samples candidates until the first finite cost: (seconds, samples, cost, X_WB)."""
+    """Samples candidates until the first finite cost with points between the fingers:
+    (seconds, samples, cost, X_WB); cost inf and X_WB None if none within the caps."""
     from manipulation.clutter import GenerateAntipodalGraspCandidate
 
     t0 = time.perf_counter()
@@ -127,7 +140,7 @@ def first_valid_grasp(scene: AntipodalScene, cloud: PointCloud, rng: np.random.G
                                                          rng)
         except (RuntimeError, ValueError):  # degenerate frames from near-vertical normals
             cost, X_WB = np.inf, None
-        if np.isfinite(cost):
+        if np.isfinite(cost) and holds_points(X_WB, cloud):
             return time.perf_counter() - t0, n, float(cost), X_WB
         if time.perf_counter() - t0 > max_time_s:
             break
