@@ -46,7 +46,9 @@ class ContactParameters:
     relaxation_time: float = 0.004  # linear dissipation used by SAP, ~2 time steps [s]
     # Hydroelastic: "compliant" (with the modulus below), "rigid" or "none" (point only).
     hydroelastic: str = "compliant"
-    hydroelastic_modulus: float = 1.0e7  # [Pa] (assumed), for "compliant"
+    # [Pa] (assumed), for "compliant".  1e7 diverged (NaN) in 5 of 12 six-part metal/mix piles
+    # (thin plates and 4 mm legs); 3e6 and 1e6 settled 16 of 16 (models/parts/README.md).
+    hydroelastic_modulus: float = 3.0e6
 
     def __post_init__(self) -> None:
         for name in ("mu_static", "mu_dynamic", "point_stiffness", "relaxation_time"):

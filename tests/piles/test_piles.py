@@ -45,18 +45,21 @@ def test_pile_settles_inside_the_bin(settled, record_property):
     assert len(pile.X_WO) == len(pile.specs) == len(pile.part_names) == c.n_parts
     assert pile.max_speed < c.speed_threshold
     assert 0 < pile.settle_time <= c.settle_time_budget
-    tol = 1e-3  # compliant contact: hydroelastic penetration is well below 1 mm
+    # Compliant contact (E = 3 MPa): a rod resting on a ring edge penetrates about 1 mm.
+    tol = 2e-3
     for name, spec, X, pts in zip(pile.part_names, pile.specs, pile.X_WO, hull_W(pile)):
         p_WBcm = X.multiply(spec.p_OBcm)
         assert np.all(p_WBcm >= LO) and np.all(p_WBcm <= HI), (name, p_WBcm)
         assert pts[:, 2].min() > LO[2] - tol, f"{name} below the floor"
         assert np.all(pts[:, :2] > LO[:2] - tol) and np.all(pts[:, :2] < HI[:2] + tol), name
+    penetration = LO[2] - min(pts[:, 2].min() for pts in hull_W(pile))
+    record_property("floor_penetration_mm", 1e3 * penetration)
     record_property("settle_time_s", pile.settle_time)
     record_property("real_time_factor", pile.real_time_factor)
     print(
         f"\n{c.pile_type}: {c.n_parts} parts settled in {pile.settle_time:.1f} s simulated, "
         f"{pile.wall_time:.1f} s wall, real-time factor {pile.real_time_factor:.2f}, "
-        f"max speed {pile.max_speed:.1e} m/s"
+        f"max speed {pile.max_speed:.1e} m/s, floor penetration {1e3 * penetration:.2f} mm"
     )
 
 
@@ -184,5 +187,5 @@ def test_twenty_part_piles_settle(pile_type):
     pile = generate_pile(config, use_cache=False)
     assert pile.max_speed < config.speed_threshold
     for pts in hull_W(pile):
-        assert pts[:, 2].min() > LO[2] - 1e-3
+        assert pts[:, 2].min() > LO[2] - 2e-3
     print(f"\n{pile_type} x20: {pile.settle_time:.1f} s sim, RTF {pile.real_time_factor:.3f}")
