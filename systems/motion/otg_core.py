@@ -292,7 +292,9 @@ class OtgPlanner:
             return state
         k = state.k + 1
         p, v, a, duration = self._sample(state.origin, state.target, k, state.T_end)
-        moving_on = state.target.mode is TargetMode.VELOCITY or np.any(state.target.v != 0)
+        # a velocity target (or a position target passed with a velocity) keeps moving at
+        # its end: check every cycle that braking from the next sample stays within limits
+        moving_on = bool(np.any(state.target.v != 0))
         if _guard and moving_on and not self._can_stop(p, v, a):
             stop = JointTarget.velocity(np.zeros(N), state.seq_accepted)
             braking = self._accept(state, stop, OtgStatus.LIMIT_STOP,

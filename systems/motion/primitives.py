@@ -91,6 +91,17 @@ def _cfg(cfg: PrimitiveConfig | None) -> PrimitiveConfig:
     return cfg
 
 
+def advance(targets: list[JointTarget], index: int, otg_state) -> int:
+    """Sequencing helper for the supervisor: the index of the target to send next, given
+    the OTG's status (``OtgState``) while ``targets[index]`` is on its input;
+    ``len(targets)`` when the last one has been reached."""
+    if index >= len(targets):
+        return index
+    if otg_state.reached and otg_state.seq_accepted == targets[index].seq:
+        return index + 1
+    return index
+
+
 def gripper_pose(p_WG, phi: float) -> np.ndarray:
     """X_WG with G at p_WG, z_G along world -z and the jaw axis x_G at angle phi."""
     return make_pose(rot_z(phi) @ R_DOWN, np.asarray(p_WG, dtype=float))

@@ -12,6 +12,7 @@ from systems.motion.primitives import (
     GripperCommand,
     PrimitiveConfig,
     PrimitiveConfigError,
+    advance,
     approach,
     close,
     depart,
@@ -38,10 +39,9 @@ def _follow(planner, q0, primitive):
     for _ in range(20000):
         s = planner.step(s, targets[i])
         p_G.append(fk_gripper(s.p)[:3, 3])
-        if s.reached and s.seq_accepted == targets[i].seq:
-            if i == len(targets) - 1:
-                return s, np.array(p_G)
-            i += 1
+        i = advance(targets, i, s)
+        if i == len(targets):
+            return s, np.array(p_G)
     raise AssertionError("primitive did not finish")
 
 
@@ -123,3 +123,16 @@ def test_errors():
         PrimitiveConfig(line_tol=0.0)
     with pytest.raises(PrimitiveConfigError, match="depth_clearance"):
         PrimitiveConfig(depth_clearance=-0.01)
+
+
+def test_advance_waits_for_the_matching_seq():
+    planner = OtgPlanner(L)
+    q = Q_HOME
+    targets = transfer(gripper_pose(FEEDER + [0, 0, 0.02], 0.0), q).targets(7)
+    s = OtgState.hold(q)
+    assert s.reached and advance(targets, 0, s) == 0  # holding is not this target's end
+    s = planner.step(s, targets[0])
+    assert advance(targets, 0, s) == 0  # moving
+    while not s.reached:
+        s = planner.step(s, targets[0])
+    assert advance(targets, 0, s) == 1 and advance(targets, 1, s) == 1
