@@ -94,6 +94,19 @@ class MotionLimits:
     j_max: np.ndarray
 
     @staticmethod
+    def from_plant(plant, robot, spec: RX60Spec = RX60) -> MotionLimits:
+        """Position and velocity limits read from the plant's arm joints, acceleration and
+        jerk limits from ``spec`` (the plant has none)."""
+        idx = [plant.GetJointByName(n, robot.rx60).position_start()
+               for n in robot.arm_joint_names]
+        vdx = [plant.GetJointByName(n, robot.rx60).velocity_start()
+               for n in robot.arm_joint_names]
+        return MotionLimits(plant.GetPositionLowerLimits()[idx],
+                            plant.GetPositionUpperLimits()[idx],
+                            plant.GetVelocityUpperLimits()[vdx],
+                            np.array(spec.a_max), np.array(spec.j_max))
+
+    @staticmethod
     def from_spec(spec: RX60Spec = RX60, scale: float = 1.0) -> MotionLimits:
         """Limits of ``spec``; ``scale`` in (0, 1] scales v, a and j (not positions)."""
         if not 0.0 < scale <= 1.0:

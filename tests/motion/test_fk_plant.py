@@ -9,6 +9,7 @@ from diagrams.robot_plant import add_robot
 from models.specs import RX60
 from systems.motion.ik import solve_ik_gripper
 from systems.motion.kinematics import fk_flange, fk_gripper, fk_sensor, pose_error
+from systems.motion.otg_core import MotionLimits
 
 
 @pytest.fixture(scope="module")
@@ -51,3 +52,10 @@ def test_ik_solution_puts_plant_gripper_frame_at_target(plant_and_robot):
         plant.SetPositions(ctx, robot.rx60, res.q)
         dp, dr = pose_error(robot.gripper_frame.CalcPoseInWorld(ctx).GetAsMatrix4(), X_WG)
         assert dp < 1e-9 and dr < 1e-9
+
+
+def test_motion_limits_from_plant_equal_the_spec(plant_and_robot):
+    plant, robot, _ = plant_and_robot
+    a, b = MotionLimits.from_plant(plant, robot), MotionLimits.from_spec()
+    for name in ("q_lower", "q_upper", "v_max", "a_max", "j_max"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-12)
