@@ -7,12 +7,25 @@ regenerated file is byte-identical to the committed one.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
-from diagrams.plant_config import PART_CONTACT
-
 HYDRO_RESOLUTION = 0.004  # hydroelastic mesh edge length of curved shapes [m]
+
+
+@dataclass(frozen=True)
+class RobotContact:
+    """(assumed) compliant point-contact parameters of the robot, gripper and fixtures;
+    kept here (not taken from diagrams.plant_config) so that tuning the parts' contact
+    does not change these generated files.  Values equal the cell defaults of 2026-12."""
+
+    point_stiffness: float = 2.0e5  # [N/m]
+    hunt_crossley_dissipation: float = 20.0  # TAMSI / lagged / similar [s/m]
+    relaxation_time: float = 0.004  # SAP linear dissipation, ~2 time steps [s]
+
+
+ROBOT_CONTACT = RobotContact()
 
 
 def fmt(x: float) -> str:
@@ -85,10 +98,10 @@ def collision(name: str, kind: str, dims, xyz=(0, 0, 0), rpy=(0, 0, 0),
               mu: float = 0.5, hydroelastic_modulus: float | None = None,
               rigid_hydroelastic: bool = False) -> str:
     """``<collision>`` with Coulomb friction ``mu`` (static = dynamic) and the cell's
-    point-contact stiffness and SAP relaxation time (``diagrams.plant_config``); compliant
+    point-contact stiffness and SAP relaxation time (``ROBOT_CONTACT``); compliant
     hydroelastic with ``hydroelastic_modulus`` [Pa] if given, rigid hydroelastic if
     ``rigid_hydroelastic``, else point contact only."""
-    c = PART_CONTACT
+    c = ROBOT_CONTACT
     hint = f"<drake:mesh_resolution_hint>{fmt(HYDRO_RESOLUTION)}</drake:mesh_resolution_hint>"
     hydro = f"<drake:rigid_hydroelastic/>{hint}" if rigid_hydroelastic else ""
     if hydroelastic_modulus is not None:

@@ -127,11 +127,15 @@ def test_inner_grasp_opens_against_a_bore_and_holds_it(rig_builder, x_com):
     rig.simulator.AdvanceTo(0.3)
     _, opening = rig.opening_trace()
     # The jaws' outer faces at the wall: inner-face opening = bore - 2 jaw thicknesses,
-    # plus the sink of the jaws into the compliant wall.
-    at_wall = PISTON_ROD.big_end_bore - 2 * GRIPPER.jaw_size[0]
+    # plus the sink of the jaws into the compliant wall; the 16-gon bore's neighbouring
+    # facets meet the jaw's corners (half width w) a little earlier, at x_corner.
+    r_in, a = PISTON_ROD.big_end_bore / 2, 2 * np.pi / 16
+    x_corner = (r_in - GRIPPER.jaw_size[1] / 2 * np.sin(a)) / np.cos(a)
     wall = (PISTON_ROD.big_end_od - PISTON_ROD.big_end_bore) / 4  # half the wall [m]
     sink = 2 * sink_bound(GRIPPER.grip_force, wall, GRIPPER.jaw_size[1] * 0.018)
-    assert at_wall < opening[-1] < at_wall + sink
+    low = 2 * (x_corner - GRIPPER.jaw_size[0])
+    high = PISTON_ROD.big_end_bore - 2 * GRIPPER.jaw_size[0] + sink
+    assert low < opening[-1] < high
     rig.simulator.AdvanceTo(1.1)
     assert rig.box_pose().translation()[2] - z0 == pytest.approx(lift, abs=0.002)
     R_WB = rig.box_pose().rotation()
