@@ -20,12 +20,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains
 from pydrake.systems.controllers import InverseDynamics, InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder, InputPort, OutputPort
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, Multiplexer
 
-from diagrams.robot_plant import RobotModel, add_robot
+from diagrams.robot_plant import RobotModel, add_robot, set_arm_pd_gains
 from systems.motion.otg import OtgController
 from systems.motion.otg_core import MotionLimits
 
@@ -93,17 +92,8 @@ def prepare_arm_pd(plant: MultibodyPlant, robot: RobotModel,
     cfg.validate()
     if plant.is_finalized():
         raise ArmControlConfigError("prepare_arm_pd must be called before plant.Finalize()")
-    # (diagrams.robot_plant.set_arm_pd_gains calls GetJointActuatorIndices, which is empty
-    # before Finalize in Drake 1.58, so the actuators are looked up by index here.)
-    by_joint = {}
-    for i in range(plant.num_actuators()):
-        actuator = plant.get_joint_actuator(JointActuatorIndex(i))
-        if actuator.model_instance() == robot.rx60:
-            by_joint[actuator.joint().name()] = actuator
-    for k, name in enumerate(robot.arm_joint_names):
-        if name not in by_joint:
-            raise ArmControlConfigError(f"no actuator for arm joint {name}")
-        by_joint[name].set_controller_gains(PdControllerGains(p=cfg.kp[k], d=cfg.kd[k]))
+    set_arm_pd_gains(plant, robot, np.asarray(cfg.kp, dtype=float),
+                     np.asarray(cfg.kd, dtype=float))
 
 
 def _selection(names_from: list[str], names_to: list[str]) -> np.ndarray:
