@@ -168,6 +168,8 @@ def add_arm_controller(builder: DiagramBuilder, plant: MultibodyPlant, robot: Ro
     if cfg.tracking == "plant_pd" and not all(a.has_controller() for a in actuators):
         raise ArmControlConfigError("the arm actuators have no PD gains: call prepare_arm_pd "
                                     "before plant.Finalize()")
+    if limits is None:  # q, v limits from the model; a, j (assumed) from models/specs.py
+        limits = MotionLimits.from_plant(plant, robot)
     otg = builder.AddNamedSystem("otg", OtgController(limits, cfg.dt, q0))
     control_plant = None
     if cfg.tracking == "idc":
