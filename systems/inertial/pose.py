@@ -113,7 +113,7 @@ class GraspGeometry:
 
 @dataclass(frozen=True)
 class DisambiguationParams:
-    contact_tolerance: float = 0.004  # a jaw "touches" within this gap [m]
+    contact_tolerance: float = 0.002  # a jaw "touches" within this gap [m]
     symmetry_tolerance: float = 0.002  # hypotheses closer than this are one class [m]
     ambiguity_margin: float = 0.002  # cost difference below which classes compete [m]
 
@@ -155,7 +155,8 @@ def _gap(pts, centre, half):
 
 def geometric_cost(points_G: np.ndarray, point_volume: float, geo: GraspGeometry,
                    tol: float) -> float:
-    """[m]: jaw gaps beyond ``tol`` plus the object volume inside the gripper's keep-out
+    """[m]: gaps of the jaws' gripping faces beyond ``tol`` plus the object volume inside
+    the gripper's keep-out
     region (jaws and palm; for inner grasps the whole span between the outer jaw faces),
     shrunk by ``tol / 2`` on the jaw-plane sides (contact compliance, faceted holes), per
     unit of the region's footprint area (a mean penetration depth along z)."""
@@ -172,8 +173,14 @@ def geometric_cost(points_G: np.ndarray, point_volume: float, geo: GraspGeometry
             inside |= _inside(points_G, cj, hj - shrink)
         area = 8.0 * h[0] * h[1]
     cost = float(np.count_nonzero(inside)) * point_volume / area
+    # both jaws must touch the object with their gripping faces: the outer faces for an
+    # inner grasp (pressed against the hole's wall), the inner faces for an outer grasp
     for cj, hj in jaws:
-        cost += max(0.0, _gap(points_G, cj, hj) - tol)
+        sgn = np.sign(cj[0])
+        x_face = cj[0] + sgn * hj[0] if geo.grasp_type == GraspType.INNER else \
+            cj[0] - sgn * hj[0]
+        face = np.array([x_face, cj[1], cj[2]])
+        cost += max(0.0, _gap(points_G, face, np.array([0.0, hj[1], hj[2]])) - tol)
     return cost
 
 

@@ -142,3 +142,26 @@ def test_invalid_phi_and_bad_arguments():
         ObjectModel.from_inertia(np.zeros(3), np.eye(3), np.zeros((2, 3)), 1e-9)
     with pytest.raises(PoseArgumentError, match="point_volume"):
         ObjectModel.from_inertia(np.zeros(3), np.eye(3), np.zeros((5, 3)), 0.0)
+
+
+def test_jaw_constraint_refines_noisy_inner_grasp_angles():
+    """COM + jaw centring (inner_refine) beat the noisy principal axes, and never flip."""
+    rng = np.random.default_rng(9)
+    model = ObjectModel.from_inertia(ROD.p_OC, ROD.I_C_O, rod_solid_points(spacing=0.003),
+                                     0.003**3, [(0, 0, 0), (0.110, 0, 0)], [0.036, 0.014])
+    geo = GraspGeometry(0.036 - 2 * GRIPPER.jaw_size[0], GraspType.INNER,
+                        jaw_contact_width=0.010)
+    sd = np.array([3e-3] + [1e-4] * 3 + [6e-5] * 6)  # typical of a 0.5 s estimate
+    errs_raw, errs = [], []
+    for _ in range(8):
+        X_GO = _inner_grasp_X_GO(rng.uniform(-np.pi, np.pi), 0.0, rng.uniform(0.012, 0.02),
+                                 flip=bool(rng.integers(2)))
+        phi = rod_phi_S(X_SG @ X_GO) + rng.normal(size=10) * sd
+        raw = estimate_grasp_pose(phi, model, geo, X_SG)
+        res = estimate_grasp_pose(phi, model, geo, X_SG, Sigma_phi=np.diag(sd**2))
+        errs_raw.append(abs(np.degrees(angle_about_approach(raw.X_GO, X_GO))))
+        errs.append(abs(np.degrees(angle_about_approach(res.X_GO, X_GO))))
+        assert np.isfinite(res.angle_sigma)
+    assert max(errs) < 90.0  # no flipped rod
+    assert np.mean(errs) < np.mean(errs_raw)
+    assert np.mean(errs) < 3.0
