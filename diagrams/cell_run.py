@@ -130,12 +130,18 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     sup_context = cell.supervisor.GetMyContextFromRoot(context)
     if record and cell.meshcat_visualizer is not None:
         cell.meshcat_visualizer.StartRecording(set_transforms_while_recording=meshcat_live)
+    cell.sleeper.sleep_all(context)
     simulator.Initialize()
     shelved: set[str] = set()
-    t = 0.0
+    t, period = 0.0, options.sleep.period
+    next_report = CHUNK
     while t < max_time - 1e-9:
-        t = min(t + CHUNK, max_time)
+        t = min(t + period, max_time)
         simulator.AdvanceTo(t)
+        cell.sleeper.update(context)
+        if t + 1e-9 < next_report and t < max_time:
+            continue
+        next_report += CHUNK
         state = cell.supervisor.get_state(sup_context)
         _unload_feeder(cell, plant_context, state, shelved)
         if progress is not None:

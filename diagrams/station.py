@@ -13,15 +13,27 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role
+from pydrake.geometry import (
+    AddContactMaterial,
+    AddRigidHydroelasticProperties,
+    Box,
+    Meshcat,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    ProximityProperties,
+    Role,
+    RoleAssign,
+)
+from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from diagrams.kinect import KinectChain, KinectConfig, add_kinect
 from diagrams.pile import Pile, PileConfig, add_parts, generate_pile, part_body
 from diagrams.plant_config import cell_plant_config
 from diagrams.robot_plant import RobotModel, add_fixtures, add_robot
+from diagrams.sleep import PartSleeper, SleepConfig
 from models.bins import add_bins
 from models.specs import GRIPPER
 from systems.gripper.pneumatic import PneumaticGripper
@@ -50,6 +62,11 @@ class CellOptions:
     user_parts_dir: str | None = None
     kinect: KinectConfig = field(default_factory=KinectConfig)
     estimation: bool = True  # build the inertial chain (known mode needs it)
+    # Parts rigid-hydroelastic in the cell: part-part and part-bin contact falls back to
+    # point contact (fast), part-jaw contact is a hydroelastic patch against the compliant
+    # jaw pads (a stable grasp).  False keeps the parts' own (compliant) properties.
+    rigid_parts: bool = True
+    sleep: SleepConfig = field(default_factory=SleepConfig)  # see diagrams.sleep
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -72,9 +89,42 @@ class Cell:
     planner: GripperPosePlanner
     supervisor: CellSupervisor
     otg: object
+    arm: object  # ArmController; it owns the control plant InverseDynamics refers to
     meshcat_visualizer: MeshcatVisualizer | None
     options: CellOptions
     estimation: object | None = None
+    sleeper: PartSleeper | None = None
+
+
+FLOOR_SIZE = (3.0, 3.0, 0.02)  # the cell's floor slab, its top face at z = 0 [m]
+
+
+def add_floor(plant: MultibodyPlant) -> None:
+    """A floor slab with its top at z = 0 (visible to the Kinect beyond the bins)."""
+    X = RigidTransform([0.0, 0.0, -FLOOR_SIZE[2] / 2])
+    props = ProximityProperties()
+    AddContactMaterial(friction=CoulombFriction(0.5, 0.5), properties=props)
+    plant.RegisterCollisionGeometry(plant.world_body(), X, Box(*FLOOR_SIZE), "floor_c", props)
+    plant.RegisterVisualGeometry(plant.world_body(), X, Box(*FLOOR_SIZE), "floor_v",
+                                 np.array([0.35, 0.36, 0.38, 1.0]))
+
+
+def make_parts_rigid(plant: MultibodyPlant, scene_graph, instances) -> None:
+    """Replace each part's compliant-hydroelastic properties by rigid ones (keeping the
+    friction and point-contact material), see ``CellOptions.rigid_parts``."""
+    inspector = scene_graph.model_inspector()
+    for m in instances:
+        for g in plant.GetCollisionGeometriesForBody(part_body(plant, m)):
+            old = inspector.GetProximityProperties(g)
+            new = ProximityProperties()
+            if old.HasGroup("material"):
+                for key, value in old.GetPropertiesInGroup("material").items():
+                    new.AddProperty("material", key, value.get_value())
+            hint = 0.005
+            if old.HasProperty("hydroelastic", "resolution_hint"):
+                hint = old.GetProperty("hydroelastic", "resolution_hint")
+            AddRigidHydroelasticProperties(hint, new)
+            scene_graph.AssignRole(plant.get_source_id(), g, new, RoleAssign.kReplace)
 
 
 def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
@@ -92,8 +142,11 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     instances = add_parts(plant, parser, [s.name for s in pile.specs], specs)
     for m, X in zip(instances, pile.X_WO):
         plant.SetDefaultFloatingBaseBodyPose(part_body(plant, m), X)
+    add_floor(plant)
     prepare_arm_pd(plant, robot)
     plant.Finalize()
+    if options.rigid_parts:
+        make_parts_rigid(plant, scene_graph, instances)
 
     sup_cfg = SupervisorConfig(mode=options.mode,
                                grasp="inner" if options.mode == "known" else "outer",
@@ -165,5 +218,11 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
             MeshcatVisualizerParams(role=Role.kIllustration, publish_period=1 / 30))
     diagram = builder.Build()
     diagram.set_name("bin_picking_cell")
-    return Cell(diagram, plant, robot, pile, instances, kinect, planner, sup, arm.otg,
-                visualizer, options, estimation)
+    static = [plant.world_body()] + [plant.get_body(b) for name in ("bin", "drop_bin")
+                                     if plant.HasModelInstanceNamed(name)
+                                     for b in plant.GetBodyIndices(
+                                         plant.GetModelInstanceByName(name))]
+    sleeper = PartSleeper(plant, scene_graph, instances, robot.gripper_frame, static,
+                          options.sleep)
+    return Cell(diagram, plant, robot, pile, instances, kinect, planner, sup, arm.otg, arm,
+                visualizer, options, estimation, sleeper)

@@ -138,5 +138,5 @@ class CellSupervisor(LeafSystem):
             gripper=self.gripper_port.Eval(context),
             kinect_seq=int(self.kinect_port.Eval(context)[0]),
             plan=self.plan_port.Eval(context), estimate=estimate, f_S=f_S,
-            arm_in_view=arm_in_view(q), truth=self._truth)
+            arm_in_view=lambda: arm_in_view(q), truth=self._truth)
         state.get_mutable_abstract_state(self._state).set_value(self._logic.step(s, inputs))

@@ -13,6 +13,7 @@ detected from the gripper and F/T signals, logged, and retried at once with a ne
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Protocol
 
@@ -60,7 +61,7 @@ class SupervisorInputs:
     plan: object  # planner BestPose
     estimate: EstimateInfo
     f_S: np.ndarray  # F/T force on the tool, in S [N]
-    arm_in_view: bool
+    arm_in_view: Callable[[], bool]  # evaluated only when the vision lane needs it
     truth: Truth
 
 
@@ -127,7 +128,7 @@ class CycleLogic:
     def _vision(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t = inp.t
         if s.vision is VisionPhase.IDLE:
-            if s.plan is None and not inp.arm_in_view and s.end is EndReason.RUNNING:
+            if s.plan is None and s.end is EndReason.RUNNING and not inp.arm_in_view():
                 return replace(s, vision=VisionPhase.ACQUIRING, vision_t0=t,
                                acquire_request=s.acquire_request + 1)
         elif s.vision is VisionPhase.ACQUIRING:
@@ -136,7 +137,7 @@ class CycleLogic:
                 return replace(s, vision=VisionPhase.PLANNING, vision_t0=t, plan_acquired_t=t,
                                kinect_seq_seen=inp.kinect_seq, plan_request=s.plan_request + 1,
                                plan_ready_t=math.inf, phases=s.phases + (rec,))
-            if inp.arm_in_view:  # the arm entered the view: these frames are spoilt
+            if inp.arm_in_view():  # the arm entered the view: these frames are spoilt
                 return replace(s, vision=VisionPhase.IDLE)
         elif s.vision is VisionPhase.PLANNING:
             plan = inp.plan

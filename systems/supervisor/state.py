@@ -143,3 +143,8 @@ class SupervisorState:
     grasped_part: str = ""
     f_ref: np.ndarray | None = None  # F/T force at the approach start, for collisions
     place_target: np.ndarray | None = None  # X_WO the part is placed at (4x4)
+
+    def __deepcopy__(self, memo):
+        # Drake clones abstract state at every update; this state is never mutated in place
+        # (updates build a new one with dataclasses.replace), so a clone may share it.
+        return self

@@ -105,10 +105,11 @@ class FakeCell:
         if s.plan_request != self.plan_req:
             self.plan_req = s.plan_request
             self.plan = replace(_pose(), request_seq=s.plan_request)
-        return SupervisorInputs(t=t, q=self.q.copy(), otg=otg, gripper=grip,
+        q = self.q.copy()
+        return SupervisorInputs(t=t, q=q, otg=otg, gripper=grip,
                                 kinect_seq=self.kinect_seq, plan=self.plan,
                                 estimate=EstimateInfo(), f_S=np.zeros(3),
-                                arm_in_view=arm_in_view(self.q), truth=truth)
+                                arm_in_view=lambda: arm_in_view(q), truth=truth)
 
 
 def _run(cfg: SupervisorConfig, cell: FakeCell, t_end: float = 30.0):

@@ -1,0 +1,117 @@
+"""Sleeping parts: settled parts far from the gripper are frozen to keep the cell real-time.
+
+Physics engines put bodies at rest to sleep; so does the cell's runner.  A sleeping part
+has its floating joint locked (SAP removes its degrees of freedom) and its contact with
+other sleepers and with the static scene filtered out (SceneGraph skips those queries);
+awake parts still collide with it as with a fixed obstacle.  Both live in the Context
+(joint locks and a transient collision filter), so a Context copy keeps them.
+
+A part wakes when the gripper frame G comes within ``wake_radius`` of it, or when an awake
+part that moves faster than ``rest_speed`` comes within ``neighbour_radius``; an awake part
+falls asleep again after ``rest_time`` below ``rest_speed`` while G is farther than
+``sleep_radius``.  ``SleepConfig(enabled=False)`` keeps every part awake (the reference
+against which the approximation is measured in ``benchmarks.scene``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+
+from diagrams.pile import part_body
+
+
+class SleepConfigError(ValueError):
+    """A sleep parameter is out of range."""
+
+
+@dataclass
+class SleepConfig:
+    enabled: bool = True  # put resting parts far from the gripper to sleep
+    wake_radius: float = 0.15  # G this close to a part's origin wakes it [m]
+    sleep_radius: float = 0.25  # G must be farther than this for a part to sleep [m]
+    neighbour_radius: float = 0.08  # a moving awake part wakes parts this close [m]
+    rest_speed: float = 0.005  # below this a part counts as resting [m/s]
+    rest_time: float = 0.3  # resting this long puts a part to sleep [s]
+    period: float = 0.02  # how often the runner checks [s]
+
+    def validate(self) -> None:
+        for name in ("wake_radius", "sleep_radius", "neighbour_radius", "rest_speed",
+                     "rest_time", "period"):
+            if not getattr(self, name) > 0:
+                raise SleepConfigError(f"sleep.{name} must be > 0, got {getattr(self, name)}")
+        if self.sleep_radius < self.wake_radius:
+            raise SleepConfigError("sleep.sleep_radius must be >= sleep.wake_radius [m]")
+
+
+class PartSleeper:
+    """Decides which parts sleep and applies it to a cell's context."""
+
+    def __init__(self, plant, scene_graph, part_instances, gripper_frame, static_bodies,
+                 config: SleepConfig):
+        config.validate()
+        self._plant = plant
+        self._sg = scene_graph
+        self._cfg = config
+        self._bodies = [part_body(plant, m) for m in part_instances]
+        self._joints = [[plant.get_joint(j) for j in plant.GetJointIndices(m)]
+                        for m in part_instances]
+        self._geoms = [plant.GetCollisionGeometriesForBody(b) for b in self._bodies]
+        self._static = [g for b in static_bodies for g in plant.GetCollisionGeometriesForBody(b)]
+        self._G = gripper_frame
+        self._asleep = np.zeros(len(self._bodies), dtype=bool)
+        self._rest_since = np.full(len(self._bodies), np.inf)
+        self._filter_id = None
+
+    @property
+    def asleep(self) -> np.ndarray:
+        return self._asleep.copy()
+
+    def update(self, root_context) -> None:
+        if not self._cfg.enabled:
+            return
+        plant, cfg = self._plant, self._cfg
+        pc = plant.GetMyMutableContextFromRoot(root_context)
+        t = root_context.get_time()
+        p_G = self._G.CalcPoseInWorld(pc).translation()
+        p = np.array([plant.EvalBodyPoseInWorld(pc, b).translation() for b in self._bodies])
+        speed = np.array([np.linalg.norm(plant.EvalBodySpatialVelocityInWorld(pc, b)
+                                         .translational()) for b in self._bodies])
+        d_G = np.linalg.norm(p - p_G, axis=1)
+        moving = (~self._asleep) & (speed > cfg.rest_speed)
+        wake = self._asleep & (d_G < cfg.wake_radius)
+        if np.any(moving):
+            d = np.linalg.norm(p[:, None, :] - p[None, moving, :], axis=2)
+            wake |= self._asleep & np.any(d < cfg.neighbour_radius, axis=1)
+        resting = (~self._asleep) & (speed <= cfg.rest_speed)
+        self._rest_since = np.where(resting, np.minimum(self._rest_since, t), np.inf)
+        sleep = resting & (t - self._rest_since >= cfg.rest_time) & (d_G > cfg.sleep_radius)
+        if np.any(wake) or np.any(sleep):
+            self._asleep = (self._asleep | sleep) & ~wake
+            self._rest_since[wake] = np.inf
+            self._apply(root_context, pc)
+
+    def sleep_all(self, root_context) -> None:
+        if not self._cfg.enabled:
+            return
+        self._asleep[:] = True
+        self._apply(root_context, self._plant.GetMyMutableContextFromRoot(root_context))
+
+    def _apply(self, root_context, pc) -> None:
+        for joints, asleep in zip(self._joints, self._asleep):
+            for j in joints:
+                if asleep and not j.is_locked(pc):
+                    j.Lock(pc)
+                elif not asleep and j.is_locked(pc):
+                    j.Unlock(pc)
+        manager = self._sg.collision_filter_manager(self._sg.GetMyMutableContextFromRoot(
+            root_context))
+        if self._filter_id is not None:
+            manager.RemoveDeclaration(self._filter_id)
+            self._filter_id = None
+        frozen = [g for gs, a in zip(self._geoms, self._asleep) if a for g in gs]
+        if frozen:
+            decl = CollisionFilterDeclaration().ExcludeWithin(GeometrySet(frozen + self._static))
+            self._filter_id = manager.ApplyTransient(decl)
