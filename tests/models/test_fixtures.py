@@ -19,7 +19,7 @@ from models.fixtures import generate
 from models.fixtures.feeder import FEEDER, X_WD, X_WO_feeder
 from models.specs import LAYOUT, PISTON_ROD, CellLayout
 
-SINK = 0.002  # allowed settling of the compliant rod on the V-block's line contacts [m]
+SINK = 0.002  # allowed settling of a compliant rod on the feeder [m]
 
 
 def add_test_rod(plant):
@@ -138,8 +138,9 @@ def pose_error(X_a: RigidTransform, X_b: RigidTransform) -> tuple[np.ndarray, fl
 def test_rod_placed_exactly_stays():
     X = X_WO_feeder()
     dp, angle = pose_error(X, drop_rod(X @ RigidTransform([0, 0, 0.001]), 0.3))
-    # The compliant rod sinks into the feeder's V edges by about a millimetre.
-    assert np.linalg.norm(dp[:2]) < 5e-4 and abs(dp[2]) < SINK and angle < math.radians(0.8)
+    # Resting on pads (faces) at both ends, the compliant rod hardly sinks or pitches.
+    assert np.linalg.norm(dp[:2]) < 5e-4 and abs(dp[2]) < SINK / 4
+    assert angle < math.radians(0.3)
 
 
 @pytest.mark.parametrize("seed", [0, 1] + [pytest.param(s, marks=pytest.mark.slow)
