@@ -80,14 +80,15 @@ class BenchConfig:
     pedestal_top_z: float = 0.05  # [m]
     p_W_pick_xy: tuple = (0.42, 0.05)  # bore centre [m]
     place_offset: tuple = (-0.10, 0.20, 0.20)  # transfer displacement of G [m]
-    t_calibrate: tuple = (0.05, 0.25)  # still and empty: offset calibration [s]
-    t_grip: float = 0.25  # jaws open inside the bore [s]
-    t_transfer: float = 0.45  # transfer (estimation trajectory) starts [s]
+    # still and empty: offset calibration [s] (after the arm's start-up transient)
+    t_calibrate: tuple = (0.08, 0.18)
+    t_grip: float = 0.18  # jaws open inside the bore [s]
+    t_transfer: float = 0.33  # transfer (estimation trajectory) starts [s]
     # the estimators start once the depart has lifted the rod off the pedestal: before
     # that the pedestal's contact forces pass through the rod into the F/T sensor
     estimate_delay: float = 0.1  # [s]
     transfer_time: float = 1.2  # duration of the excited transfer [s]
-    window: float = 1.0  # simulated time after the transfer start [s]
+    window: float = 0.8  # simulated time after the transfer start [s]
     close_force: float = 15.0  # jaw force while closed [N]
     excitation: ExcitationParams = field(default_factory=lambda: ExcitationParams(
         amplitude=(0.27, 0.155, 0.16), frequency=(1.5, 2.0, 2.5), phase=(0.0, 2.1, 4.2),
@@ -370,19 +371,7 @@ def _summary(rows: list[dict]) -> dict:
     )
 
 
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--trials", type=int, default=BenchConfig.n_trials)
-    ap.add_argument("--seed", type=int, default=BenchConfig.random_seed)
-    ap.add_argument("--transfer-time", type=float, default=BenchConfig.transfer_time)
-    args = ap.parse_args(argv)
-    cfg = BenchConfig(n_trials=args.trials, random_seed=args.seed,
-                      transfer_time=args.transfer_time)
-    t0 = time.perf_counter()
-    rows = {m.name: [] for m in METHODS}
-    for trial in draw_trials(cfg):
-        for k, r in run_trial(cfg, trial).items():
-            rows[k].append(r)
+def _report(cfg: BenchConfig, rows: dict, wall: float, n_trials: int) -> dict:
     blocks = {k: _summary(v) for k, v in rows.items()}
     out = dict(blocks["RIV"])
     out.update(
@@ -390,11 +379,47 @@ def main(argv=None) -> None:
         plant="RX60 (models/rx60) + generated gripper with 10 mm jaw tips + piston rod held "
               "by hydroelastic contact and friction; plant PD arm control",
         goals=dict(angle_error_deg_mean=1.0, switch_time_s=0.6, paper_angle_error_deg=2.7),
-        n_trials=cfg.n_trials, random_seed=cfg.random_seed,
-        transfer_time_s=cfg.transfer_time, skld_threshold=cfg.skld.threshold,
-        wall_time_s=round(time.perf_counter() - t0, 1),
+        n_trials=n_trials, random_seed=cfg.random_seed, transfer_time_s=cfg.transfer_time,
+        estimate_delay_s=cfg.estimate_delay, skld_threshold=cfg.skld.threshold,
+        wall_time_s=round(wall, 1),
     )
-    print(json.dumps(out))
+    return out
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trials", type=int, default=BenchConfig.n_trials)
+    ap.add_argument("--seed", type=int, default=BenchConfig.random_seed)
+    ap.add_argument("--transfer-time", type=float, default=BenchConfig.transfer_time)
+    ap.add_argument("--first", type=int, default=0, help="run trials [first, first+count)")
+    ap.add_argument("--count", type=int, default=None)
+    ap.add_argument("--rows-out", default=None, help="also write the per-trial rows (JSON)")
+    ap.add_argument("--merge", nargs="+", default=None,
+                    help="summarise rows files written by --rows-out instead of running")
+    args = ap.parse_args(argv)
+    cfg = BenchConfig(n_trials=args.trials, random_seed=args.seed,
+                      transfer_time=args.transfer_time)
+    t0 = time.perf_counter()
+    rows = {m.name: [] for m in METHODS}
+    wall = 0.0
+    if args.merge:
+        for path in args.merge:
+            with open(path) as f:
+                part = json.load(f)
+            wall += part["wall_time_s"]
+            for k in rows:
+                rows[k].extend(part["rows"][k])
+    else:
+        trials = draw_trials(cfg)
+        count = len(trials) - args.first if args.count is None else args.count
+        for trial in trials[args.first:args.first + count]:
+            for k, r in run_trial(cfg, trial).items():
+                rows[k].append(r)
+        wall = time.perf_counter() - t0
+        if args.rows_out:
+            with open(args.rows_out, "w") as f:
+                json.dump(dict(rows=rows, wall_time_s=wall), f)
+    print(json.dumps(_report(cfg, rows, wall, len(rows["RIV"]))))
 
 
 if __name__ == "__main__":
