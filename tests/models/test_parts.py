@@ -223,3 +223,21 @@ def test_round_parts_have_round_closed_visual_meshes(design):
     M = CalcSpatialInertia(Mesh(str(obj)), spec.density)
     assert M.get_mass() == pytest.approx(spec.mass, rel=3e-3)
     np.testing.assert_allclose(M.get_com(), spec.p_OBcm, atol=2e-4)
+
+
+def test_open_or_inside_out_meshes_are_rejected(tmp_path):
+    (tmp_path / "sheet.obj").write_text("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nf 1 2 3\n")
+    (tmp_path / "sheet.yaml").write_text("density: 700\n")
+    with pytest.raises(PartFileError, match=r"sheet\.obj: expected a closed"):
+        load_user_parts(tmp_path)
+    (tmp_path / "sheet.obj").unlink()
+    (tmp_path / "sheet.yaml").unlink()
+    flipped = "\n".join(
+        " ".join([ln.split()[0], ln.split()[1], ln.split()[3], ln.split()[2]])
+        if ln.startswith("f ") else ln
+        for ln in CUBE_OBJ.splitlines()
+    )
+    (tmp_path / "inside_out.obj").write_text(flipped + "\n")
+    (tmp_path / "inside_out.yaml").write_text("density: 700\n")
+    with pytest.raises(PartFileError, match=r"inside_out\.obj: expected a closed.*volume"):
+        load_user_parts(tmp_path)
