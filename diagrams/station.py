@@ -143,6 +143,8 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     for m, X in zip(instances, pile.X_WO):
         plant.SetDefaultFloatingBaseBodyPose(part_body(plant, m), X)
     add_floor(plant)
+    # a parallel gripper's jaws are mechanically synchronised
+    plant.AddCouplerConstraint(robot.jaw_joints[0], robot.jaw_joints[1], 1.0, 0.0)
     prepare_arm_pd(plant, robot)
     plant.Finalize()
     if options.rigid_parts:
@@ -208,8 +210,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     if options.estimation and options.mode == "known":
         from diagrams.inertial_chain import add_inertial_chain
 
-        estimation = add_inertial_chain(builder, plant, robot, pile, sup, driver,
-                                        options.random_seed)
+        estimation = add_inertial_chain(builder, plant, robot, sup, options.random_seed)
 
     visualizer = None
     if meshcat is not None:

@@ -13,8 +13,23 @@ from systems.motion.gripper_driver import GripperState
 from systems.motion.otg_core import JointTarget, OtgState
 from systems.planner.types import BestPose, PlanResult, PlanStatus
 from systems.supervisor.logic import CycleLogic, SupervisorInputs, Targets
-from systems.supervisor.state import EndReason, EstimateInfo, SupervisorConfig, SupervisorState
+from systems.supervisor.state import (
+    EndReason,
+    EstimateInfo,
+    Phase,
+    SupervisorConfig,
+    SupervisorState,
+)
 from systems.supervisor.truth import PlantTruth, arm_in_view
+
+
+def estimator_mode(s: SupervisorState) -> float:
+    """The InertialParameterEstimator's mode (its EstimatorMode values)."""
+    if s.estimation_active:
+        return 2.0
+    if s.phase is Phase.APPROACH and s.active is not None and s.active.target is not None:
+        return 1.0
+    return 0.0
 
 
 class CellSupervisor(LeafSystem):
@@ -39,6 +54,7 @@ class CellSupervisor(LeafSystem):
         - planner_request
         - estimation_enable
         - estimation_reset
+        - estimator_mode
         - status
         - done
 
@@ -51,6 +67,8 @@ class CellSupervisor(LeafSystem):
     Outputs: ``otg_target`` (JointTarget); ``gripper_command`` (1: 1 = close);
     ``kinect_acquire`` and ``planner_request`` (1: request sequence numbers);
     ``estimation_enable`` (1) and ``estimation_reset`` (1: a change resets the estimator);
+    ``estimator_mode`` (1: 0 idle, 1 calibrate the F/T and IMU offsets with the empty
+    gripper during the approach, 2 estimate during the transfer);
     ``status`` (SupervisorState with the log); ``done`` (1: 1.0 when the run has ended).
 
     Args:
@@ -102,6 +120,7 @@ class CellSupervisor(LeafSystem):
         self.enable_port = self._vec("estimation_enable",
                                      lambda s: float(s.estimation_active), st)
         self.reset_port = self._vec("estimation_reset", lambda s: float(s.estimation_reset), st)
+        self.estimator_mode_port = self._vec("estimator_mode", estimator_mode, st)
         self.done_port = self._vec("done", lambda s: float(s.end is not EndReason.RUNNING), st)
         self.status_port = self.DeclareAbstractOutputPort(
             "status", lambda: AbstractValue.Make(init), self._calc_status, st)

@@ -1,0 +1,103 @@
+"""The inertial chain of the cell (paper Sec. III): sensors -> estimator -> pose and switch.
+
+F/T sensor (the F/T weld's reaction wrench, with offset, noise, saturation), IMU on the
+sensor body, encoder Kalman filter -> sensor-frame kinematics -> weighted recursive
+instrumental-variables estimator (gripper subtracted, offsets calibrated while the gripper
+is empty during the approach) -> InertialPose (hypotheses P = T R M and disambiguation) and
+SkldSwitch (J_KL, Eq. 7) -> EstimateAdapter -> the supervisor's ``estimate`` input.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, MatrixGain, Saturation
+
+from diagrams.robot_plant import RobotModel
+from models.parts import PART_LIBRARY
+from models.specs import GRIPPER
+from systems.inertial.estimator_system import EstimatorConfig, InertialParameterEstimator
+from systems.inertial.pose import GraspType, ObjectModel
+from systems.inertial.pose_system import InertialPose
+from systems.inertial.reference import rod_solid_points
+from systems.inertial.skld_system import SkldConfig, SkldSwitch
+from systems.sensors.encoder_kf import EncoderKalmanFilter
+from systems.sensors.frame_kinematics import SensorFrameKinematics
+from systems.sensors.ft_sensor import ForceTorqueSensor
+from systems.sensors.imu import add_imu
+from systems.supervisor.estimate_adapter import EstimateAdapter
+
+
+@dataclass
+class InertialChain:
+    ft: ForceTorqueSensor
+    estimator: InertialParameterEstimator
+    switch: SkldSwitch
+    pose: InertialPose
+    adapter: EstimateAdapter
+    jkl_threshold: float
+
+
+def rod_object_model() -> ObjectModel:
+    """The piston rod's principal frame, solid points and bores (for disambiguation)."""
+    rod = PART_LIBRARY["piston_rod"]
+    return ObjectModel.from_inertia(rod.p_OBcm, rod.I_BBcm_O, rod_solid_points(spacing=0.003),
+                                    point_volume=0.003**3,
+                                    hole_centers_O=[(0.0, 0.0, 0.0), (0.110, 0.0, 0.0)],
+                                    hole_diameters=[0.036, 0.014])
+
+
+def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, supervisor,
+                       random_seed: int = 0,
+                       estimator: EstimatorConfig | None = None,
+                       skld: SkldConfig | None = None) -> InertialChain:
+    """Sensors and estimators for the known part (the piston rod), wired to ``supervisor``."""
+    rod = PART_LIBRARY["piston_rod"]
+    ft = builder.AddNamedSystem("ft_sensor", ForceTorqueSensor(robot.ft_weld.index(),
+                                                               random_seed=random_seed))
+    builder.Connect(plant.get_reaction_forces_output_port(), ft.reaction_forces_input)
+    imu = add_imu(builder, plant, robot.sensor_frame.body(),
+                  robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=random_seed)
+    demux = builder.AddSystem(Demultiplexer([6, 6]))
+    builder.Connect(plant.get_state_output_port(robot.rx60), demux.get_input_port())
+    enc = builder.AddNamedSystem("encoder_kalman_filter", EncoderKalmanFilter(6))
+    builder.Connect(demux.get_output_port(0), enc.q_true_input)
+    kin = builder.AddNamedSystem("sensor_frame_kinematics",
+                                 SensorFrameKinematics(plant, robot.sensor_frame, robot.rx60))
+    builder.Connect(enc.q_v_a_output, kin.q_v_a_input)
+    opening_raw = builder.AddSystem(MatrixGain(np.array([[1.0, 1.0, 0.0, 0.0]])))
+    builder.Connect(plant.get_state_output_port(robot.gripper), opening_raw.get_input_port())
+    # the jaws' joint limits are soft: clip the measured opening to the stroke
+    opening = builder.AddSystem(Saturation([GRIPPER.opening_min], [GRIPPER.opening_max]))
+    builder.Connect(opening_raw.get_output_port(), opening.get_input_port())
+
+    est = builder.AddNamedSystem("inertial_parameter_estimator",
+                                 InertialParameterEstimator(estimator or EstimatorConfig()))
+    builder.Connect(ft.wrench_output, est.wrench_input)
+    builder.Connect(imu.gyro_output, est.gyro_input)
+    builder.Connect(imu.accel_output, est.accel_input)
+    builder.Connect(kin.kinematics_output, est.kinematics_input)
+    builder.Connect(opening.get_output_port(), est.jaw_opening_input)
+    builder.Connect(supervisor.estimator_mode_port, est.mode_input)
+    skld = skld or SkldConfig()
+    sw = builder.AddNamedSystem("skld_switch", SkldSwitch(skld, f_Q=rod.f_Q))
+    builder.Connect(est.phi_output, sw.phi_input)
+    builder.Connect(est.Sigma_output, sw.Sigma_input)
+    builder.Connect(est.status_output, sw.status_input)
+    pose = builder.AddNamedSystem("inertial_pose", InertialPose(
+        rod_object_model(), GraspType.INNER, gripper=GRIPPER, X_SG=RigidTransform(GRIPPER.p_SG)))
+    builder.Connect(est.phi_output, pose.phi_input)
+    builder.Connect(est.Sigma_output, pose.Sigma_input)
+    builder.Connect(est.status_output, pose.status_input)
+    builder.Connect(opening.get_output_port(), pose.jaw_opening_input)
+    adapter = builder.AddNamedSystem("estimate_adapter", EstimateAdapter())
+    builder.Connect(sw.J_output, adapter.J_port)
+    builder.Connect(sw.switch_output, adapter.switch_port)
+    builder.Connect(pose.GetOutputPort("X_GO"), adapter.X_GO_port)
+    builder.Connect(pose.GetOutputPort("confidence"), adapter.confidence_port)
+    builder.Connect(est.status_output, adapter.status_port)
+    builder.Connect(adapter.estimate_port, supervisor.estimate_port)
+    return InertialChain(ft, est, sw, pose, adapter, skld.threshold)
