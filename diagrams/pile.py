@@ -259,6 +259,7 @@ def generate_pile(config: PileConfig, user_parts_dir=None, use_cache: bool = Tru
         PileNotSettled: the parts still move after ``config.settle_time_budget``.
     """
     config.validate()
+    config = dataclasses.replace(config)  # the Pile keeps its own copy
     all_specs = available_specs(user_parts_dir)
     rng = np.random.default_rng(config.random_seed)
     names = compose_parts(config.pile_type, config.n_parts, all_specs, rng)
@@ -282,7 +283,6 @@ def generate_pile(config: PileConfig, user_parts_dir=None, use_cache: bool = Tru
         _MEMORY[key] = pile
         return pile
     X_init = drop_poses(specs, bin_interior_bounds(), config.drop_height, rng)
-
     X_WO, report = settle(specs, X_init, config)
     if not report.settled:
         raise PileNotSettled(config, report)
