@@ -267,7 +267,9 @@ def main(argv=None) -> int:
         "antipodal = depth image -> world point cloud (crop to the bin interior above the "
         "floor, 5 mm voxels, normals radius 0.1 m / 30 neighbours, flipped to the camera) + "
         "sampling GenerateAntipodalGraspCandidate until its cost is finite (the package's "
-        "notion of a valid grasp), capped; speedup = ratio of medians on the same frames. "
+        "notion of a valid grasp) and cloud points lie in its finger region (a finite cost "
+        "alone also accepts an empty gripper), capped; speedup = ratio of medians on the same "
+        "frames. "
         "Grasp quality comparison: grasps written to out/benchmarks/planner/grasps.json for "
         "the cell (later issue).")
     OUT.mkdir(parents=True, exist_ok=True)

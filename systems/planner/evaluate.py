@@ -92,15 +92,21 @@ def _refine_direction(patch: np.ndarray, cu: int, cv: int, radius: int,
     pixel quantisation of short skeleton segments.  A centred strip clipped by a disc keeps
     its axes as principal axes, so this is unbiased for straight parts."""
     rows, cols = np.nonzero(patch)
-    keep = (cols - cu) ** 2 + (rows - cv) ** 2 <= radius * radius
+    du, dv = cols - cu, rows - cv
+    keep = du * du + dv * dv <= radius * radius
     if keep.sum() < 6:
         return direction
-    pts = np.stack([cols[keep], rows[keep]], axis=1).astype(float)
-    pts -= pts.mean(axis=0)
-    evals, evecs = np.linalg.eigh(pts.T @ pts)
-    if evals[1] < 2.0 * max(evals[0], 1e-9):
+    x, y = du[keep].astype(float), dv[keep].astype(float)
+    x -= x.mean()
+    y -= y.mean()
+    sxx, syy, sxy = float(x @ x), float(y @ y), float(x @ y)
+    half_diff = 0.5 * (sxx - syy)
+    root = math.hypot(half_diff, sxy)
+    mean = 0.5 * (sxx + syy)
+    if mean + root < 2.0 * max(mean - root, 1e-9):  # eigenvalue ratio < 2: not elongated
         return direction
-    axis = evecs[:, 1]
+    theta = 0.5 * math.atan2(2.0 * sxy, sxx - syy)  # major principal axis
+    axis = np.array([math.cos(theta), math.sin(theta)])
     if abs(float(axis @ direction)) < math.cos(math.radians(20.0)):
         return direction
     return axis
