@@ -1,0 +1,172 @@
+"""Cell benchmark (issue 6 section 5): ``python -m benchmarks.cell`` prints one JSON object.
+
+Runs ``diagrams.cell_run.run_cell`` on a small pile in known mode (piston rods, inner
+grasps, inertial estimation on the excited transfer, into the feeder) and in unknown mode
+(outer grasps into the drop bin), a few successful picks each, and reads the supervisor's
+records (``systems.supervisor.records.summarize``).  Figures (wall clock; provisional on
+a shared machine):
+
+  * ``rtf``: real-time factor of the full cell, Kinect rendering included (every
+    acquisition renders n_average depth frames): simulated time / wall time of the
+    simulation loop (from the first progress report, i.e. after building the Diagram and
+    the pile, to the end), pooled over both modes; ``rtf_with_build`` includes the build.
+    No Meshcat recording unless ``--record``.
+  * ``cycle_s_median``: pick-to-pick cycle time, median over the successful picks of both
+    modes (``CycleRecord.cycle_s``: start of an attempt to the next attempt's start).
+  * ``dead_time_s_median``: robot idle waiting for vision, median over all attempts.
+  * ``transfer_lengthening_pct``: how much longer the excited transfer (estimation
+    trajectory, ``systems.motion.excitation.default_excitation``) is than the plain one, on
+    the typical bin-to-feeder transfer of ``benchmarks.motion`` (the OTG at the RX60's
+    limits).  The cell's measured transfer phases are reported per mode beside it (known
+    and unknown mode go to different places, so they are not a like-for-like pair).
+
+A mode whose run raises is reported under ``errors`` with the exception (and the process
+exits 1): the failure stays visible.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+import traceback
+
+import numpy as np
+
+from diagrams.cell_run import run_cell
+from diagrams.pile import PileConfig
+from diagrams.station import CellOptions
+from systems.supervisor.records import summarize
+from systems.supervisor.state import EndReason
+
+MODES = {  # mode -> pile type (known mode picks piston rods, paper Sec. IV-B)
+    "known": "piston_rods",
+    "unknown": "mix",
+}
+
+
+def transfer_lengthening() -> dict:
+    """Plain vs excited typical transfer, planned by the OTG (``benchmarks.motion``)."""
+    from benchmarks.motion import _run, typical_cycle
+    from systems.motion.excitation import default_excitation
+    from systems.motion.otg_core import JointTarget, MotionLimits, OtgPlanner
+
+    limits = MotionLimits.from_spec()
+    planner = OtgPlanner(limits)
+    cycle = typical_cycle()
+    q_start, q_end = cycle["depart"].q_end, cycle["transfer"].q_end
+    plain = len(_run(planner, q_start, cycle["transfer"].targets(0))) * planner.dt
+    exc = default_excitation(limits.v_max, limits.a_max, limits.j_max)
+    excited = len(_run(planner, q_start,
+                       [JointTarget.position(q_end, 0, excitation=exc)])) * planner.dt
+    return {"transfer_s": round(plain, 3), "transfer_excited_s": round(excited, 3),
+            "transfer_lengthening_pct": round(100.0 * (excited - plain) / plain, 1)}
+
+
+def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
+             record: bool, out=None) -> dict:
+    """One ``run_cell``; the records, the summary and the wall times."""
+    options = CellOptions(pile=PileConfig(pile_type=MODES[mode], n_parts=n_parts,
+                                          random_seed=seed),
+                          mode=mode, cycles=cycles, random_seed=seed)
+    first: list[tuple[float, float]] = []
+
+    def progress(t, state):
+        if not first:
+            first.append((t, time.perf_counter()))
+
+    t0 = time.perf_counter()
+    result = run_cell(options, out, max_time=max_time, progress=progress, record=record)
+    wall = time.perf_counter() - t0
+    t_first, w_first = first[0] if first else (0.0, t0)
+    loop_wall = max(t0 + wall - w_first, 1e-9)
+    cycles_done = list(result.state.records)
+    summary = summarize(cycles_done, result.sim_time)
+    transfers = [p.duration for c in cycles_done if c.success for p in c.phases
+                 if p.name == "transfer"]
+    return {
+        "mode": mode, "pile": MODES[mode], "n_parts": n_parts,
+        "end": (result.state.end.value if result.state.end is not EndReason.RUNNING
+                else "time_budget"),
+        "sim_time_s": round(result.sim_time, 3), "wall_s": round(wall, 1),
+        "loop_sim_s": result.sim_time - t_first, "loop_wall_s": loop_wall,
+        "rtf": round((result.sim_time - t_first) / loop_wall, 3),
+        "summary": summary,
+        "cycle_s": [round(c.cycle_s, 3) for c in cycles_done if c.success],
+        "dead_time_s": [round(c.dead_time_s, 3) for c in cycles_done],
+        "transfer_phase_s": [round(x, 3) for x in transfers],
+        "accounting": {k: (len(v) if isinstance(v, list) else v)
+                       for k, v in result.accounting.items()},
+    }
+
+
+def _median(values):
+    values = [v for v in values if v is not None and np.isfinite(v)]
+    return round(float(np.median(values)), 3) if values else None
+
+
+def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0,
+        record: bool = False, modes=tuple(MODES)) -> dict:
+    load_before = [round(x, 2) for x in os.getloadavg()]
+    rows, errors = {}, {}
+    for mode in modes:
+        try:
+            rows[mode] = run_mode(mode, n_parts, cycles, max_time, seed, record)
+        except Exception as error:  # noqa: BLE001 -- reported, never hidden
+            errors[mode] = {"error": f"{type(error).__name__}: {error}",
+                            "where": traceback.format_exc(limit=-3).strip().splitlines()[-5:]}
+            print(f"benchmarks.cell: {mode} mode failed: {type(error).__name__}: {error}",
+                  file=sys.stderr)
+    loop_sim = sum(r["loop_sim_s"] for r in rows.values())
+    loop_wall = sum(r["loop_wall_s"] for r in rows.values())
+    total_sim = sum(r["sim_time_s"] for r in rows.values())
+    total_wall = sum(r["wall_s"] for r in rows.values())
+    for r in rows.values():
+        r["loop_sim_s"], r["loop_wall_s"] = round(r["loop_sim_s"], 3), round(r["loop_wall_s"], 1)
+    lengthening = transfer_lengthening()
+    return {
+        "rtf": round(loop_sim / loop_wall, 3) if loop_wall > 0 else None,
+        "rtf_with_build": round(total_sim / total_wall, 3) if total_wall > 0 else None,
+        "cycle_s_median": _median([x for r in rows.values() for x in r["cycle_s"]]),
+        "dead_time_s_median": _median([x for r in rows.values() for x in r["dead_time_s"]]),
+        "transfer_lengthening_pct": lengthening["transfer_lengthening_pct"],
+        "transfer_planned_s": lengthening,
+        "modes": rows,
+        "errors": errors,
+        "settings": {"n_parts": n_parts, "cycles": cycles, "max_time_s": max_time,
+                     "random_seed": seed, "meshcat_recording": record,
+                     "piles": {m: MODES[m] for m in modes}},
+        "machine": {"nproc": os.cpu_count(), "load_average_before": load_before,
+                    "load_average_after": [round(x, 2) for x in os.getloadavg()],
+                    "note": "shared machine, timings provisional"},
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.cell",
+                                 description=__doc__.splitlines()[0])
+    ap.add_argument("--parts", type=int, default=4, help="parts in each pile")
+    ap.add_argument("--cycles", type=int, default=2, help="successful picks per mode")
+    ap.add_argument("--max-time", type=float, default=60.0,
+                    help="simulated-time budget per mode [s]")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--mode", choices=tuple(MODES), action="append",
+                    help="run only this mode (repeatable); default: both")
+    ap.add_argument("--record", action="store_true", help="also record Meshcat")
+    ap.add_argument("--quick", action="store_true",
+                    help="1 pick per mode, 3 parts, 30 s budget")
+    args = ap.parse_args(argv)
+    if args.parts < 1 or args.cycles < 1 or not args.max_time > 0:
+        ap.error("--parts and --cycles must be >= 1 and --max-time > 0")
+    n_parts, cycles, max_time = ((3, 1, 30.0) if args.quick
+                                 else (args.parts, args.cycles, args.max_time))
+    out = run(n_parts, cycles, max_time, args.seed, args.record,
+              tuple(args.mode) if args.mode else tuple(MODES))
+    print(json.dumps(out))
+    return 1 if out["errors"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
