@@ -202,7 +202,7 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         small = box
     skel_small = skeletonize(small, max_iterations=max(hp_u, hp_v))
     pts = np.argwhere(skel_small)[:, ::-1] * float(q) + (0.5 * (q - 1) + np.array([c0, r0]))
-    if len(pts) < 3:
+    if len(pts) < 6:  # a degenerate skeleton (blob-like part): fit the region itself
         pts = np.argwhere(patch)[:, ::-1].astype(float)
     skel = np.zeros_like(patch)
     if want_patch:

@@ -116,8 +116,8 @@ class PlannerParams:
     correlation_downsample: int = 2  # (assumed) C computed at 1/k resolution, evaluation at full
     line_fit: str = "ransac"  # "ransac" (paper) or "lstsq" (deterministic total least squares)
     refine_phi: bool = True  # refine the skeleton line by the structure's principal axis
-    skeleton_downsample: int = 2  # (assumed) skeleton at 1/q resolution (paper: 20-30 pixels)
-    ransac_iterations: int = 32  # (assumed) P(no all-inlier pair) < 1e-4 at 50 % inliers
+    skeleton_downsample: int = 1  # (assumed) skeleton at 1/q resolution (2: paper-like 20-30 px)
+    ransac_iterations: int = 48  # (assumed)
     ransac_inlier_px: float = 1.0  # (assumed) inlier distance to the line [skeleton px]
     palm_clearance: float = 0.005  # (assumed) free space kept under the palm [m]
     depth_tolerance: float = 0.004  # (assumed) depth noise margin (~Kinect step at 1.09 m) [m]

@@ -51,3 +51,17 @@ def test_rotating_the_scene_about_the_view_axis_rotates_phi(intrinsics, seed):
     assert math.degrees(angle_error(b.best.phi, a.best.phi + alpha)) < 3.0
     p_a = np.array([[c, -s], [s, c]]) @ a.best.p_CG[:2]
     assert np.hypot(*(p_a - b.best.p_CG[:2])) < 0.004
+
+
+def test_phi_of_random_elongated_boxes_within_3_deg(intrinsics):
+    """Seeded: noisy boxes anywhere in the bin, long side >= 1.8 x the short side."""
+    rng = np.random.default_rng(21)
+    errors = []
+    for _ in range(12):
+        w = rng.uniform(0.015, 0.04)
+        box = Box(*rng.uniform(-0.1, 0.1, 2), w, w * rng.uniform(1.8, 2.6),
+                  rng.uniform(-math.pi, math.pi), Z_FLOOR - rng.uniform(0.025, 0.05), Z_FLOOR)
+        result = plan(kinect_noise(render([box], intrinsics, Z_FLOOR), rng), intrinsics)
+        assert result.status is PlanStatus.FOUND
+        errors.append(math.degrees(angle_error(result.best.phi, box.yaw)))
+    assert max(errors) < 3.0
