@@ -1,0 +1,199 @@
+"""``python -m diagrams.campaign``: the paper's experiments as parallel, seeded campaigns.
+
+Each trial is one seeded cell run (``diagrams.campaign_trial.run_trial``); trials run on
+local spawned processes (``--workers``) or on a Ray cluster (``--ray-address ADDR``, or
+``--ray-address local`` for a local Ray).  Results are appended to ``OUT/trials.jsonl`` as
+they arrive, so ``--resume`` skips the seeds already done; ``trials.csv``, ``report.json``
+(success rate with its Wilson 95 % interval, cycle-time, angle and placement statistics,
+failures by cause, where every part ended) and the plots are rebuilt from it.
+
+Experiments (paper Sec. IV):
+  unknown-objects  the four pile types of Fig. 8 in turn (seed mod 4), outer grasps, parts
+                   cleared into the drop bin; success per grasp attempt.
+  bin-picking      piston rods, inner grasps, placed in the feeder; success per trial =
+                   the rod seated in the feeder; the grasp-angle error of Sec. IV-B.
+``--planner both`` runs the experiment with each planner (OUT/<planner>/) and writes
+``OUT/comparison.json`` side by side.  ``--faults dropped_frames,slip=0.3,...`` injects the
+named faults of ``systems.faults`` (rates optional).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from diagrams.campaign_stats import aggregate, write_csv, write_plots
+from diagrams.campaign_trial import EXPERIMENTS, PLANNERS, CampaignError, TrialSettings
+
+CONFIG_FILE, TRIALS_FILE = "campaign.json", "trials.jsonl"
+
+
+def _int_at_least(minimum: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected a whole number >= {minimum}, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected a whole number >= {minimum}, "
+                                             f"got {value}")
+        return value
+    return parse
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {value}")
+    return value
+
+
+def make_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m diagrams.campaign", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--experiment", required=True, choices=EXPERIMENTS)
+    p.add_argument("--trials", type=_int_at_least(1), required=True, help="seeded trials")
+    p.add_argument("--workers", type=_int_at_least(1), default=2, help="parallel trials")
+    p.add_argument("--ray-address", default=None,
+                   help="run on Ray: a cluster address (e.g. 'auto', 'ray://host:10001') "
+                        "or 'local' for a local Ray with --workers CPUs")
+    p.add_argument("--planner", choices=PLANNERS + ("both",), default="matched-filter")
+    p.add_argument("--out", type=Path, default=Path("out/campaign"), help="output directory")
+    p.add_argument("--seed", type=_int_at_least(0), default=0, help="seed of the first trial")
+    p.add_argument("--parts", type=_int_at_least(1), default=6, help="parts per pile")
+    p.add_argument("--picks", type=_int_at_least(1), default=None,
+                   help="successful picks per trial (default: all parts / 1 rod)")
+    p.add_argument("--max-time", type=_positive_float, default=90.0,
+                   help="simulated-time budget per trial [s]")
+    p.add_argument("--timeout", type=_positive_float, default=900.0,
+                   help="wall-time budget per trial [s]")
+    p.add_argument("--faults", default="", help="name[=rate],... (see systems.faults)")
+    p.add_argument("--resume", action="store_true", help="continue the campaign in --out")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return p
+
+
+def load_trials(out: Path) -> list[dict]:
+    """The trials recorded in ``out/trials.jsonl`` (the last record of a seed wins; a
+    truncated last line, from a killed run, is ignored)."""
+    path = out / TRIALS_FILE
+    by_seed: dict[int, dict] = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            by_seed[rec["seed"]] = rec
+    return [by_seed[s] for s in sorted(by_seed)]
+
+
+def write_outputs(out: Path, experiment: str) -> dict:
+    """Rebuild ``trials.csv``, ``report.json`` and the plots from ``trials.jsonl``."""
+    trials = load_trials(out)
+    report = aggregate(trials, experiment)
+    write_csv(trials, out / "trials.csv")
+    report["plots"] = [p.name for p in write_plots(trials, report, out)]
+    (out / "report.json").write_text(json.dumps(report, indent=2))
+    return report
+
+
+def _config(args, planner: str, settings: TrialSettings) -> dict:
+    return {"experiment": args.experiment, "planner": planner, "first_seed": args.seed,
+            "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__}}
+
+
+def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out: Path,
+                 workers: int = 2, ray_address: str | None = None, resume: bool = False,
+                 progress: bool = True, config: dict | None = None) -> dict:
+    """Run the trials of ``seeds`` not yet in ``out`` (with ``resume``) and return the
+    report; ``ray_address`` None = local processes, "local" = a local Ray."""
+    from diagrams.campaign_exec import run_local, run_ray
+
+    settings.validate()
+    out.mkdir(parents=True, exist_ok=True)
+    config = config or {"experiment": experiment, "settings": settings.__dict__}
+    cfg_path = out / CONFIG_FILE
+    if resume and cfg_path.exists():
+        old = json.loads(cfg_path.read_text())
+        if old.get("experiment") != experiment or old.get("settings") != config["settings"]:
+            raise CampaignError(f"--resume: {out} holds a different campaign "
+                                f"({old.get('experiment')}, {old.get('settings')})")
+    elif not resume and (out / TRIALS_FILE).exists():
+        raise CampaignError(f"{out} already holds a campaign: pass --resume or a new --out")
+    cfg_path.write_text(json.dumps(config, indent=2))
+    done = {t["seed"] for t in load_trials(out)}
+    tasks = [(experiment, s, settings) for s in seeds if s not in done]
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(seeds), initial=len(seeds) - len(tasks), unit="trial",
+               desc=experiment, file=sys.stderr, disable=not progress)
+    ok = [0, 0]
+
+    def on_result(rec: dict) -> None:
+        with open(out / TRIALS_FILE, "a") as f:
+            f.write(json.dumps(rec) + "\n")
+        ok[0] += rec.get("successes", 0)
+        ok[1] += rec.get("attempts", 0)
+        bar.update(1)
+        bar.set_postfix_str(f"seed {rec['seed']} {rec['status']}, picks {ok[0]}/{ok[1]}")
+
+    try:
+        if ray_address is None:
+            run_local(tasks, workers, on_result)
+        else:
+            run_ray(tasks, workers, on_result, None if ray_address == "local" else ray_address)
+    finally:
+        bar.close()
+    return write_outputs(out, experiment)
+
+
+COMPARED = ("success_rate", "success_ci95", "attempts", "planner_ms", "cycle_time_s",
+            "trials_by_status")
+
+
+def compare(reports: dict[str, dict]) -> dict:
+    """Side by side: success, planning time, cycle time of each planner's campaign."""
+    return {planner: {k: r.get(k) for k in COMPARED} for planner, r in reports.items()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    planners = PLANNERS if args.planner == "both" else (args.planner,)
+    seeds = list(range(args.seed, args.seed + args.trials))
+    reports = {}
+    t0 = time.perf_counter()
+    try:
+        for planner in planners:
+            settings = TrialSettings(n_parts=args.parts, picks=args.picks,
+                                     max_time=args.max_time, timeout_s=args.timeout,
+                                     planner=planner, faults=args.faults)
+            out = args.out / planner if len(planners) > 1 else args.out
+            reports[planner] = run_campaign(
+                args.experiment, seeds, settings, out, args.workers, args.ray_address,
+                args.resume, not args.no_progress, _config(args, planner, settings))
+    except ValueError as error:  # CampaignError, FaultConfigError
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    if len(planners) > 1:
+        (args.out / "comparison.json").write_text(json.dumps(compare(reports), indent=2))
+    for planner, r in reports.items():
+        rate = r["success_rate"]
+        lo, hi = r["success_ci95"]
+        rate_text = ("n/a" if rate is None
+                     else f"{100 * rate:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]")
+        print(f"{args.experiment} ({planner}): {r['trials']} trials, {r['attempts']} attempts, "
+              f"success {rate_text}, failures {r['failures']}")
+    print(f"wall {time.perf_counter() - t0:.0f} s; wrote {args.out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

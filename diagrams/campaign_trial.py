@@ -1,0 +1,157 @@
+"""One campaign trial: a seeded cell run reduced to a plain, JSON-able dict.
+
+``run_trial(experiment, seed, settings)`` is top level and picklable, so the same function
+runs in a local process pool and as a Ray task.  It never raises: an exception becomes a
+record with ``status = "error"`` and its text, a wall-time overrun ``status = "timeout"``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+import traceback
+from dataclasses import dataclass
+
+EXPERIMENTS = ("unknown-objects", "bin-picking")
+PLANNERS = ("matched-filter", "antipodal")
+# paper Fig. 8: (a) identical metal parts, (b) mixed metal, (c) toys, (d) a mix of all
+UNKNOWN_PILES = ("piston_rods", "mixed_metal", "toys", "mix")
+
+
+class CampaignError(ValueError):
+    """A campaign argument is out of range or of the wrong form."""
+
+
+class TrialTimeout(RuntimeError):
+    """The trial ran longer than its wall-time budget."""
+
+
+@dataclass(frozen=True)
+class TrialSettings:
+    """What every trial of a campaign shares (the seed varies)."""
+
+    n_parts: int = 6  # parts in the pile [-]
+    picks: int | None = None  # successful picks to stop at; None: all parts (unknown), 1 (known)
+    max_time: float = 90.0  # simulated-time budget of one trial [s]
+    timeout_s: float = 900.0  # wall-time budget of one trial [s]
+    planner: str = "matched-filter"  # one of PLANNERS
+    faults: str = ""  # "name[=rate],..." (systems.faults.FaultConfig.parse)
+
+    def validate(self) -> None:
+        if self.planner not in PLANNERS:
+            raise CampaignError(f"planner must be one of {PLANNERS}, got {self.planner!r}")
+        if self.picks is not None and (not isinstance(self.picks, int) or self.picks < 1):
+            raise CampaignError(f"picks must be an int >= 1 or None, got {self.picks!r}")
+        for name in ("max_time", "timeout_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
+                raise CampaignError(f"{name} must be a finite number > 0 [s], got {v!r}")
+        if self.faults:
+            from systems.faults import FaultConfig
+
+            FaultConfig.parse(self.faults)  # raises FaultConfigError naming the bad fault
+
+
+def pile_type_for(experiment: str, seed: int) -> str:
+    """The pile of a trial: unknown objects cycle through the four piles of Fig. 8."""
+    if experiment == "bin-picking":
+        return "piston_rods"
+    if experiment == "unknown-objects":
+        return UNKNOWN_PILES[seed % len(UNKNOWN_PILES)]
+    raise CampaignError(f"experiment must be one of {EXPERIMENTS}, got {experiment!r}")
+
+
+def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
+    """CellOptions of one trial (every random source seeded from ``seed``)."""
+    from diagrams.kinect import KinectConfig
+    from diagrams.pile import PileConfig
+    from diagrams.station import CellOptions
+
+    known = experiment == "bin-picking"
+    picks = settings.picks if settings.picks is not None else (1 if known else settings.n_parts)
+    pile = PileConfig(pile_type=pile_type_for(experiment, seed), n_parts=settings.n_parts,
+                      random_seed=seed)
+    kwargs = {}
+    names = {f.name for f in dataclasses.fields(CellOptions)}
+    if settings.faults and "faults" in names:
+        from systems.faults import FaultConfig
+
+        kwargs["faults"] = FaultConfig.parse(settings.faults, random_seed=seed)
+    if "planner" in names:
+        kwargs["planner"] = settings.planner
+    return CellOptions(pile=pile, mode="known" if known else "unknown", cycles=picks,
+                       kinect=dataclasses.replace(KinectConfig(), random_seed=seed),
+                       random_seed=seed, **kwargs)
+
+
+def _finite(x) -> float | None:
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def _base(experiment: str, seed: int, settings: TrialSettings) -> dict:
+    pile = None
+    try:
+        pile = pile_type_for(experiment, seed)
+    except CampaignError:
+        pass
+    return {"experiment": experiment, "seed": int(seed), "pile_type": pile,
+            "planner": settings.planner, "faults": settings.faults, "status": "ok",
+            "error": "", "wall_s": 0.0, "sim_time": 0.0, "end": "", "attempts": 0,
+            "successes": 0, "success": [], "failure": [], "cycle_s": [], "planner_ms": [],
+            "angle_error_deg": [], "placement_error_mm": [], "placement_angle_error_deg": [],
+            "destination": [], "accounting": None, "fault_events": [], "faults_wired": None}
+
+
+def _fill(out: dict, run, experiment: str) -> None:
+    records = list(run.state.records)
+    out["sim_time"] = float(run.sim_time)
+    end = run.state.end.value
+    out["end"] = "time_budget" if end == "running" else end
+    out["attempts"] = len(records)
+    out["successes"] = sum(1 for r in records if r.success)
+    out["success"] = [bool(r.success) for r in records]
+    out["failure"] = [r.failure for r in records]
+    out["destination"] = [r.destination for r in records]
+    out["cycle_s"] = [_finite(r.cycle_s) for r in records]
+    out["planner_ms"] = [_finite(r.planner_ms) for r in records]
+    out["angle_error_deg"] = [_finite(r.angle_error_deg) for r in records]
+    out["placement_error_mm"] = [_finite(r.placement_error_mm) for r in records]
+    out["placement_angle_error_deg"] = [_finite(r.placement_angle_error_deg) for r in records]
+    out["accounting"] = run.accounting
+    out["fault_events"] = list(getattr(run, "fault_events", []) or [])
+
+
+def run_trial(experiment: str, seed: int, settings: TrialSettings) -> dict:
+    """Run one seeded trial and return its record (see the module docstring)."""
+    out = _base(experiment, seed, settings)
+    t0 = time.perf_counter()
+    try:
+        settings.validate()
+        if settings.planner == "antipodal":
+            from diagrams.station import CellOptions
+
+            if "planner" not in {f.name for f in dataclasses.fields(CellOptions)}:
+                out.update(status="not_available",
+                           error="the antipodal planner is not wired into the cell yet")
+                return out
+        options = cell_options_for(experiment, seed, settings)
+        out["faults_wired"] = (hasattr(options, "faults") if settings.faults else None)
+        from diagrams.cell_run import run_cell
+
+        def progress(t, state):
+            if time.perf_counter() - t0 > settings.timeout_s:
+                raise TrialTimeout(f"trial exceeded its wall-time budget of "
+                                   f"{settings.timeout_s:.0f} s at sim t = {t:.1f} s")
+
+        run = run_cell(options, None, max_time=settings.max_time, progress=progress,
+                       record=False)
+        _fill(out, run, experiment)
+    except TrialTimeout as error:
+        out.update(status="timeout", error=str(error))
+    except Exception as error:  # noqa: BLE001 - a trial's failure is data, never a crash
+        out.update(status="error", error=f"{type(error).__name__}: {error}",
+                   traceback=traceback.format_exc(limit=8))
+    finally:
+        out["wall_s"] = time.perf_counter() - t0
+    return out
