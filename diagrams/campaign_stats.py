@@ -91,6 +91,7 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "success_rate": k / n if n else None,
         "success_ci95": [lo, hi],
         "failures": failures,
+        "ends": _count(t["end"] for t in ok),  # why each trial stopped (cycles_done, ...)
         "by_pile": dict(sorted(by_pile.items())),
         "cycle_time_s": describe(ok_i_values(succ, "cycle_s")),
         "planner_ms": describe(v for t in ok for v in t["planner_ms"]),
