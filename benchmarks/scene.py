@@ -3,9 +3,10 @@
 Figures (wall clock on whatever machine runs this; provisional on a shared machine):
   * ``rtf``: real-time factor (simulated / wall time) of the settled cell with a pile of
     ``--parts`` (default 20) ``mix`` parts and the robot holding still, median of
-    ``--runs`` (default 5) runs of ``--sim-time`` simulated seconds each, with the sleeping
-    parts on (``CellOptions.sleep``, the default) and off (``SleepConfig(enabled=False)``)
-    side by side (``rtf`` is the one with sleeping on, as the cell runs).
+    ``--runs`` (default 5) runs of ``--sim-time`` (default 1) simulated seconds each,
+    with the sleeping parts on (``CellOptions.sleep``, the default) and off
+    (``SleepConfig(enabled=False)``) side by side (``rtf`` is the one with sleeping on,
+    as the cell runs).
   * ``depth_frame_ms``: one depth frame through the whole Kinect chain (n_average x
     (render + noise), the NaN-aware mean, the marker correction) in the cell's static
     scene: ``diagrams.kinect.time_depth_frame``, median of ``--runs``.
@@ -32,7 +33,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from diagrams.kinect import cell_scene, time_depth_frame
-from diagrams.pile import PileConfig
+from diagrams.pile import PileConfig, part_body
 from diagrams.sleep import SleepConfig
 from diagrams.station import CellOptions, build_cell
 from systems.supervisor.state import EndReason
@@ -55,8 +56,9 @@ def hold_still(cell, context) -> None:
 
 
 def still_cell_rtf(options: CellOptions, sim_time: float) -> dict:
-    """Build the cell, hold the robot still, simulate ``sim_time`` [s] like ``run_cell``.
-    Returns the real-time factor, the wall times and how many parts slept at the end."""
+    """Build the cell (a fresh one per run: the PartSleeper keeps per-Context bookkeeping),
+    hold the robot still and simulate ``sim_time`` [s] like ``run_cell``.  Returns the
+    real-time factor, the wall times and how many parts slept at the end."""
     t0 = time.perf_counter()
     cell = build_cell(options)
     simulator = Simulator(cell.diagram)
@@ -64,8 +66,8 @@ def still_cell_rtf(options: CellOptions, sim_time: float) -> dict:
     hold_still(cell, context)
     cell.sleeper.sleep_all(context)
     simulator.Initialize()
-    build_s = time.perf_counter() - t0
-    t, period = 0.0, options.sleep.period
+    init_s = time.perf_counter() - t0
+    t, period = 0.0, cell.options.sleep.period
     t1 = time.perf_counter()
     while t < sim_time - 1e-9:
         t = min(t + period, sim_time)
@@ -76,12 +78,16 @@ def still_cell_rtf(options: CellOptions, sim_time: float) -> dict:
     asleep = sum(1 for m in cell.part_instances
                  if any(cell.plant.get_joint(j).is_locked(plant_context)
                         for j in cell.plant.GetJointIndices(m)))
+    drift = [np.linalg.norm(cell.plant.EvalBodyPoseInWorld(plant_context, part_body(
+        cell.plant, m)).translation() - X.translation())
+        for m, X in zip(cell.part_instances, cell.pile.X_WO)]
     q = cell.plant.GetPositions(plant_context, cell.robot.rx60)
     q_home = np.array([cell.plant.GetJointByName(n, cell.robot.rx60).get_default_angle()
                        for n in cell.robot.arm_joint_names])
-    return {"rtf": sim_time / wall, "wall_s": wall, "build_s": build_s,
+    return {"rtf": sim_time / wall, "wall_s": wall, "build_s": init_s,
             "parts_asleep_at_end": asleep, "parts": len(cell.part_instances),
-            "arm_drift_rad": float(np.max(np.abs(q - q_home)))}
+            "arm_drift_rad": float(np.max(np.abs(q - q_home))),
+            "part_drift_m": float(max(drift))}
 
 
 def machine() -> dict:
@@ -89,7 +95,7 @@ def machine() -> dict:
                                                              for x in os.getloadavg()]}
 
 
-def run(n_parts: int = 20, runs: int = 5, sim_time: float = 2.0, seed: int = 0) -> dict:
+def run(n_parts: int = 20, runs: int = 5, sim_time: float = 1.0, seed: int = 0) -> dict:
     if runs < 1:
         raise SceneBenchmarkError(f"runs must be an int >= 1, got {runs!r}")
     if not sim_time > 0:
@@ -116,6 +122,8 @@ def run(n_parts: int = 20, runs: int = 5, sim_time: float = 2.0, seed: int = 0) 
         "parts_asleep_at_end": {k: v[-1]["parts_asleep_at_end"] for k, v in rows.items()},
         "arm_drift_rad_max": round(max(r["arm_drift_rad"] for v in rows.values() for r in v),
                                    6),
+        "part_drift_m_max": {k: round(max(r["part_drift_m"] for r in v), 5)
+                             for k, v in rows.items()},
         "build_s_median": med("sleep_on", "build_s"),
         "depth_frame_ms": round(frame["total_ms"], 1),
         "depth_frame_cpu_ms": round(frame["cpu_total_ms"], 1),
@@ -125,7 +133,8 @@ def run(n_parts: int = 20, runs: int = 5, sim_time: float = 2.0, seed: int = 0) 
         "measured": (f"rtf: the cell of diagrams.station.build_cell (unknown mode, "
                      f"{n_parts}-part settled 'mix' pile, seed {seed}) with its supervisor "
                      f"ended before the start, so the arm holds its home pose; "
-                     f"{sim_time} s simulated per run, median of {runs}; stepped like "
+                     f"{sim_time} s simulated per run (a fresh build each), median of {runs}; "
+                     "stepped like "
                      "run_cell (sleep period, PartSleeper updates); no Meshcat, no "
                      "rendering (the Kinect renders only while acquiring). depth_frame_ms: "
                      "diagrams.kinect.time_depth_frame on the cell's static scene."),
@@ -140,7 +149,7 @@ def main(argv=None) -> dict:
                                  description=__doc__.splitlines()[0])
     ap.add_argument("--parts", type=int, default=20, help="parts in the pile")
     ap.add_argument("--runs", type=int, default=5, help="runs per figure (medians)")
-    ap.add_argument("--sim-time", type=float, default=2.0, help="simulated time per run [s]")
+    ap.add_argument("--sim-time", type=float, default=1.0, help="simulated time per run [s]")
     ap.add_argument("--seed", type=int, default=0, help="random seed of the pile")
     ap.add_argument("--quick", action="store_true", help="2 runs of 0.5 s")
     args = ap.parse_args(argv)
