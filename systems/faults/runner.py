@@ -15,7 +15,8 @@ from diagrams.pile import part_body
 from models.bins import bin_interior_bounds, drop_bin_interior_bounds, inside_box
 from systems.faults.config import FaultConfig, FaultTypeError
 
-HELD_RADIUS = 0.08  # a part this close to the gripper frame G counts as held [m]
+HELD_RADIUS = 0.15  # a part origin this close to the gripper frame G can be held [m]
+# (the piston rod is 0.152 m long and its origin ~0.09 m from G in an inner grasp)
 SLIP_DROP = 0.12  # a slipping part is moved this far down along W_z, out of the jaws [m]
 FLOOR_DROP_HEIGHT = 0.05  # a knocked-out part is released this high above the floor [m]
 FLOOR_GAP = 0.15  # ... and this far beyond the bin's outer wall along W_x [m]
@@ -28,8 +29,27 @@ def _unlock(plant, plant_context, instance) -> None:
             joint.Unlock(plant_context)
 
 
-def _move(plant, plant_context, instance, X_WB: RigidTransform) -> None:
+def _wake(cell, context, instance) -> None:
+    """Wake a sleeping part (``diagrams.sleep``): its joints unlocked and its transient
+    collision filter lifted, or it would fall through the floor."""
+    sleeper = getattr(cell, "sleeper", None)
+    if sleeper is None:
+        return
+    if hasattr(sleeper, "wake"):  # the public API, once the sleeper has one
+        sleeper.wake(context, [instance])
+        return
+    i = list(cell.part_instances).index(instance)
+    if sleeper._asleep[i]:  # no public API yet: see the campaign report
+        sleeper._asleep[i] = False
+        sleeper._rest_since[i] = np.inf
+        sleeper._apply(context, cell.plant.GetMyMutableContextFromRoot(context))
+
+
+def _move(cell, context, instance, X_WB: RigidTransform) -> None:
+    plant = cell.plant
+    plant_context = plant.GetMyMutableContextFromRoot(context)
     body = part_body(plant, instance)
+    _wake(cell, context, instance)
     _unlock(plant, plant_context, instance)
     plant.SetFreeBodyPose(plant_context, body, X_WB)
     plant.SetFreeBodySpatialVelocity(plant_context, body,
@@ -59,7 +79,7 @@ def slip_part(cell, context) -> dict | None:
         return None
     X = plant.EvalBodyPoseInWorld(pc, part_body(plant, m))
     p = X.translation() - np.array([0.0, 0.0, SLIP_DROP])
-    _move(plant, pc, m, RigidTransform(X.rotation(), p))
+    _move(cell, context, m, RigidTransform(X.rotation(), p))
     return {"fault": "slip", "part": plant.GetModelInstanceName(m),
             "p_W": np.round(X.translation(), 3).tolist()}
 
@@ -85,7 +105,7 @@ def knock_out_part(cell, context, rng: np.random.Generator) -> dict | None:
     if inside_box(p, drop_bin_interior_bounds(), 0.1):  # never into the drop bin
         p[0] = lo[0] - FLOOR_GAP if side > 0 else hi[0] + FLOOR_GAP
     X = plant.EvalBodyPoseInWorld(pc, part_body(plant, m))
-    _move(plant, pc, m, RigidTransform(X.rotation(), p))
+    _move(cell, context, m, RigidTransform(X.rotation(), p))
     return {"fault": "knock_out", "part": plant.GetModelInstanceName(m),
             "p_W": np.round(p, 3).tolist()}
 
