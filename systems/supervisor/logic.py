@@ -40,6 +40,10 @@ from systems.supervisor.state import (
 SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
            GripperState.OPEN_ON_OBJECT)
 JKL_LOG_PERIOD = 0.01  # [s]
+# The next image is taken only when nothing the robot does before using it can change the
+# pile: while it waits, or once the part is out of the bin (paper Fig. 6).
+ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.TRANSFER, Phase.PLACE, Phase.RELEASE,
+                  Phase.RETREAT)
 
 
 class Truth(Protocol):
@@ -71,6 +75,31 @@ class Targets:
 
     X_WO_feeder: np.ndarray  # the rod's defined pose in the feeder
     p_W_drop: np.ndarray  # release point of G above the drop bin
+
+
+FLIP_X = np.diag([1.0, -1.0, -1.0])  # RotX(pi)
+
+
+def canonical_X_GO(X_GO: np.ndarray) -> np.ndarray:
+    """The rod's pose in the gripper as placed: flat, its bore axis z_O against z_G.
+
+    The gripper looks down (z_G = world -z) and the rod lies flat in the feeder (z_O = world
+    +z), so R_GO = RotZ(yaw) RotX(pi).  The piston rod is symmetric under a half turn about
+    its long axis (RotX(pi) maps it onto itself), so a hypothesis with z_O along z_G is the
+    same rod pose as its flipped twin; the inner grasp holds the bore axis along the
+    approach axis, so what remains of the rotation is the angle about it (paper Sec. IV-B).
+    """
+    X = np.array(X_GO, dtype=float)
+    if X[2, 2] > 0.0:
+        X[:3, :3] = X[:3, :3] @ FLIP_X
+    yaw = math.atan2(X[1, 0], X[0, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    X[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ FLIP_X
+    return X
+
+
+def yaw_of(X: np.ndarray) -> float:
+    return math.atan2(X[1, 0], X[0, 0])
 
 
 class CycleLogic:
@@ -110,6 +139,9 @@ class CycleLogic:
         seq += 1
         steps.append(Step(Phase.ABORT, target=JointTarget.position(self.cfg.home_q, seq)))
         cycle = replace(s.cycle, failure=cause, success=False)
+        # the failed attempt may have moved parts: a pose planned before it is stale
+        if s.vision in (VisionPhase.PLANNING, VisionPhase.READY):
+            s = replace(s, plan=None, vision=VisionPhase.IDLE)
         s = replace(s, cycle=cycle, estimation_active=False,
                     consecutive_failures=s.consecutive_failures + 1)
         return self._enter(s, t, Phase.ABORT, steps)
@@ -128,7 +160,8 @@ class CycleLogic:
     def _vision(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t = inp.t
         if s.vision is VisionPhase.IDLE:
-            if s.plan is None and s.end is EndReason.RUNNING and not inp.arm_in_view():
+            if s.plan is None and s.end is EndReason.RUNNING and s.phase in ACQUIRE_PHASES \
+                    and not inp.arm_in_view():
                 return replace(s, vision=VisionPhase.ACQUIRING, vision_t0=t,
                                acquire_request=s.acquire_request + 1)
         elif s.vision is VisionPhase.ACQUIRING:
@@ -142,7 +175,12 @@ class CycleLogic:
         elif s.vision is VisionPhase.PLANNING:
             plan = inp.plan
             if math.isinf(s.plan_ready_t) and getattr(plan, "request_seq", -1) == s.plan_request:
-                s = replace(s, plan=plan, plan_ready_t=s.vision_t0 + float(plan.total_s))
+                latency = float(plan.total_s)
+                overrun = latency > self.cfg.planner_latency_budget
+                if self.cfg.planner_latency == "budget" and not overrun:
+                    latency = self.cfg.planner_latency_budget
+                s = replace(s, plan=plan, plan_ready_t=s.vision_t0 + latency,
+                            latency_overruns=s.latency_overruns + int(overrun))
             if t >= s.plan_ready_t:
                 rec = PhaseRecord("plan", s.vision_t0, t, "vision")
                 return replace(s, vision=VisionPhase.READY, phases=s.phases + (rec,))
@@ -196,7 +234,7 @@ class CycleLogic:
         if self.cfg.mode == "known" and X_GO is not None:
             X_WO = self.targets.X_WO_feeder.copy()
             X_WO[2, 3] += self.cfg.place_clearance
-            X_WG = prim.place_pose_from_grasp(X_WO, X_GO)
+            X_WG = prim.place_pose_from_grasp(X_WO, canonical_X_GO(X_GO))
             dest = "feeder"
         else:
             X_WG = fk_gripper(inp.q).copy()
@@ -246,7 +284,14 @@ class CycleLogic:
             X_GO = est.X_GO if (est.consistent and est.X_GO is not None) else None
             if X_GO is None:
                 s = replace(s, cycle=replace(s.cycle, failure="no_estimate"))
-            steps, s = self._place_steps(replace(s, estimation_active=False), inp, X_GO)
+            else:
+                s = self._log_angle(s, inp, X_GO)
+            s = replace(s, estimation_active=False)
+            try:
+                steps, s = self._place_steps(s, inp, X_GO)
+            except UnreachablePoseError as error:  # drop it into the drop bin instead
+                s = replace(s, cycle=replace(s.cycle, failure=f"unreachable place pose: {error}"))
+                steps, s = self._place_steps(s, inp, None)
             return replace(s, queue=tuple(steps), active=None)
         if s.phase is Phase.PLACE:
             return self._enter(s, t, Phase.RELEASE,
@@ -313,22 +358,26 @@ class CycleLogic:
                 s = replace(s, estimation_active=False)
             return s
         X_GO = np.asarray(est.X_GO)
-        c = replace(s.cycle, switch_time_s=t - s.transfer_t0)
-        part = s.grasped_part
-        if part:
-            X_GO_true = inp.truth.X_GO(part)
-            yaw_est = math.atan2(X_GO[1, 0], X_GO[0, 0])
-            yaw_true = math.atan2(X_GO_true[1, 0], X_GO_true[0, 0])
-            err = (yaw_est - yaw_true + math.pi) % (2 * math.pi) - math.pi
-            c = replace(c, angle_est_deg=math.degrees(yaw_est),
-                        angle_true_deg=math.degrees(yaw_true), angle_error_deg=abs(
-                            math.degrees(err)))
-        s = replace(s, cycle=c, switched=True, X_GO_est=X_GO, estimation_active=False)
+        s = replace(s, cycle=replace(s.cycle, switch_time_s=t - s.transfer_t0))
+        s = self._log_angle(s, inp, X_GO)
+        s = replace(s, switched=True, X_GO_est=X_GO, estimation_active=False)
         try:
             steps, s = self._place_steps(s, inp, X_GO)
         except UnreachablePoseError as error:
-            return self._fail(s, t, f"unreachable place pose: {error}", inp.q)
+            s = replace(s, cycle=replace(s.cycle, failure=f"unreachable place pose: {error}"))
+            steps, s = self._place_steps(s, inp, None)
         return replace(s, queue=tuple(steps), active=None)  # the OTG switches next cycle
+
+    def _log_angle(self, s: SupervisorState, inp: SupervisorInputs, X_GO: np.ndarray):
+        """The estimated and the true grasp angle about the approach axis (for the log)."""
+        if not s.grasped_part:
+            return s
+        yaw_est = yaw_of(canonical_X_GO(X_GO))
+        yaw_true = yaw_of(canonical_X_GO(inp.truth.X_GO(s.grasped_part)))
+        err = (yaw_est - yaw_true + math.pi) % (2 * math.pi) - math.pi
+        return replace(s, cycle=replace(
+            s.cycle, angle_est_deg=math.degrees(yaw_est), angle_true_deg=math.degrees(yaw_true),
+            angle_error_deg=abs(math.degrees(err))))
 
     # ---------------------------------------------------------------- the step
     def step(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:

@@ -68,6 +68,12 @@ class SupervisorConfig:
     home_q: tuple[float, ...] = (1.24, 0.01, 1.86, 0.0, 1.27, -1.9)  # out of view [rad]
     drop_height: float = 0.12  # release height of unknown parts above the drop bin floor
     place_clearance: float = 0.003  # release the rod this far above its seat
+    # When a plan becomes available: acquisition end + the planner's processing time.
+    # "budget": the fixed budget below unless the measured time exceeds it (then the
+    # measured one, logged as an overrun): deterministic runs.  "measured": always the
+    # measured wall-clock time (honest to the last microsecond, not reproducible).
+    planner_latency: str = "budget"
+    planner_latency_budget: float = 0.05  # [s]
 
     def __post_init__(self) -> None:
         if self.mode not in ("known", "unknown"):
@@ -80,10 +86,13 @@ class SupervisorConfig:
             raise SupervisorConfigError(f"max_retries must be an int >= 0, got "
                                         f"{self.max_retries!r}")
         for name in ("grasp_timeout", "release_time", "collision_force", "estimation_timeout",
-                     "view_margin", "drop_height"):
+                     "view_margin", "drop_height", "planner_latency_budget"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise SupervisorConfigError(f"{name} must be a finite number > 0, got {value!r}")
+        if self.planner_latency not in ("budget", "measured"):
+            raise SupervisorConfigError("planner_latency must be 'budget' or 'measured', got "
+                                        f"{self.planner_latency!r}")
         if len(self.home_q) != 6:
             raise SupervisorConfigError("home_q must be 6 joint angles [rad]")
 
@@ -127,6 +136,7 @@ class SupervisorState:
     plan_ready_t: float = math.inf  # when the pending plan becomes available [s]
     plan: object | None = None  # the BestPose in use / pending
     plan_acquired_t: float = 0.0
+    latency_overruns: int = 0  # plans slower than the latency budget
     # estimation lane
     estimation_active: bool = False
     estimation_reset: int = 0
