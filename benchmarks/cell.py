@@ -66,8 +66,9 @@ def transfer_lengthening() -> dict:
 
 
 def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
-             record: bool, out=None) -> dict:
-    """One ``run_cell``; the records, the summary and the wall times."""
+             record: bool, out=None, last: dict | None = None) -> dict:
+    """One ``run_cell``; the records, the summary and the wall times.  ``last`` (if
+    given) is kept up to date with the latest progress report (t, phase, picks)."""
     options = CellOptions(pile=PileConfig(pile_type=MODES[mode], n_parts=n_parts,
                                           random_seed=seed),
                           mode=mode, cycles=cycles, random_seed=seed)
@@ -76,6 +77,9 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
     def progress(t, state):
         if not first:
             first.append((t, time.perf_counter()))
+        if last is not None:
+            last.update(t=round(t, 3), phase=state.phase.value, vision=state.vision.value,
+                        picks=state.successes, attempts=len(state.records))
 
     t0 = time.perf_counter()
     result = run_cell(options, out, max_time=max_time, progress=progress, record=record)
@@ -112,10 +116,12 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
     load_before = [round(x, 2) for x in os.getloadavg()]
     rows, errors = {}, {}
     for mode in modes:
+        last: dict = {}
         try:
-            rows[mode] = run_mode(mode, n_parts, cycles, max_time, seed, record)
+            rows[mode] = run_mode(mode, n_parts, cycles, max_time, seed, record, last=last)
         except Exception as error:  # noqa: BLE001 -- reported, never hidden
             errors[mode] = {"error": f"{type(error).__name__}: {error}",
+                            "last_progress": last,
                             "where": traceback.format_exc(limit=-3).strip().splitlines()[-5:]}
             print(f"benchmarks.cell: {mode} mode failed: {type(error).__name__}: {error}",
                   file=sys.stderr)

@@ -32,14 +32,15 @@ def _kernel_name() -> str:
     return "python3"
 
 
-def execute(name: str, check_source: str, out: Path, timeout: int = 240) -> dict:
+def execute(name: str, check_source: str, out: Path, timeout: int = 240,
+            env: dict | None = None) -> dict:
     """Run notebook ``name`` with ``check_source`` appended (it must print one line
     ``MARK + json``); return that JSON object and fail on any cell error."""
     from nbclient import NotebookClient
 
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     nb.cells.append(nbformat.v4.new_code_cell(check_source))
-    env = {"BINCELL_SMALL": "1", "BINCELL_NB_OUT": str(out)}
+    env = {"BINCELL_SMALL": "1", "BINCELL_NB_OUT": str(out), **(env or {})}
     saved = {k: os.environ.get(k) for k in env}
     os.environ.update(env)
     try:
@@ -100,8 +101,7 @@ print("{MARK}" + json.dumps({{
     assert all(size > 5_000 for size in got["figs"])
 
 
-def test_cell_notebook_runs_a_pick_and_accounts_for_every_part(tmp_path):
-    got = execute("03_cell.ipynb", f"""
+CELL_CHECK = f"""
 import json
 print("{MARK}" + json.dumps({{
     "mode": MODE, "n_parts": N_PARTS, "attempts": totals["attempts"],
@@ -111,13 +111,30 @@ print("{MARK}" + json.dumps({{
     "phases": [p.name for c in cycles for p in c.phases],
     "timeline": (OUT / "timeline.png").stat().st_size,
     "recording": (OUT / "recording.html").stat().st_size}}))
-""", tmp_path, timeout=600)
+"""
+
+
+def _check_cell(got: dict, mode: str) -> None:
+    assert got["mode"] == mode
     acc = got["accounting"]
     assert acc["total"] == got["n_parts"] == 3
     assert sum(v for k, v in acc.items() if k != "total") == acc["total"]
     assert acc["lost"] == 0
     assert got["attempts"] >= 1
     assert {"acquire", "plan", "approach", "grasp"} <= set(got["phases"])
-    if got["picks"] >= 1:  # unknown mode clears into the drop bin
-        assert acc["drop_bin" if got["mode"] == "unknown" else "feeder"] >= got["picks"]
+    assert got["picks"] >= 1 and got["end"] == "cycles_done"  # the one pick asked for
+    # unknown mode clears into the drop bin, known mode fills the feeder (then the machine)
+    assert acc["drop_bin" if mode == "unknown" else "feeder"] >= got["picks"]
     assert got["timeline"] > 5_000 and got["recording"] > 100_000
+
+
+def test_cell_notebook_runs_a_pick_and_accounts_for_every_part(tmp_path):
+    _check_cell(execute("03_cell.ipynb", CELL_CHECK, tmp_path, timeout=600), "unknown")
+
+
+@pytest.mark.slow
+def test_cell_notebook_known_mode(tmp_path):
+    """Piston rods into the feeder with the inertial estimate (paper Sec. IV-B)."""
+    got = execute("03_cell.ipynb", CELL_CHECK, tmp_path, timeout=900,
+                  env={"BINCELL_MODE": "known"})
+    _check_cell(got, "known")
