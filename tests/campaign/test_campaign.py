@@ -1,0 +1,119 @@
+"""A tiny campaign (2 workers): aggregation, the CSV, resume, recorded errors and timeouts,
+the Ray path on a local Ray, and the command line's errors."""
+
+import csv
+import json
+
+import pytest
+from scipy.stats import binomtest
+
+from diagrams.campaign import main, run_campaign
+from diagrams.campaign_stats import describe, wilson_interval
+from diagrams.campaign_trial import CampaignError, TrialSettings, run_trial
+
+TINY = TrialSettings(n_parts=1, picks=1, max_time=6.0, timeout_s=300.0)
+
+
+def lines(path):
+    return path.read_text().splitlines()
+
+
+def test_wilson_interval_matches_scipy():
+    for k, n in ((0, 5), (3, 7), (249, 261), (50, 50)):
+        ci = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+        assert wilson_interval(k, n) == pytest.approx((ci.low, ci.high), abs=1e-9)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+    with pytest.raises(ValueError, match="successes <= n"):
+        wilson_interval(3, 2)
+    d = describe([1.0, None, float("nan"), 3.0])
+    assert d["n"] == 2 and d["mean"] == 2.0 and d["median"] == 2.0
+
+
+def test_tiny_campaign_aggregates_and_resumes(tmp_path):
+    out = tmp_path / "c"
+    report = run_campaign("unknown-objects", [0, 1], TINY, out, workers=2, progress=False)
+    trials = [json.loads(line) for line in lines(out / "trials.jsonl")]
+    assert sorted(t["seed"] for t in trials) == [0, 1]
+    assert {t["pile_type"] for t in trials} == {"piston_rods", "mixed_metal"}  # Fig. 8 order
+    ok = [t for t in trials if t["status"] == "ok"]
+    n = sum(t["attempts"] for t in ok) + len(trials) - len(ok)
+    k = sum(t["successes"] for t in ok)
+    assert (report["attempts"], report["successes"]) == (n, k)
+    assert report["success_ci95"] == pytest.approx(list(wilson_interval(k, n)))
+    fails = sum(1 for t in ok for f, s in zip(t["failure"], t["success"]) if not s)
+    assert sum(report["failures"].values()) == fails + len(trials) - len(ok)
+    for t in ok:  # every part accounted for
+        a = t["accounting"]
+        assert sum(len(a[key]) for key in ("bin", "feeder", "drop_bin", "gripper", "lost")) \
+            == a["total"] == 1
+    rows = list(csv.DictReader(open(out / "trials.csv")))
+    assert [int(r["seed"]) for r in rows] == [0, 1]
+    assert [int(r["attempts"]) for r in rows] == [t["attempts"] for t in
+                                                 sorted(trials, key=lambda t: t["seed"])]
+    assert json.loads((out / "report.json").read_text())["attempts"] == n
+    for name in ("success_by_pile.png", "cycle_time.png", "angle_error.png"):
+        assert (out / name).stat().st_size > 1000
+    # resume: only the new seed runs; the old records stay as they were
+    before = lines(out / "trials.jsonl")
+    with pytest.raises(CampaignError, match="--resume"):
+        run_campaign("unknown-objects", [0, 1, 2], TINY, out, workers=2, progress=False)
+    with pytest.raises(CampaignError, match="different campaign"):
+        run_campaign("bin-picking", [0, 1, 2], TINY, out, workers=2, resume=True,
+                     progress=False)
+    report = run_campaign("unknown-objects", [0, 1, 2], TINY, out, workers=2, resume=True,
+                          progress=False)
+    after = lines(out / "trials.jsonl")
+    assert after[:2] == before and len(after) == 3 and json.loads(after[2])["seed"] == 2
+    assert report["trials"] == 3 and len(list(csv.DictReader(open(out / "trials.csv")))) == 3
+
+
+def test_a_trial_that_raises_is_recorded(tmp_path):
+    bad = TrialSettings(n_parts=0)  # the pile refuses it inside the trial
+    report = run_campaign("bin-picking", [4, 5], bad, tmp_path, workers=2, progress=False)
+    trials = [json.loads(line) for line in lines(tmp_path / "trials.jsonl")]
+    assert sorted(t["seed"] for t in trials) == [4, 5]
+    assert all(t["status"] == "error" and "PileError" in t["error"] for t in trials)
+    assert report["failures"] == {"trial_error": 2} and report["trials_by_status"] == \
+        {"error": 2}
+    assert report["success_rate"] == 0.0 and report["all_seated"] is False
+    assert [e["seed"] for e in report["errors"]] == [4, 5]
+    row = next(csv.DictReader(open(tmp_path / "trials.csv")))
+    assert row["status"] == "error" and "PileError" in row["error"]
+
+
+def test_trial_timeout_and_bad_experiment_are_records():
+    rec = run_trial("unknown-objects", 0, TrialSettings(n_parts=1, timeout_s=1e-3))
+    assert rec["status"] == "timeout" and "wall-time budget" in rec["error"]
+    rec = run_trial("sorting", 3, TINY)
+    assert rec["status"] == "error" and "experiment" in rec["error"] and rec["seed"] == 3
+    rec = run_trial("unknown-objects", 3, TrialSettings(planner="antipodal"))
+    assert rec["status"] in ("not_available", "ok", "error")
+    if rec["status"] == "not_available":
+        assert "antipodal" in rec["error"]
+
+
+def test_ray_local(tmp_path):
+    ray = pytest.importorskip("ray")
+    try:
+        report = run_campaign("unknown-objects", [1], TINY, tmp_path, workers=1,
+                              ray_address="local", progress=False)
+    finally:
+        ray.shutdown()
+    trials = [json.loads(line) for line in lines(tmp_path / "trials.jsonl")]
+    assert [t["seed"] for t in trials] == [1]
+    assert trials[0]["status"] == "ok" and trials[0]["accounting"]["total"] == 1
+    assert report["trials"] == 1
+
+
+def test_command_line_errors(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["--experiment", "sorting", "--trials", "2"])
+    with pytest.raises(SystemExit):
+        main(["--experiment", "bin-picking", "--trials", "0"])
+    assert "whole number >= 1" in capsys.readouterr().err
+    assert main(["--experiment", "bin-picking", "--trials", "1", "--faults", "gremlins",
+                 "--out", str(tmp_path)]) == 2
+    assert "fault name" in capsys.readouterr().err
+    (tmp_path / "trials.jsonl").write_text("")
+    assert main(["--experiment", "bin-picking", "--trials", "1", "--out", str(tmp_path)]) == 2
+    assert "--resume" in capsys.readouterr().err
