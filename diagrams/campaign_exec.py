@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing
+import os
 import time
 from collections.abc import Callable
 
@@ -28,7 +29,10 @@ def failed_record(task: Task, status: str, error: str, wall_s: float) -> dict:
 
 
 def _warm() -> None:
-    """Pool initializer: each worker imports Drake and the cell once."""
+    """Pool initializer: each worker imports Drake and the cell once, one thread each (the
+    parallelism is across trials)."""
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ.setdefault(name, "1")
     import diagrams.cell_run  # noqa: F401
 
 

@@ -1,0 +1,71 @@
+"""Campaign scaling: ``python -m benchmarks.campaign`` prints one JSON object.
+
+The same seeded trials (unknown objects, one small pile each, one pick) run through
+``diagrams.campaign.run_campaign`` with 1 and 2 local workers and through a local Ray with
+2 CPUs.  Trials per minute count the whole wall time, worker start-up (each spawned worker
+imports Drake once) included; ``speedup_2_workers`` = rate(2) / rate(1) (goal >= 1.8 on 2
+cores).  The machine is shared, so the numbers are provisional.
+"""
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import json  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from diagrams.campaign import run_campaign  # noqa: E402
+from diagrams.campaign_trial import TrialSettings  # noqa: E402
+
+
+def measure(seeds, settings, workers, ray_address=None) -> dict:
+    with tempfile.TemporaryDirectory(prefix="campaign_bench_") as tmp:
+        t0 = time.perf_counter()
+        report = run_campaign("unknown-objects", seeds, settings, Path(tmp), workers=workers,
+                              ray_address=ray_address, progress=False)
+        wall = time.perf_counter() - t0
+    per_trial = report["wall_s_per_trial"]
+    return {"workers": workers, "trials": report["trials"], "wall_s": wall,
+            "trials_per_minute": 60.0 * report["trials"] / wall,
+            "trial_wall_s_mean": per_trial["mean"],
+            "trials_by_status": report["trials_by_status"]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.campaign", description=__doc__)
+    ap.add_argument("--trials", type=int, default=4, help="trials per measurement (>= 2)")
+    ap.add_argument("--parts", type=int, default=1, help="parts per pile")
+    ap.add_argument("--max-time", type=float, default=6.0, help="simulated time per trial [s]")
+    ap.add_argument("--no-ray", action="store_true", help="skip the Ray measurement")
+    args = ap.parse_args(argv)
+    if args.trials < 2 or args.parts < 1 or not args.max_time > 0:
+        ap.error("need --trials >= 2, --parts >= 1 and --max-time > 0")
+    seeds = list(range(args.trials))
+    settings = TrialSettings(n_parts=args.parts, picks=1, max_time=args.max_time)
+    one = measure(seeds, settings, 1)
+    two = measure(seeds, settings, 2)
+    out = {"machine": {"cpus": os.cpu_count(), "load_avg_1min": os.getloadavg()[0],
+                       "note": "shared machine: provisional"},
+           "trial": {"experiment": "unknown-objects", "parts": args.parts, "picks": 1,
+                     "max_time_s": args.max_time},
+           "local_1_worker": one, "local_2_workers": two,
+           "speedup_2_workers": two["trials_per_minute"] / one["trials_per_minute"]}
+    if not args.no_ray:
+        import ray
+
+        try:
+            ray2 = measure(seeds, settings, 2, ray_address="local")
+        finally:
+            ray.shutdown()
+        out["ray_local_2_workers"] = ray2
+        out["speedup_ray_2_workers"] = ray2["trials_per_minute"] / one["trials_per_minute"]
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
