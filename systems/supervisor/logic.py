@@ -175,7 +175,7 @@ class CycleLogic:
         elif s.vision is VisionPhase.PLANNING:
             plan = inp.plan
             if math.isinf(s.plan_ready_t) and getattr(plan, "request_seq", -1) == s.plan_request:
-                latency = float(plan.total_s)
+                latency = float(getattr(plan, "cpu_s", plan.total_s))  # CPU: load-independent
                 overrun = latency > self.cfg.planner_latency_budget
                 if self.cfg.planner_latency == "budget" and not overrun:
                     latency = self.cfg.planner_latency_budget
@@ -211,7 +211,8 @@ class CycleLogic:
         pose = plan.pose
         X_WG = pose.X_WG.GetAsMatrix4()
         try:
-            pre, down = prim.approach(X_WG, pose.d_a, inp.q, self.pcfg)
+            # approach_depth: the travel below the reference point that is palm-checked too
+            pre, down = prim.approach(X_WG, pose.approach_depth, inp.q, self.pcfg)
         except (UnreachablePoseError, prim.PrimitiveConfigError) as error:
             cycle = replace(s.cycle, failure=f"unreachable pose: {error}")
             s = replace(s, cycle=cycle, consecutive_failures=s.consecutive_failures + 1)
@@ -221,7 +222,9 @@ class CycleLogic:
         steps1, seq = self._targets(s, pre, Phase.APPROACH)
         s2 = replace(s, seq=seq)
         steps2, _ = self._targets(s2, down, Phase.APPROACH)
-        cycle = replace(s.cycle, planner_ms=1e3 * float(plan.total_s), d_a=float(pose.d_a),
+        cycle = replace(s.cycle, planner_ms=1e3 * float(plan.total_s),
+                        planner_cpu_ms=1e3 * float(getattr(plan, "cpu_s", math.nan)),
+                        d_a=float(pose.d_a),
                         grasp=self.cfg.grasp)
         s = replace(s, cycle=cycle, f_ref=inp.f_S.copy())
         return self._enter(s, t, Phase.APPROACH, [*preshape, *steps1, *steps2])

@@ -38,6 +38,7 @@ class CycleRecord:
     t_end: float = 0.0  # [s]
     dead_time_s: float = 0.0  # robot idle waiting for vision [s]
     planner_ms: float = 0.0  # measured wall-clock time of Algorithm 1 [ms]
+    planner_cpu_ms: float = math.nan  # its CPU time (independent of the machine's load) [ms]
     grasp: str = "outer"  # "outer" or "inner"
     d_a: float = math.nan  # approach depth of the planned pose [m]
     switch_time_s: float = math.nan  # transfer start to the SKLD switch [s]
