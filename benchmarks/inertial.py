@@ -306,8 +306,9 @@ def run_trial(cfg: BenchConfig, trial: Trial) -> dict:
     ctx = sim.get_context()
     results = {}
     t_end = cfg.t_transfer + cfg.window
-    t = cfg.t_transfer
+    t = cfg.t_transfer + cfg.estimate_delay
     sim.AdvanceTo(t)
+    X_GO_start = _truth(h, ctx)[1]  # the grasp when the estimation starts
     while t < t_end - 1e-9 and len(results) < len(METHODS):
         t = min(t_end, t + 0.002)
         sim.AdvanceTo(t)
@@ -319,12 +320,15 @@ def run_trial(cfg: BenchConfig, trial: Trial) -> dict:
             if switched or t >= t_end - 1e-9:
                 results[m] = _evaluate(h, m, ctx, switched,
                                        h["sw"][m].switch_time_output.Eval(sctx)[0]
-                                       - cfg.t_transfer)
+                                       - cfg.t_transfer, X_GO_start)
     return {m.name: r for m, r in results.items()}
 
 
-def _evaluate(h, m, ctx, switched, t_switch):
+def _evaluate(h, m, ctx, switched, t_switch, X_GO_start):
     phi_true, X_GO_true = _truth(h, ctx)
+    dX = X_GO_start.inverse() @ X_GO_true
+    slip_deg = float(np.degrees(dX.rotation().ToAngleAxis().angle()))
+    slip_mm = float(1e3 * np.linalg.norm(dX.translation()))
     e = h["est"][m]
     ectx = e.GetMyContextFromRoot(ctx)
     phi = e.phi_output.Eval(ectx)
@@ -338,7 +342,8 @@ def _evaluate(h, m, ctx, switched, t_switch):
                                                        - phi_true[1:4] / phi_true[0])),
                moment_error_pct=[float(x) for x in 100 * np.abs(f[1:] - f_true[1:])
                                  / f_true[1:]],
-               angle_error_deg=None)
+               angle_error_deg=None, slip_deg=slip_deg, slip_mm=slip_mm,
+               held=bool(slip_deg < 2.0 and slip_mm < 2.0))
     if res.status.name in ("UNIQUE", "RESOLVED_BY_IMAGE", "AMBIGUOUS"):
         out["angle_error_deg"] = float(abs(np.degrees(angle_about_approach(res.X_GO,
                                                                            X_GO_true))))
@@ -350,10 +355,12 @@ def _summary(rows: list[dict]) -> dict:
     ang = np.array([r["angle_error_deg"] for r in rows if r["angle_error_deg"] is not None])
     sw = np.array([r["switch_time_s"] for r in rows if r["switched"]])
 
-    def med(key):
-        return float(np.median([r[key] for r in rows]))
+    def med(key, rs=rows):
+        return float(np.median([r[key] for r in rs])) if rs else None
 
     mom = np.array([r["moment_error_pct"] for r in rows])
+    held = [r for r in rows if r.get("held", True)]
+    ang_h = np.array([r["angle_error_deg"] for r in held if r["angle_error_deg"] is not None])
     return dict(
         angle_error_deg_mean=float(ang.mean()) if ang.size else None,
         angle_error_deg_max=float(ang.max()) if ang.size else None,
@@ -368,6 +375,16 @@ def _summary(rows: list[dict]) -> dict:
         com_error_mm_max=float(max(r["com_error_mm"] for r in rows)),
         principal_moment_error_pct_median=[float(x) for x in np.median(mom, axis=0)],
         trials=len(rows),
+        grasp_held=len(held),  # rod moved < 2 deg and < 2 mm in the gripper while estimating
+        held_only=dict(
+            angle_error_deg_mean=float(ang_h.mean()) if ang_h.size else None,
+            angle_error_deg_max=float(ang_h.max()) if ang_h.size else None,
+            pose_available=int(ang_h.size),
+            mass_error_pct_median=med("mass_error_pct", held),
+            com_error_mm_median=med("com_error_mm", held),
+            switched=int(sum(r["switched"] for r in held)),
+        ),
+        slip_deg_max=float(max(r.get("slip_deg", 0.0) for r in rows)),
     )
 
 
