@@ -66,7 +66,11 @@ def plot_jkl(cycles: list[CycleRecord], threshold: float, path: Path) -> Path:
     ax.set_xlabel("time since transfer start [s]")
     ax.set_ylabel("J_KL (Eq. 7)")
     ax.set_title("Symmetric KL divergence during the estimation trajectory")
-    ax.legend(fontsize=7)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+    else:
+        ax.text(0.5, 0.5, "no estimation in this run (unknown mode)", ha="center",
+                transform=ax.transAxes)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

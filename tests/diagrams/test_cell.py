@@ -1,0 +1,88 @@
+"""The whole cell: the Diagram holds every named system; one pick through the CLI; the
+full known-part cycle (slow)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from diagrams.cell import main
+from diagrams.pile import PileConfig
+from diagrams.station import CellOptions, CellOptionsError, build_cell
+
+EXPECTED_SYSTEMS = {
+    "plant": "MultibodyPlant", "kinect_sensor": "RgbdSensor", "kinect_noise": "KinectNoise",
+    "kinect_averager": "FrameAverager", "kinect_correction": "MarkerDepthCorrection",
+    "gripper_pose_planner": "GripperPosePlanner", "cell_supervisor": "CellSupervisor",
+    "otg": "OtgController", "pneumatic_gripper": "PneumaticGripper",
+    "gripper_driver": "GripperDriver", "ft_sensor": "ForceTorqueSensor",
+    "encoder_kalman_filter": "EncoderKalmanFilter",
+    "inertial_parameter_estimator": "InertialParameterEstimator",
+    "skld_switch": "SkldSwitch", "inertial_pose": "InertialPose",
+}
+
+
+def test_diagram_contains_every_named_system():
+    cell = build_cell(CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=2)))
+    systems = {s.get_name(): type(s).__name__ for s in cell.diagram.GetSystems()}
+    for name, kind in EXPECTED_SYSTEMS.items():
+        assert name in systems, f"no system named {name!r}"
+        assert kind in systems[name] or kind == "MultibodyPlant", (name, systems[name])
+    assert "MultibodyPlant" in systems["plant"]
+    # the contact-modelled gripper: two prismatic jaws driven by the pneumatic model
+    assert [j.name() for j in cell.robot.jaw_joints] == ["jaw_left_joint", "jaw_right_joint"]
+
+
+def test_bad_cell_options_name_the_field():
+    with pytest.raises(CellOptionsError, match="mode"):
+        build_cell(CellOptions(mode="sometimes"))
+    with pytest.raises(CellOptionsError, match="cycles"):
+        build_cell(CellOptions(cycles=0))
+
+
+def test_cli_rejects_bad_arguments(capsys):
+    with pytest.raises(SystemExit):
+        main(["--parts", "-3"])
+    assert "whole number >= 1" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["--pile", "sand"])
+
+
+def test_one_pick_through_the_cli(tmp_path):
+    """Unknown mode, a small mixed pile: one part picked by friction and dropped into the
+    drop bin, with the recording, the summary and the plots written."""
+    out = tmp_path / "run"
+    rc = main(["--mode", "unknown", "--pile", "mix", "--parts", "4", "--cycles", "1",
+               "--seed", "3", "--out", str(out), "--max-time", "15"])
+    assert rc == 0
+    summary = json.loads((out / "summary.json").read_text())
+    cycles, totals = summary["cycles"], summary["totals"]
+    assert cycles and {"success", "retries", "cycle_s", "dead_time_s"} <= set(cycles[0])
+    assert totals["picks"] == 1 and totals["end"] == "cycles_done"
+    picked = cycles[-1]["part"]
+    acct = totals["parts_accounted"]
+    assert acct["total"] == 4 and not acct["lost"]
+    assert picked in acct["drop_bin"]
+    assert len(acct["bin"]) + len(acct["drop_bin"]) + len(acct["gripper"]) == 4
+    # vision is hidden behind the place motion: the pick waited only for the first image
+    assert cycles[-1]["dead_time_s"] < 0.5
+    html = (out / "recording.html").read_text()
+    assert "meshcat" in html.lower() and len(html) > 100_000
+    for name in ("timeline.png", "jkl.png", "placement.png"):
+        assert (out / name).stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_full_known_cycle_places_the_rod_in_the_feeder(tmp_path):
+    out = tmp_path / "known"
+    rc = main(["--mode", "known", "--pile", "rods", "--parts", "4", "--cycles", "1",
+               "--seed", "0", "--out", str(out), "--max-time", "40", "--no-recording"])
+    assert rc == 0
+    summary = json.loads((out / "summary.json").read_text())
+    ok = [c for c in summary["cycles"] if c["success"]]
+    assert ok, summary["cycles"]
+    c = ok[0]
+    assert c["destination"] == "feeder"
+    assert c["placement_error_mm"] < 3.0 and c["placement_angle_error_deg"] < 3.0
+    assert c["angle_error_deg"] < 3.0
