@@ -408,6 +408,8 @@ def main(argv=None) -> None:
     ap.add_argument("--trials", type=int, default=BenchConfig.n_trials)
     ap.add_argument("--seed", type=int, default=BenchConfig.random_seed)
     ap.add_argument("--transfer-time", type=float, default=BenchConfig.transfer_time)
+    ap.add_argument("--estimate-delay", type=float, default=BenchConfig.estimate_delay,
+                    help="estimators start this long after the transfer start [s]")
     ap.add_argument("--first", type=int, default=0, help="run trials [first, first+count)")
     ap.add_argument("--count", type=int, default=None)
     ap.add_argument("--rows-out", default=None, help="also write the per-trial rows (JSON)")
@@ -415,7 +417,7 @@ def main(argv=None) -> None:
                     help="summarise rows files written by --rows-out instead of running")
     args = ap.parse_args(argv)
     cfg = BenchConfig(n_trials=args.trials, random_seed=args.seed,
-                      transfer_time=args.transfer_time)
+                      transfer_time=args.transfer_time, estimate_delay=args.estimate_delay)
     t0 = time.perf_counter()
     rows = {m.name: [] for m in METHODS}
     wall = 0.0
