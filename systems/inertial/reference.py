@@ -54,7 +54,7 @@ def _own_gripper_phi_S(opening: float, gripper: GripperSpec = GRIPPER) -> np.nda
 
 def gripper_phi_S(opening: float, gripper: GripperSpec = GRIPPER) -> np.ndarray:
     """phi of the gripper (palm + jaws, tool side of S) at a jaw opening [m]."""
-    for module in ("models.gripper", "diagrams.robot_plant"):
+    for module in ("models.gripper.inertia", "models.gripper", "diagrams.robot_plant"):
         try:
             fn = importlib.import_module(module).gripper_spatial_inertia_S
         except (ImportError, AttributeError):
@@ -107,10 +107,11 @@ def rod_mass_properties(rod: PistonRodSpec = PISTON_ROD) -> RodMassProperties:
 def rod_f_Q(rod: PistonRodSpec = PISTON_ROD) -> np.ndarray:
     """Reference features f_Q = [m, I1, I2, I3] (ascending principal moments)."""
     try:
-        from models.parts import piston_rod_spec  # parts developer's, when it lands
+        from models.parts import PART_LIBRARY  # the parts developer's (from the same specs)
 
-        return np.asarray(piston_rod_spec().f_Q, dtype=float)
-    except (ImportError, AttributeError):
+        if rod == PISTON_ROD:
+            return np.asarray(PART_LIBRARY["piston_rod"].f_Q, dtype=float)
+    except (ImportError, KeyError, AttributeError):
         pass
     mp = rod_mass_properties(rod)
     return np.concatenate([[mp.mass], np.sort(np.linalg.eigvalsh(mp.I_C_O))])

@@ -89,3 +89,18 @@ def test_typed_errors():
         scaled_unscented_transform(lambda x: x, np.zeros(2), np.eye(3))
     with pytest.raises(UnscentedArgumentError, match="semi-definite"):
         scaled_unscented_transform(lambda x: x, np.zeros(2), -np.eye(2))
+
+
+def test_own_references_agree_with_the_parts_and_gripper_models():
+    from models.gripper.inertia import gripper_inertial_parameters_S
+    from models.parts import PART_LIBRARY
+    from systems.inertial.reference import _own_gripper_phi_S, rod_parts
+
+    spec = PART_LIBRARY["piston_rod"]
+    mp = rod_mass_properties()
+    assert sum(p[0] for p in rod_parts()) == pytest.approx(spec.mass, rel=1e-9)
+    np.testing.assert_allclose(mp.p_OC, spec.p_OBcm, atol=1e-9)
+    np.testing.assert_allclose(mp.I_C_O, spec.I_BBcm_O, atol=1e-12)
+    for opening in (0.005, 0.012, 0.065):
+        np.testing.assert_allclose(_own_gripper_phi_S(opening),
+                                   gripper_inertial_parameters_S(opening), atol=1e-12)
