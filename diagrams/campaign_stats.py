@@ -57,9 +57,11 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
     """The campaign report (``report.json``) from its trial records."""
     ok = _ok(trials)
     if experiment == "bin-picking":  # a trial succeeds when its rod is seated in the feeder
-        n, k = len(trials), sum(1 for t in ok if seated_in_feeder(t))
+        n = sum(1 for t in trials if t["status"] != "not_available")
+        k = sum(1 for t in ok if seated_in_feeder(t))
     else:  # per grasp attempt (paper: 95.4 % of 261 attempts)
-        n = sum(t["attempts"] for t in ok) + sum(1 for t in trials if t["status"] != "ok")
+        n = sum(t["attempts"] for t in ok) + sum(1 for t in trials if t["status"] not in
+                                                 ("ok", "not_available"))
         k = sum(t["successes"] for t in ok)
     lo, hi = wilson_interval(k, n)
     failures = _count([f for t in ok for f, s in zip(t["failure"], t["success"]) if not s
@@ -104,6 +106,8 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
                           accounting[k] for k in ("bin", "feeder", "drop_bin", "gripper",
                                                   "lost"))),
         "fault_events": _count(e["fault"] for e in events),
+        # None: no faults asked for; False: asked for, but the cell does not take them yet
+        "faults_wired": sorted({str(t.get("faults_wired")) for t in trials}),
         "errors": [{"seed": t["seed"], "status": t["status"], "error": t["error"]}
                    for t in trials if t["status"] != "ok"],
     }
