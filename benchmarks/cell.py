@@ -88,8 +88,7 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
     loop_wall = max(t0 + wall - w_first, 1e-9)
     cycles_done = list(result.state.records)
     summary = summarize(cycles_done, result.sim_time)
-    transfers = [p.duration for c in cycles_done if c.success for p in c.phases
-                 if p.name == "transfer"]
+    transfers = [p.duration for c in cycles_done for p in c.phases if p.name == "transfer"]
     return {
         "mode": mode, "pile": MODES[mode], "n_parts": n_parts,
         "end": (result.state.end.value if result.state.end is not EndReason.RUNNING
@@ -139,6 +138,11 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
         "dead_time_s_median": _median([x for r in rows.values() for x in r["dead_time_s"]]),
         "transfer_lengthening_pct": lengthening["transfer_lengthening_pct"],
         "transfer_planned_s": lengthening,
+        "by_mode": {m: {"picks": r["summary"]["picks"], "attempts": r["summary"]["attempts"],
+                        "cycle_s_median": _median(r["cycle_s"]),
+                        "dead_time_s_median": _median(r["dead_time_s"]),
+                        "transfer_phase_s_median": _median(r["transfer_phase_s"]),
+                        "rtf": r["rtf"], "end": r["end"]} for m, r in rows.items()},
         "modes": rows,
         "errors": errors,
         "settings": {"n_parts": n_parts, "cycles": cycles, "max_time_s": max_time,
