@@ -1,7 +1,5 @@
 """Named faults, their rates and the seeded schedule they are drawn from."""
 
-from __future__ import annotations
-
 import zlib
 from dataclasses import dataclass, field
 
@@ -85,7 +83,7 @@ class FaultConfig:
         return float(self.rates.get(name, default))
 
     @staticmethod
-    def parse(text: str, random_seed: int = 0) -> FaultConfig:
+    def parse(text: str, random_seed: int = 0) -> "FaultConfig":
         """``"dropped_frames,slip=0.3"`` -> FaultConfig (a rate after ``=``)."""
         names, rates = [], {}
         for item in (s.strip() for s in text.split(",")):

@@ -189,3 +189,12 @@ def test_config_parse_and_rates():
     assert c.rate("slip") == 0.3
     assert 0 < c.rate("dropped_frames") <= 1  # the documented default
     assert c.rate("ft_spikes") == 0.0  # not enabled
+
+
+def test_config_loads_from_yaml():
+    from pydrake.common.yaml import yaml_load_typed
+
+    c = yaml_load_typed(schema=FaultConfig, data="names: [ft_spikes, knock_out]\n"
+                        "rates: {ft_spikes: 0.05}\nrandom_seed: 9\n")
+    c.validate()
+    assert c.rate("ft_spikes") == 0.05 and c.enabled("knock_out") and c.random_seed == 9
