@@ -31,7 +31,7 @@ from models.bins.placement import BinFitError, check_part_fits_bin, drop_poses
 from models.parts import PART_LIBRARY, PartSpec, load_user_parts
 
 CACHE_DIR = Path(__file__).resolve().parents[1] / "out" / ".pile_cache"
-CACHE_VERSION = 1  # bump when the settling procedure changes
+CACHE_VERSION = 2  # bump when the settling procedure changes
 # The paper's four pile types (Fig. 8) and the part categories each draws from.
 PILE_CATEGORIES = {
     "piston_rods": ("piston_rod",),  # (a) identical metal parts
@@ -73,9 +73,10 @@ class PileConfig:
     n_parts: int = 8  # number of parts dropped into the bin [-], >= 1
     random_seed: int = 0  # seeds the part choice and the drop poses [-]
     drop_height: float = 0.02  # gap below each dropped part's lowest point [m], >= 0
-    settle_time_budget: float = 8.0  # simulated time allowed to settle [s], > 0
+    settle_time_budget: float = 8.0  # simulated time allowed to settle, per wave [s], > 0
     speed_threshold: float = 0.001  # settled when every part is slower [m/s], > 0
     check_period: float = 0.1  # simulated time between speed checks [s], > 0
+    parts_per_wave: int = 8  # parts poured at once; the next wave once they rest [-], >= 1
     time_step: float = 0.002  # plant time step [s], > 0
 
     def validate(self) -> None:
@@ -85,6 +86,9 @@ class PileConfig:
             raise PileError(f"pile.n_parts must be an integer >= 1, got {self.n_parts!r}")
         if self.n_parts < 1:
             raise PileError(f"pile.n_parts must be >= 1, got {self.n_parts}")
+        wave = self.parts_per_wave
+        if isinstance(wave, bool) or not isinstance(wave, int) or wave < 1:
+            raise PileError(f"pile.parts_per_wave must be an integer >= 1, got {wave!r}")
         if self.drop_height < 0:
             raise PileError(f"pile.drop_height must be >= 0 [m], got {self.drop_height}")
         for name in ("settle_time_budget", "speed_threshold", "check_period", "time_step"):
@@ -220,6 +224,11 @@ def settle(
     return X_WO, report
 
 
+def _aabb_W(X_WO: RigidTransform, spec: PartSpec) -> tuple[np.ndarray, np.ndarray]:
+    p = X_WO.multiply(spec.hull_points_O.T).T
+    return p.min(axis=0), p.max(axis=0)
+
+
 def _file_hash(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
@@ -256,7 +265,10 @@ def generate_pile(config: PileConfig, user_parts_dir=None, use_cache: bool = Tru
 
     Raises:
         PileError: invalid config or a part that cannot fit the bin.
-        PileNotSettled: the parts still move after ``config.settle_time_budget``.
+        PileNotSettled: a wave still moves after ``config.settle_time_budget``.
+
+    Parts are poured in waves of ``config.parts_per_wave``: each wave is dropped on the
+    settled parts of the previous ones and the budget applies per wave.
     """
     config.validate()
     config = dataclasses.replace(config)  # the Pile keeps its own copy
@@ -282,13 +294,18 @@ def generate_pile(config: PileConfig, user_parts_dir=None, use_cache: bool = Tru
         )
         _MEMORY[key] = pile
         return pile
-    X_init = drop_poses(specs, bin_interior_bounds(), config.drop_height, rng)
-    X_WO, report = settle(specs, X_init, config)
-    if not report.settled:
-        raise PileNotSettled(config, report)
+    X_WO, settle_time, wall_time = [], 0.0, 0.0
+    for start in range(0, len(specs), config.parts_per_wave):  # pour in waves
+        new = specs[start : start + config.parts_per_wave]
+        occupied = [_aabb_W(X, s) for X, s in zip(X_WO, specs)]
+        X_new = drop_poses(new, bin_interior_bounds(), config.drop_height, rng, occupied=occupied)
+        X_WO, report = settle(specs[: start + len(new)], X_WO + X_new, config)
+        settle_time, wall_time = settle_time + report.sim_time, wall_time + report.wall_time
+        if not report.settled:
+            raise PileNotSettled(config, report)
     pile = Pile(
         config, [instance_name(i, n) for i, n in enumerate(names)], specs, X_WO,
-        report.sim_time, report.max_speed, report.wall_time,
+        settle_time, report.max_speed, wall_time,
     )
     if use_cache:
         CACHE_DIR.mkdir(parents=True, exist_ok=True)

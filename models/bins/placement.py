@@ -3,8 +3,11 @@
 Drop poses are sampled on a height map of the bin interior: each part gets a random
 orientation and a random position whose axis-aligned footprint lies inside the interior;
 it is lifted ``drop_height`` above everything already placed under its footprint, so the
-initial axis-aligned boxes of the parts never overlap.  Of ``candidates`` samples the
-lowest is kept, which keeps the stack (and the impact speeds) low.
+initial axis-aligned boxes of the parts never overlap.  Half of the samples are uniformly
+random orientations, half lie on the part's largest face with a random yaw; of
+``candidates`` samples the one with the lowest top is kept, which keeps the stack (and
+the impact speeds) low: 20 piston rods otherwise start up to 1 m high and one was thrown
+out of the pile at 140 m/s.
 """
 
 from __future__ import annotations
@@ -66,19 +69,25 @@ def drop_poses(
     drop_height: float,
     rng: np.random.Generator,
     cell: float = 0.005,
-    candidates: int = 8,
+    candidates: int = 12,
     max_tries: int = 60,
+    occupied: list[tuple[np.ndarray, np.ndarray]] = (),
 ) -> list[RigidTransform]:
     """Seeded initial poses X_WO above the bin (see the module docstring).
 
     Args:
         bounds: the bin interior (lo, hi) [m]; drop_height: gap under each part [m];
-        cell: height-map resolution [m]; candidates: samples kept per part.
+        cell: height-map resolution [m]; candidates: samples kept per part;
+        occupied: world AABBs (lo, hi) of parts already in the bin [m].
     """
     lo, hi = bounds
     nx = max(1, int(np.ceil((hi[0] - lo[0]) / cell)))
     ny = max(1, int(np.ceil((hi[1] - lo[1]) / cell)))
     height = np.full((nx, ny), lo[2])
+    for b_lo, b_hi in occupied:
+        i0, j0 = (np.floor((b_lo[:2] - lo[:2]) / cell).astype(int)).clip(0, [nx - 1, ny - 1])
+        i1, j1 = (np.ceil((b_hi[:2] - lo[:2]) / cell).astype(int)).clip(1, [nx, ny])
+        height[i0:i1, j0:j1] = np.maximum(height[i0:i1, j0:j1], b_hi[2])
     m = WALL_MARGIN
     poses = []
     for spec in specs:
@@ -88,16 +97,19 @@ def drop_poses(
         tries = 0
         while tries < max_tries and (best is None or tries < candidates):
             tries += 1
-            R = random_rotation(rng) if tries < max_tries else None
-            if R is None:
-                break
+            if tries % 2:  # a uniformly random orientation
+                R = random_rotation(rng)
+            else:  # lying on its largest face, random yaw, either side up
+                flip = RotationMatrix.MakeXRotation(np.pi * rng.integers(2))
+                yaw = RotationMatrix.MakeZRotation(rng.uniform(-np.pi, np.pi))
+                R = yaw @ flip @ _lying_rotation(spec)
             sample = _sample(hull, R, lo, hi, m, rng, height, cell)
             if sample is not None and (best is None or sample[0] < best[0]):
                 best = sample
-        if best is None:  # no random orientation fits: lay it flat, random yaw flip
+        if best is None:  # nothing fitted: lay it flat along the bin's long side
             R = RotationMatrix.MakeZRotation(np.pi * rng.integers(2)) @ _lying_rotation(spec)
             best = _sample(hull, R, lo, hi, m, rng, height, cell)
-        z_base, R, p_xy, ext_lo, ext_hi, (i0, i1, j0, j1) = best
+        _, z_base, R, p_xy, ext_lo, ext_hi, (i0, i1, j0, j1) = best
         p_Wcm = np.array([p_xy[0], p_xy[1], z_base + drop_height - ext_lo[2]])
         height[i0:i1, j0:j1] = p_Wcm[2] + ext_hi[2]
         poses.append(RigidTransform(R, p_Wcm - R.multiply(spec.p_OBcm)))
@@ -118,4 +130,5 @@ def _sample(hull, R, lo, hi, m, rng, height, cell):
     j1 = int(np.ceil((p_xy[1] + ext_hi[1] - lo[1]) / cell))
     i0, j0 = max(i0, 0), max(j0, 0)
     z_base = float(height[i0:i1, j0:j1].max())
-    return z_base, R, p_xy, ext_lo, ext_hi, (i0, i1, j0, j1)
+    z_top = z_base + ext_hi[2] - ext_lo[2]
+    return z_top, z_base, R, p_xy, ext_lo, ext_hi, (i0, i1, j0, j1)

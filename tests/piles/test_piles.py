@@ -128,6 +128,7 @@ def test_a_pile_without_time_to_settle_reports_instead_of_hanging():
         ({"drop_height": -0.1}, "drop_height"),
         ({"settle_time_budget": 0.0}, "settle_time_budget"),
         ({"speed_threshold": -1.0}, "speed_threshold"),
+        ({"parts_per_wave": 0}, "parts_per_wave"),
     ],
 )
 def test_bad_pile_config_names_the_field(change, field):
@@ -163,6 +164,24 @@ def test_drop_poses_do_not_overlap_and_lie_above_the_bin():
         boxes.append((lo, hi))
     for (lo1, hi1), (lo2, hi2) in itertools.combinations(boxes, 2):
         assert np.any(hi1 <= lo2 + 1e-9) or np.any(hi2 <= lo1 + 1e-9)
+
+
+def test_drop_poses_start_above_parts_already_in_the_bin():
+    rng = np.random.default_rng(8)
+    specs = [PART_LIBRARY["block_beech"]] * 6
+    top = LO[2] + 0.05
+    occupied = [(np.array([LO[0], LO[1], LO[2]]), np.array([HI[0], HI[1], top]))]
+    for X, s in zip(drop_poses(specs, (LO, HI), 0.01, rng, occupied=occupied), specs):
+        assert X.multiply(s.hull_points_O.T)[2].min() >= top + 0.01 - 1e-9
+
+
+def test_waves_pour_onto_settled_parts():
+    config = PileConfig(pile_type="toys", n_parts=6, random_seed=2, parts_per_wave=3)
+    pile = generate_pile(config, use_cache=False)
+    assert pile.max_speed < config.speed_threshold and len(pile.X_WO) == 6
+    for spec, X in zip(pile.specs, pile.X_WO):
+        p = X.multiply(spec.p_OBcm)
+        assert np.all(p >= LO) and np.all(p <= HI)
 
 
 def test_add_parts_gives_unique_instance_names_and_free_bodies():
