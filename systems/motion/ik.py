@@ -112,7 +112,9 @@ def solve_ik_flange(
 ) -> IkResult:
     """All joint solutions for a flange pose X_WF (4x4), filtered by the joint limits.
 
-    Returns the solution closest to ``q_now`` (default: q = 0) in ``IkResult.q``.
+    Returns in ``IkResult.q`` the solution closest to ``q_now`` (default: q = 0) among those
+    on the same elbow branch (sign of q3) and then the same wrist branch (sign of q5) as
+    ``q_now``, if any; ``solutions`` lists them all in that order.
     """
     X_WF = np.asarray(X_WF, dtype=float)
     q_ref = np.zeros(spec.n_joints) if q_now is None else np.asarray(q_now, dtype=float)
@@ -144,7 +146,17 @@ def solve_ik_flange(
             IkStatus.OUT_OF_LIMITS, None, [],
             "pose is reachable but every IK branch violates a joint limit",
         )
-    cands = cands[np.argsort(np.sum((cands - q_ref) ** 2, axis=1), kind="stable")]
+    # Rank: same elbow branch (sign of q3) as q_ref first, then the same wrist branch
+    # (sign of q5), then the joint-space distance.  A nearer solution on the other elbow
+    # branch is the arm swinging over the top, and a wrist flip spins J4 by pi: both are
+    # long, wide motions the cell never wants when a same-branch solution exists.
+    def mismatch(i: int) -> np.ndarray:
+        if abs(q_ref[i]) < 1e-9:
+            return np.zeros(len(cands))
+        return (np.sign(cands[:, i]) != np.sign(q_ref[i])).astype(float)
+
+    dist = np.sum((cands - q_ref) ** 2, axis=1)
+    cands = cands[np.lexsort((dist, mismatch(4), mismatch(2)))]
     sols = list(cands)
     return IkResult(IkStatus.OK, sols[0], sols, "")
 

@@ -39,6 +39,7 @@ from systems.supervisor.state import (
 
 SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
            GripperState.OPEN_ON_OBJECT)
+HOLDING = (GripperState.CLOSED_ON_OBJECT, GripperState.OPEN_ON_OBJECT)
 JKL_LOG_PERIOD = 0.01  # [s]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6).
@@ -270,7 +271,7 @@ class CycleLogic:
             s = replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
             return self._enter(s, t, Phase.DEPART, steps)
         if s.phase is Phase.DEPART:
-            if inp.gripper not in (GripperState.CLOSED_ON_OBJECT, GripperState.OPEN_ON_OBJECT):
+            if inp.gripper not in HOLDING:
                 return self._fail(s, t, "slip_on_depart", inp.q)
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
@@ -352,8 +353,6 @@ class CycleLogic:
         trace = s.cycle.jkl_trace
         if not trace or t - trace[-1][0] >= JKL_LOG_PERIOD - 1e-9:
             s = replace(s, cycle=replace(s.cycle, jkl_trace=[*trace, (t, float(est.J_KL))]))
-        if inp.gripper not in (GripperState.CLOSED_ON_OBJECT, GripperState.OPEN_ON_OBJECT):
-            return self._fail(s, t, "slip_on_transfer", inp.q)
         ready = (est.switch and est.consistent and est.X_GO is not None
                  and t - s.transfer_t0 >= self.cfg.min_switch_time)
         if not ready:
@@ -391,6 +390,8 @@ class CycleLogic:
                 and s.active.target is not None:
             if float(np.linalg.norm(inp.f_S - s.f_ref)) > self.cfg.collision_force:
                 return self._fail(s, inp.t, "collision_on_approach", inp.q)
+        if s.phase in (Phase.TRANSFER, Phase.PLACE) and inp.gripper not in HOLDING:
+            return self._fail(s, inp.t, f"slip_on_{s.phase.value}", inp.q)
         s = self._estimation(s, inp)
         if s.phase is Phase.START and s.active is None and not s.queue:
             home = Step(Phase.START, target=JointTarget.position(self.cfg.home_q, s.seq + 1))
