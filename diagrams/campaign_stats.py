@@ -88,7 +88,8 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "experiment": experiment,
         "trials": len(trials),
         "trials_by_status": _count(t["status"] for t in trials),
-        "attempts": n,
+        "attempts": n,  # n of success_rate: grasp attempts (unknown), trials (bin picking)
+        "grasp_attempts": sum(t["attempts"] for t in ok),
         "successes": k,
         "success_rate": k / n if n else None,
         "success_ci95": [lo, hi],
@@ -97,7 +98,9 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "by_pile": dict(sorted(by_pile.items())),
         "cycle_time_s": describe(ok_i_values(succ, "cycle_s")),
         "planner_ms": describe(v for t in ok for v in t["planner_ms"]),
-        "angle_error_deg": describe(ok_i_values(succ, "angle_error_deg")),
+        # every attempt with an estimate (paper Sec. IV-B: over all 50 trials), and successes
+        "angle_error_deg": describe(v for t in ok for v in t["angle_error_deg"]),
+        "angle_error_deg_successes": describe(ok_i_values(succ, "angle_error_deg")),
         "placement_error_mm": describe(ok_i_values(succ, "placement_error_mm")),
         "placement_angle_error_deg": describe(ok_i_values(succ, "placement_angle_error_deg")),
         "wall_s_per_trial": describe(t["wall_s"] for t in trials),
