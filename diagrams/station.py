@@ -38,7 +38,7 @@ from models.bins import add_bins
 from models.specs import GRIPPER
 from systems.gripper.pneumatic import PneumaticGripper
 from systems.motion.arm_control import ArmControlConfig, add_arm_controller, prepare_arm_pd
-from systems.motion.excitation import default_excitation
+from systems.motion.excitation import ExcitationParams, scale_to_limits
 from systems.motion.gripper_driver import GripperDriver
 from systems.planner.planner_system import GripperPosePlanner
 from systems.planner.roi import bin_roi
@@ -67,6 +67,9 @@ class CellOptions:
     # jaw pads (a stable grasp).  False keeps the parts' own (compliant) properties.
     rigid_parts: bool = True
     sleep: SleepConfig = field(default_factory=SleepConfig)  # see diagrams.sleep
+    # Sinusoids in J4..J6 during the transfer (known mode); None: the default excitation
+    # scaled to the hand joints' limits (systems.motion.excitation.default_excitation).
+    excitation: ExcitationParams | None = None
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -125,6 +128,17 @@ def make_parts_rigid(plant: MultibodyPlant, scene_graph, instances) -> None:
                 hint = old.GetProperty("hydroelastic", "resolution_hint")
             AddRigidHydroelasticProperties(hint, new)
             scene_graph.AssignRole(plant.get_source_id(), g, new, RoleAssign.kReplace)
+
+
+def cell_excitation(limits) -> ExcitationParams:
+    """The estimation trajectory's sinusoids: 1.5 / 2.0 / 2.5 Hz in J4..J6 (the frequencies
+    of the inertial benchmark's rig), lasting at least 1.2 s, scaled to 95 % of the hand
+    joints' limits left by the OTG (measured in the cell: the RIV estimate of the rod
+    becomes consistent after about 1.2 s of it; the default 0.7-1.15 Hz set never did)."""
+    return scale_to_limits(ExcitationParams(amplitude=(0.3, 0.3, 0.3), frequency=(1.5, 2.0, 2.5),
+                                            phase=(0.0, 2.1, 4.2), ramp_time=0.3,
+                                            min_duration=1.2),
+                           limits.v_max, limits.a_max, limits.j_max, 0.95)
 
 
 def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
@@ -190,8 +204,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     X_BG = robot.gripper_frame.GetFixedPoseInBodyFrame()
     truth = PlantTruth({plant.GetModelInstanceName(m): int(part_body(plant, m).index())
                         for m in instances}, int(robot.gripper_frame.body().index()), X_BG)
-    excitation = default_excitation(arm.otg.limits.v_max, arm.otg.limits.a_max,
-                                    arm.otg.limits.j_max)
+    excitation = options.excitation or cell_excitation(arm.otg.limits)
     sup = builder.AddNamedSystem("cell_supervisor", CellSupervisor(
         sup_cfg, truth, int(robot.ft_weld.index()), excitation))
     builder.Connect(sup.target_port, arm.target_input)

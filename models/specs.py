@@ -50,9 +50,12 @@ class RX60Spec:
     v_max: tuple[float, ...] = tuple(
         x * DEG for x in (287.0, 287.0, 319.0, 410.0, 320.0, 700.0)
     )
-    # (assumed) max joint accelerations [rad/s^2] and jerks [rad/s^3] for the OTG.
-    a_max: tuple[float, ...] = (12.0, 12.0, 15.0, 25.0, 25.0, 40.0)
-    j_max: tuple[float, ...] = (120.0, 120.0, 150.0, 300.0, 300.0, 500.0)
+    # (assumed) max joint accelerations [rad/s^2] and jerks [rad/s^3] for the OTG.  Arm
+    # joints reach full speed in about 0.4 s; the light wrist joints J4..J6 in about 0.2 s
+    # (7.2 rad/s / 36 rad/s^2 for J4), their acceleration built up in about 60 ms.  The
+    # wrist's headroom is what the inertial excitation (sinusoids in J4..J6) runs on.
+    a_max: tuple[float, ...] = (12.0, 12.0, 15.0, 36.0, 36.0, 60.0)
+    j_max: tuple[float, ...] = (120.0, 120.0, 150.0, 600.0, 600.0, 1000.0)
     # (assumed) joint effort limits [N m].
     effort_max: tuple[float, ...] = (160.0, 160.0, 80.0, 20.0, 20.0, 10.0)
     # (assumed) link masses [kg], summing to about 41 kg with the base.

@@ -39,7 +39,9 @@ from systems.supervisor.state import (
 
 SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
            GripperState.OPEN_ON_OBJECT)
-HOLDING = (GripperState.CLOSED_ON_OBJECT, GripperState.OPEN_ON_OBJECT)
+# The jaws have run to the end of their stroke: nothing is between them any more.  (While
+# they are moving, e.g. under inertial loads, the driver says opening/closing: not a slip.)
+EMPTY = (GripperState.OPEN, GripperState.CLOSED_EMPTY)
 JKL_LOG_PERIOD = 0.01  # [s]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6).
@@ -271,7 +273,7 @@ class CycleLogic:
             s = replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
             return self._enter(s, t, Phase.DEPART, steps)
         if s.phase is Phase.DEPART:
-            if inp.gripper not in HOLDING:
+            if inp.gripper in EMPTY:
                 return self._fail(s, t, "slip_on_depart", inp.q)
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
@@ -390,7 +392,7 @@ class CycleLogic:
                 and s.active.target is not None:
             if float(np.linalg.norm(inp.f_S - s.f_ref)) > self.cfg.collision_force:
                 return self._fail(s, inp.t, "collision_on_approach", inp.q)
-        if s.phase in (Phase.TRANSFER, Phase.PLACE) and inp.gripper not in HOLDING:
+        if s.phase in (Phase.TRANSFER, Phase.PLACE) and inp.gripper in EMPTY:
             return self._fail(s, inp.t, f"slip_on_{s.phase.value}", inp.q)
         s = self._estimation(s, inp)
         if s.phase is Phase.START and s.active is None and not s.queue:
