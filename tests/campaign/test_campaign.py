@@ -36,6 +36,7 @@ def test_tiny_campaign_aggregates_and_resumes(tmp_path):
     assert sorted(t["seed"] for t in trials) == [0, 1]
     assert {t["pile_type"] for t in trials} == {"piston_rods", "mixed_metal"}  # Fig. 8 order
     ok = [t for t in trials if t["status"] == "ok"]
+    assert ok, [t["error"] for t in trials]
     n = sum(t["attempts"] for t in ok) + len(trials) - len(ok)
     k = sum(t["successes"] for t in ok)
     assert (report["attempts"], report["successes"]) == (n, k)
@@ -95,12 +96,12 @@ def test_trial_timeout_and_bad_experiment_are_records():
 def test_ray_local(tmp_path):
     ray = pytest.importorskip("ray")
     try:
-        report = run_campaign("unknown-objects", [1], TINY, tmp_path, workers=1,
+        report = run_campaign("unknown-objects", [0], TINY, tmp_path, workers=1,
                               ray_address="local", progress=False)
     finally:
         ray.shutdown()
     trials = [json.loads(line) for line in lines(tmp_path / "trials.jsonl")]
-    assert [t["seed"] for t in trials] == [1]
+    assert [t["seed"] for t in trials] == [0]
     assert trials[0]["status"] == "ok" and trials[0]["accounting"]["total"] == 1
     assert report["trials"] == 1
 
