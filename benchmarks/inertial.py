@@ -12,6 +12,13 @@ estimator's switch (or at the end of the window if it never switches) its phi-ha
 through InertialPose and is compared with the rod's true pose in the gripper (from the
 plant).
 
+Switch times are measured from the transfer start (they include ``estimate_delay``: the
+estimators start once the depart has lifted the rod off the pedestal).  A trial's grasp
+counts as ``held`` if the rod moved less than 2 deg and 2 mm in the gripper between the
+estimation start and the evaluation (the rod can re-seat in its faceted bore when it
+leaves the pedestal); ``held_only`` repeats the statistics over those trials.  Run
+halves in parallel with ``--first/--count/--rows-out`` and combine with ``--merge``.
+
 The gripper is the project's generated gripper (``models.gripper.generate``) except for the
 jaw tips' y extent (``jaw_tip_width``, 10 mm): the spec's 24 mm jaws closed (29 x 24 mm)
 do not fit in the 36 mm big-end bore (their corners lie on an 18.8 mm radius).
