@@ -14,7 +14,7 @@ import os
 import time
 from collections.abc import Callable
 
-from diagrams.campaign_trial import TrialSettings, _base, run_trial
+from diagrams.campaign_trial import CampaignError, TrialSettings, _base, run_trial
 
 HARD_TIMEOUT_GRACE = 120.0  # hard limit = settings.timeout_s + this (in-trial check first) [s]
 POLL_S = 1.0  # how often the executors look at their running trials [s]
@@ -94,7 +94,12 @@ def init_ray(address: str | None, workers: int):
 
     if not ray.is_initialized():
         if address:
-            ray.init(address=address, log_to_driver=False)
+            try:
+                ray.init(address=address, log_to_driver=False)
+            except Exception as error:  # noqa: BLE001 - ConnectionError, ValueError, ...
+                raise CampaignError(f"--ray-address {address!r}: cannot connect to a Ray "
+                                    f"cluster there ({type(error).__name__}: {error})") \
+                    from None
         else:
             ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
     return ray
