@@ -1,9 +1,10 @@
 """Generate ``bin.sdf`` and ``drop_bin.sdf`` from ``models.specs.LAYOUT``.
 
 Run ``python -m models.bins.generate`` after changing the layout; a test checks that the
-committed files equal the generator's output.  Each bin is one body with box collision
-geometry: a floor slab from the cell floor (z = 0) up to ``bin_floor_top_z`` and four
-walls of ``bin_wall_thickness`` outside the interior rectangle.  The model frame sits at
+committed files equal the generator's output.  Each bin is one body: its visual is a
+floor slab from the cell floor (z = 0) up to ``bin_floor_top_z`` and four walls of
+``bin_wall_thickness`` outside the interior rectangle; its box collision geometry has the
+same interior faces and wall tops but slabs COLLISION_SLAB_THICKNESS thick.  The model frame sits at
 the interior centre on the cell floor; ``add_bins`` welds it to the world there.
 """
 
@@ -58,14 +59,28 @@ def drop_bin_geometry(layout: CellLayout = LAYOUT) -> BinGeometry:
     )
 
 
-def bin_boxes(g: BinGeometry) -> list[tuple[str, tuple[float, float, float], tuple]]:
-    """(name, centre in the model frame, size) of the floor and the four walls [m]."""
+# Collision slabs are this thick (assumed), grown outwards/downwards from the interior
+# faces: a compliant part pressed into a slab thinner than itself touches both faces, the
+# forces cancel and it tunnels through (a toy ring left the bin through a 10 mm wall).
+COLLISION_SLAB_THICKNESS = 0.04  # [m]
+
+
+def bin_boxes(
+    g: BinGeometry, slab: float | None = None
+) -> list[tuple[str, tuple[float, float, float], tuple]]:
+    """(name, centre in the model frame, size) of the floor and the four walls [m].
+
+    ``slab`` overrides the wall and floor thickness (the collision geometry uses
+    COLLISION_SLAB_THICKNESS); the interior faces and wall tops do not move.
+    """
     ix, iy = g.inner_size
-    t, h, f = g.wall_thickness, g.wall_height, g.floor_top_z
+    h, f = g.wall_height, g.floor_top_z
+    t = g.wall_thickness if slab is None else slab
+    tf = f if slab is None else slab  # the floor slab ends at its top face z = f
     ox, oy = ix + 2 * t, iy + 2 * t
     zc = f + h / 2
     return [
-        ("floor", (0.0, 0.0, f / 2), (ox, oy, f)),
+        ("floor", (0.0, 0.0, f - tf / 2), (ox, oy, tf)),
         ("wall_px", (ix / 2 + t / 2, 0.0, zc), (t, oy, h)),
         ("wall_nx", (-ix / 2 - t / 2, 0.0, zc), (t, oy, h)),
         ("wall_py", (0.0, iy / 2 + t / 2, zc), (ix, t, h)),
@@ -90,13 +105,16 @@ def bin_sdf(g: BinGeometry, contact: ContactParameters = BIN_CONTACT) -> str:
     ]
     prox = sdf_proximity_xml(contact, indent="  ")
     prox = "".join("      " + line + "\n" for line in prox.splitlines())
-    for name, p, size in bin_boxes(g):
+    for name, p, size in bin_boxes(g, COLLISION_SLAB_THICKNESS):
         lines += [
             f'      <collision name="{name}">',
             f"        <pose>{_v(p)} 0 0 0</pose>",
             f"        <geometry><box><size>{_v(size)}</size></box></geometry>",
             prox.rstrip("\n"),
             "      </collision>",
+        ]
+    for name, p, size in bin_boxes(g):
+        lines += [
             f'      <visual name="{name}">',
             f"        <pose>{_v(p)} 0 0 0</pose>",
             f"        <geometry><box><size>{_v(size)}</size></box></geometry>",

@@ -53,9 +53,9 @@ def test_pile_settles_inside_the_bin(settled, record_property):
         assert pts[:, 2].min() > LO[2] - tol, f"{name} below the floor"
         assert np.all(pts[:, :2] > LO[:2] - tol) and np.all(pts[:, :2] < HI[:2] + tol), name
     penetration = LO[2] - min(pts[:, 2].min() for pts in hull_W(pile))
-    record_property("floor_penetration_mm", 1e3 * penetration)
-    record_property("settle_time_s", pile.settle_time)
-    record_property("real_time_factor", pile.real_time_factor)
+    record_property("floor_penetration_mm", float(1e3 * penetration))
+    record_property("settle_time_s", float(pile.settle_time))
+    record_property("real_time_factor", float(pile.real_time_factor))
     print(
         f"\n{c.pile_type}: {c.n_parts} parts settled in {pile.settle_time:.1f} s simulated, "
         f"{pile.wall_time:.1f} s wall, real-time factor {pile.real_time_factor:.2f}, "
