@@ -15,6 +15,7 @@ from pydrake.systems.analysis import Simulator
 from diagrams.pile import PileConfig, part_body
 from diagrams.station import Cell, CellOptions, build_cell
 from models.bins import bin_interior_bounds, drop_bin_interior_bounds, inside_box
+from systems.faults.runner import apply_runner_faults
 from systems.supervisor.state import EndReason, SupervisorState
 
 CHUNK = 0.1  # simulated seconds between progress updates and feeder checks [s]
@@ -28,6 +29,7 @@ class CellRun:
     accounting: dict
     options_dict: dict
     jkl_threshold: float
+    fault_events: list = dataclasses.field(default_factory=list)
 
 
 def options_from_args(args) -> CellOptions:
@@ -85,7 +87,8 @@ def account_for_parts(cell: Cell, plant_context, shelved: set[str]) -> dict:
         else:
             X_WG = cell.plant.CalcRelativeTransform(plant_context, cell.plant.world_frame(),
                                                     cell.robot.gripper_frame)
-            key = "gripper" if np.linalg.norm(p - X_WG.translation()) < 0.08 else "lost"
+            # a held rod's origin (its big-bore centre) is ~0.09 m from G: count 0.15 m
+            key = "gripper" if np.linalg.norm(p - X_WG.translation()) < 0.15 else "lost"
             if key == "lost":
                 out["lost"].append({"part": name, "where": np.round(p, 3).tolist()})
             else:
@@ -133,6 +136,8 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     cell.sleeper.sleep_all(context)
     simulator.Initialize()
     shelved: set[str] = set()
+    events: list = []
+    rng = np.random.default_rng([options.faults.random_seed, 1]) if options.faults else None
     t, period = 0.0, options.sleep.period
     next_report = CHUNK
     while t < max_time - 1e-9:
@@ -144,6 +149,8 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
         next_report += CHUNK
         state = cell.supervisor.get_state(sup_context)
         _unload_feeder(cell, plant_context, state, shelved)
+        if options.faults is not None:
+            events += apply_runner_faults(cell, context, t, options.faults, rng, dt=CHUNK)
         if progress is not None:
             progress(t, state)
         if state.end is not EndReason.RUNNING:
@@ -157,7 +164,7 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     if cell.estimation is not None:
         threshold = float(getattr(cell.estimation, "jkl_threshold", float("nan")))
     return CellRun(state, context.get_time(), account_for_parts(cell, plant_context, shelved),
-                   _options_dict(options), threshold)
+                   _options_dict(options), threshold, events)
 
 
 def _options_dict(options: CellOptions) -> dict:

@@ -19,6 +19,7 @@ from pydrake.systems.primitives import Demultiplexer, MatrixGain, Saturation
 from diagrams.robot_plant import RobotModel
 from models.parts import PART_LIBRARY
 from models.specs import GRIPPER
+from systems.faults.insert import insert_faults
 from systems.inertial.estimator_system import EstimatorConfig, InertialParameterEstimator
 from systems.inertial.pose import GraspType, ObjectModel
 from systems.inertial.pose_system import InertialPose
@@ -53,7 +54,7 @@ def rod_object_model() -> ObjectModel:
 def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, supervisor,
                        random_seed: int = 0,
                        estimator: EstimatorConfig | None = None,
-                       skld: SkldConfig | None = None) -> InertialChain:
+                       skld: SkldConfig | None = None, faults=None) -> InertialChain:
     """Sensors and estimators for the known part (the piston rod), wired to ``supervisor``."""
     rod = PART_LIBRARY["piston_rod"]
     ft = builder.AddNamedSystem("ft_sensor", ForceTorqueSensor(robot.ft_weld.index(),
@@ -76,7 +77,7 @@ def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, superv
 
     est = builder.AddNamedSystem("inertial_parameter_estimator",
                                  InertialParameterEstimator(estimator or EstimatorConfig()))
-    builder.Connect(ft.wrench_output, est.wrench_input)
+    insert_faults(builder, {"ft": (ft.wrench_output, est.wrench_input)}, faults)
     builder.Connect(imu.gyro_output, est.gyro_input)
     builder.Connect(imu.accel_output, est.accel_input)
     builder.Connect(kin.kinematics_output, est.kinematics_input)

@@ -93,6 +93,19 @@ class PartSleeper:
             self._rest_since[wake] = np.inf
             self._apply(root_context, pc)
 
+    def wake(self, root_context, instances) -> None:
+        """Wake the given part instances now (e.g. a part moved by a fault event)."""
+        index = {int(b.model_instance()): i for i, b in enumerate(self._bodies)}
+        changed = False
+        for m in instances:
+            i = index.get(int(m))
+            if i is not None and self._asleep[i]:
+                self._asleep[i] = False
+                self._rest_since[i] = np.inf
+                changed = True
+        if changed:
+            self._apply(root_context, self._plant.GetMyMutableContextFromRoot(root_context))
+
     def sleep_all(self, root_context) -> None:
         if not self._cfg.enabled:
             return

@@ -36,6 +36,8 @@ from diagrams.robot_plant import RobotModel, add_fixtures, add_robot
 from diagrams.sleep import PartSleeper, SleepConfig
 from models.bins import add_bins
 from models.specs import GRIPPER
+from systems.faults import FaultConfig
+from systems.faults.insert import insert_faults
 from systems.gripper.pneumatic import PneumaticGripper
 from systems.motion.arm_control import ArmControlConfig, add_arm_controller, prepare_arm_pd
 from systems.motion.excitation import ExcitationParams, scale_to_limits
@@ -70,6 +72,7 @@ class CellOptions:
     # Sinusoids in J4..J6 during the transfer (known mode); None: the default excitation
     # scaled to the hand joints' limits (systems.motion.excitation.default_excitation).
     excitation: ExcitationParams | None = None
+    faults: FaultConfig | None = None  # fault injection (systems.faults), None: no faults
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -197,7 +200,6 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     planner = builder.AddNamedSystem(
         "gripper_pose_planner", GripperPosePlanner(intrinsics, GRIPPER, params,
                                                    kinect.X_WC_value, keep_debug=False))
-    builder.Connect(kinect.depth_corrected, planner.get_depth_image_input_port())
     builder.Connect(kinect.X_WC, planner.get_X_WC_input_port())
 
     # supervisor
@@ -215,7 +217,9 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     builder.Connect(kinect.sequence, sup.kinect_port)
     builder.Connect(sup.acquire_port, kinect.acquire)
     builder.Connect(sup.request_port, planner.get_request_input_port())
-    builder.Connect(planner.get_best_pose_output_port(), sup.plan_port)
+    insert_faults(builder, {
+        "depth": (kinect.depth_corrected, planner.get_depth_image_input_port()),
+        "plan": (planner.get_best_pose_output_port(), sup.plan_port)}, options.faults)
     builder.Connect(plant.get_reaction_forces_output_port(), sup.forces_port)
     builder.Connect(plant.get_body_poses_output_port(), sup.poses_port)
 
@@ -223,7 +227,8 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     if options.estimation and options.mode == "known":
         from diagrams.inertial_chain import add_inertial_chain
 
-        estimation = add_inertial_chain(builder, plant, robot, sup, options.random_seed)
+        estimation = add_inertial_chain(builder, plant, robot, sup, options.random_seed,
+                                        faults=options.faults)
 
     visualizer = None
     if meshcat is not None:
