@@ -43,6 +43,7 @@ SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_
 # they are moving, e.g. under inertial loads, the driver says opening/closing: not a slip.)
 EMPTY = (GripperState.OPEN, GripperState.CLOSED_EMPTY)
 JKL_LOG_PERIOD = 0.01  # [s]
+LIFT_LINE_TOL = 0.005  # deviation of G allowed while lifting straight up [m]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6).
 ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.TRANSFER, Phase.PLACE, Phase.RELEASE,
@@ -112,6 +113,8 @@ class CycleLogic:
         self.targets = targets
         self.excitation = excitation
         self.pcfg = prim.PrimitiveConfig() if primitive_config is None else primitive_config
+        # Lifting away (depart, retreat) needs no millimetre line: fewer rest-to-rest pieces.
+        self.pcfg_lift = replace(self.pcfg, line_tol=max(self.pcfg.line_tol, LIFT_LINE_TOL))
 
     # ---------------------------------------------------------------- helpers
     def _targets(self, s: SupervisorState, primitive: prim.Primitive, phase: Phase):
@@ -135,7 +138,7 @@ class CycleLogic:
         steps = [release]
         seq = s.seq
         try:
-            up, seq = self._targets(s, prim.retreat(X_WG, q, self.pcfg), Phase.ABORT)
+            up, seq = self._targets(s, prim.retreat(X_WG, q, self.pcfg_lift), Phase.ABORT)
             steps += up
         except UnreachablePoseError:
             pass
@@ -268,7 +271,7 @@ class CycleLogic:
             if inp.gripper is not ok:
                 return self._fail(s, t, "empty_grasp", inp.q)
             part = inp.truth.part_in_gripper()
-            steps, _ = self._targets(s, prim.depart(fk_gripper(inp.q), inp.q, self.pcfg),
+            steps, _ = self._targets(s, prim.depart(fk_gripper(inp.q), inp.q, self.pcfg_lift),
                                      Phase.DEPART)
             s = replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
             return self._enter(s, t, Phase.DEPART, steps)
@@ -303,7 +306,7 @@ class CycleLogic:
             return self._enter(s, t, Phase.RELEASE,
                                [Step(Phase.RELEASE, gripper_close=cfg.grasp == "inner")])
         if s.phase is Phase.RELEASE:
-            steps, _ = self._targets(s, prim.retreat(fk_gripper(inp.q), inp.q, self.pcfg),
+            steps, _ = self._targets(s, prim.retreat(fk_gripper(inp.q), inp.q, self.pcfg_lift),
                                      Phase.RETREAT)
             return self._enter(s, t, Phase.RETREAT, steps)
         if s.phase is Phase.RETREAT:

@@ -18,7 +18,7 @@ from models.bins import bin_interior_bounds, inside_box
 from models.specs import LAYOUT, RX60
 from systems.motion.kinematics import fk_gripper, wrist_center
 
-GRASP_RADIUS = 0.06  # a part whose origin is this close to G counts as held [m]
+GRASP_RADIUS = 0.15  # the part nearest G within this counts as held (rod: ~0.09 m) [m]
 
 
 class PlantTruth:
