@@ -103,6 +103,9 @@ _WRAP_OFFSETS[:, 3] = np.repeat(_K, 3) * _TWO_PI
 _WRAP_OFFSETS[:, 5] = np.tile(_K, 3) * _TWO_PI
 
 
+WRAP_MARGIN = 0.6  # [rad]
+
+
 def solve_ik_flange(
     X_WF: np.ndarray,
     q_now: np.ndarray | None = None,
@@ -113,8 +116,8 @@ def solve_ik_flange(
     """All joint solutions for a flange pose X_WF (4x4), filtered by the joint limits.
 
     Returns in ``IkResult.q`` the solution closest to ``q_now`` (default: q = 0) among those
-    on the same elbow branch (sign of q3) and then the same wrist branch (sign of q5) as
-    ``q_now``, if any; ``solutions`` lists them all in that order.
+    on the same elbow branch (sign of q3) as ``q_now``, if any; ``solutions`` lists them
+    all in that order.
     """
     X_WF = np.asarray(X_WF, dtype=float)
     q_ref = np.zeros(spec.n_joints) if q_now is None else np.asarray(q_now, dtype=float)
@@ -146,17 +149,24 @@ def solve_ik_flange(
             IkStatus.OUT_OF_LIMITS, None, [],
             "pose is reachable but every IK branch violates a joint limit",
         )
-    # Rank: same elbow branch (sign of q3) as q_ref first, then the same wrist branch
-    # (sign of q5), then the joint-space distance.  A nearer solution on the other elbow
-    # branch is the arm swinging over the top, and a wrist flip spins J4 by pi: both are
-    # long, wide motions the cell never wants when a same-branch solution exists.
+    # Rank: same elbow branch (sign of q3) as q_ref first, then the joint-space distance.
+    # A nearer solution on the other elbow branch is the arm swinging over the top: a long,
+    # wide motion the cell never wants when a same-branch solution exists.
     def mismatch(i: int) -> np.ndarray:
         if abs(q_ref[i]) < 1e-9:
             return np.zeros(len(cands))
         return (np.sign(cands[:, i]) != np.sign(q_ref[i])).astype(float)
 
+    # Then prefer J4/J6 turns (of the +-270 deg range, 2 pi apart) that keep WRAP_MARGIN to
+    # their limits, so the wrist keeps room for the estimation trajectory's sinusoids.
+    wrist = cands[:, [3, 5]]
+    def is_cramped(w):
+        return np.any((w - lo[[3, 5]] < WRAP_MARGIN) | (hi[[3, 5]] - w < WRAP_MARGIN), axis=-1)
+
+    # (a wrist already cramped at q_ref is where the robot is: then only distance counts)
+    cramped = (is_cramped(wrist) & ~is_cramped(q_ref[[3, 5]])).astype(float)
     dist = np.sum((cands - q_ref) ** 2, axis=1)
-    cands = cands[np.lexsort((dist, mismatch(4), mismatch(2)))]
+    cands = cands[np.lexsort((dist, cramped, mismatch(2)))]
     sols = list(cands)
     return IkResult(IkStatus.OK, sols[0], sols, "")
 
