@@ -9,7 +9,7 @@ from diagrams.pile import PileConfig, part_body
 from diagrams.station import CellOptions, build_cell
 from models.bins import bin_interior_bounds, inside_box
 from systems.faults import FaultConfig, apply_runner_faults, knock_out_part, slip_part
-from systems.faults.runner import FLOOR_DROP_HEIGHT, SLIP_DROP, held_part
+from systems.faults.runner import FLOOR_DROP_HEIGHT, held_part
 from systems.supervisor.state import Phase
 
 
@@ -85,6 +85,6 @@ def test_slip_during_transfer_leaves_the_jaws():
     p = cell.plant.EvalBodyPoseInWorld(pc, part_body(cell.plant, m)).translation()
     p_WG = cell.robot.gripper_frame.CalcPoseInWorld(pc).translation()
     assert np.linalg.norm(p - p_WG) > d0 + 0.05  # no longer carried along
-    assert p[2] < p0[2] - SLIP_DROP + 0.01  # it fell (at least the slip's drop)
+    assert p[2] < p0[2] - 0.05  # it fell (onto whatever lay below: floor, bin or pile)
     acc = account_for_parts(cell, pc, set())
     assert acc["gripper"] == [] and acc["total"] == 1
