@@ -70,9 +70,10 @@ def test_slip_during_transfer_leaves_the_jaws():
     config = FaultConfig(names=["slip"], rates={"slip": 1e6}, random_seed=0)  # at once
     rng = np.random.default_rng(0)
 
-    def transferring():
+    def transferring():  # carried high enough that the slip's drop stays above the floor
         return cell.supervisor.get_state(sup_ctx).phase is Phase.TRANSFER \
-            and held_part(cell, pc) is not None
+            and held_part(cell, pc) is not None \
+            and cell.robot.gripper_frame.CalcPoseInWorld(pc).translation()[2] > 0.2
 
     assert advance(cell, sim, ctx, 10.0, until=transferring)
     m = held_part(cell, pc)
