@@ -150,7 +150,7 @@ def main(argv=None) -> dict:
     ap.add_argument("--parts", type=int, default=20, help="parts in the pile")
     ap.add_argument("--runs", type=int, default=5, help="runs per figure (medians)")
     ap.add_argument("--sim-time", type=float, default=1.0, help="simulated time per run [s]")
-    ap.add_argument("--seed", type=int, default=0, help="random seed of the pile")
+    ap.add_argument("--seed", type=int, default=1, help="random seed of the pile")
     ap.add_argument("--quick", action="store_true", help="2 runs of 0.5 s")
     args = ap.parse_args(argv)
     if args.parts < 1:

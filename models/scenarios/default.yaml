@@ -5,7 +5,7 @@ random_seed: 0          # seeds every random source (pile, sensor noise, ...)
 mode: known             # known object: inertial pose estimation and feeder placement
 grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
 known_part: piston_rod  # reference features f_Q from its geometry ("CAD data")
-cycles: 10              # pick-and-place cycles [-]
+cycles: 3               # pick-and-place cycles [-]
 pile:
   pile_type: piston_rods  # (a) identical metal parts
   n_parts: 8              # parts dropped into the bin [-]
