@@ -9,6 +9,7 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from models.specs import LAYOUT, RX60
+from systems.inertial.pose import PoseResult, PoseStatus
 from systems.motion.gripper_driver import GripperState
 from systems.motion.otg_core import JointTarget, OtgState
 from systems.planner.types import BestPose, PlanResult, PlanStatus
@@ -45,6 +46,7 @@ class CellSupervisor(LeafSystem):
         - kinect_sequence
         - best_pose
         - estimate
+        - pose_result
         - reaction_forces
         - body_poses
         output_ports:
@@ -61,9 +63,11 @@ class CellSupervisor(LeafSystem):
     Inputs: ``q_desired`` (6, rad) of the OtgController; ``otg_status`` (OtgState);
     ``gripper_state`` (GripperState); ``kinect_sequence`` (1: completed acquisitions);
     ``best_pose`` (planner BestPose); ``estimate`` (EstimateInfo, optional: unconnected
-    means no estimate); ``reaction_forces`` (the plant's list of SpatialForce; the F/T weld's
-    entry is the wrench on the tool at S, in S); ``body_poses`` (the plant's list of
-    RigidTransform: ground truth for the log only, never for control).
+    means no estimate); ``pose_result`` (PoseResult, optional: InertialPose's chosen
+    pose X_GO, evaluated only when the supervisor places); ``reaction_forces`` (the
+    plant's list of SpatialForce; the F/T weld's entry is the wrench on the tool at S,
+    in S); ``body_poses`` (the plant's list of RigidTransform: ground truth for the log
+    only, never for control).
     Outputs: ``otg_target`` (JointTarget); ``gripper_command`` (1: 1 = close);
     ``kinect_acquire`` and ``planner_request`` (1: request sequence numbers);
     ``estimation_enable`` (1) and ``estimation_reset`` (1: a change resets the estimator);
@@ -106,6 +110,9 @@ class CellSupervisor(LeafSystem):
                 PlanResult(PlanStatus.NOT_REQUESTED))))
         self.estimate_port = self.DeclareAbstractInputPort(
             "estimate", AbstractValue.Make(EstimateInfo()))
+        self.pose_port = self.DeclareAbstractInputPort(
+            "pose_result", AbstractValue.Make(PoseResult(
+                PoseStatus.INVALID_INPUT, RigidTransform(), (), np.full(4, np.inf), -1, 0.0)))
         self.forces_port = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
         self.poses_port = self.DeclareAbstractInputPort(
@@ -141,6 +148,12 @@ class CellSupervisor(LeafSystem):
     def get_state(self, context) -> SupervisorState:
         return context.get_abstract_state(self._state).get_value()
 
+    def _chosen_pose(self, context) -> np.ndarray | None:
+        if not self.pose_port.HasValue(context):
+            return None
+        result = self.pose_port.Eval(context)
+        return None if result.status is PoseStatus.INVALID_INPUT else result.X_GO.GetAsMatrix4()
+
     def _update(self, context, state):
         s = context.get_abstract_state(self._state).get_value()
         if s.end is not EndReason.RUNNING:
@@ -157,5 +170,6 @@ class CellSupervisor(LeafSystem):
             gripper=self.gripper_port.Eval(context),
             kinect_seq=int(self.kinect_port.Eval(context)[0]),
             plan=self.plan_port.Eval(context), estimate=estimate, f_S=f_S,
-            arm_in_view=lambda: arm_in_view(q), truth=self._truth)
+            arm_in_view=lambda: arm_in_view(q), truth=self._truth,
+            X_GO=lambda: self._chosen_pose(context))
         state.get_mutable_abstract_state(self._state).set_value(self._logic.step(s, inputs))

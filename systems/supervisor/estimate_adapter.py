@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import LeafSystem
 
 from systems.inertial.consistency import EstimateStatus
@@ -20,25 +19,20 @@ class EstimateAdapter(LeafSystem):
         input_ports:
         - J_KL
         - switch
-        - X_GO
-        - confidence
         - status
         output_ports:
         - estimate
 
-    ``J_KL`` (1), ``switch`` (1) from SkldSwitch; ``X_GO`` (RigidTransform) and
-    ``confidence`` (1) from InertialPose; ``status`` (1) the estimator's EstimateStatus.
-    ``estimate`` (EstimateInfo): computed on demand (the supervisor reads it each cycle
-    while it estimates).
+    ``J_KL`` (1), ``switch`` (1) from SkldSwitch; ``status`` (1) the estimator's
+    EstimateStatus.  ``estimate`` (EstimateInfo): computed on demand.  The pose hypothesis
+    itself (InertialPose's ``X_GO``) goes to the supervisor's own ``X_GO`` input, which it
+    evaluates only when it places.
     """
 
     def __init__(self):
         super().__init__()
         self.J_port = self.DeclareVectorInputPort("J_KL", 1)
         self.switch_port = self.DeclareVectorInputPort("switch", 1)
-        self.X_GO_port = self.DeclareAbstractInputPort("X_GO",
-                                                       AbstractValue.Make(RigidTransform()))
-        self.confidence_port = self.DeclareVectorInputPort("confidence", 1)
         self.status_port = self.DeclareVectorInputPort("status", 1)
         self.estimate_port = self.DeclareAbstractOutputPort(
             "estimate", lambda: AbstractValue.Make(EstimateInfo()), self._calc)
@@ -47,9 +41,6 @@ class EstimateAdapter(LeafSystem):
         status = EstimateStatus(int(round(self.status_port.Eval(context)[0])))
         consistent = status is EstimateStatus.CONSISTENT
         J = float(self.J_port.Eval(context)[0])
-        X_GO = self.X_GO_port.Eval(context).GetAsMatrix4() if consistent else None
-        conf = float(self.confidence_port.Eval(context)[0]) if consistent else 0.0
         output.set_value(EstimateInfo(
             switch=bool(self.switch_port.Eval(context)[0] > 0.5) and consistent,
-            J_KL=J if np.isfinite(J) else float("inf"), X_GO=X_GO,
-            consistent=consistent and X_GO is not None, confidence=conf))
+            J_KL=J if np.isfinite(J) else float("inf"), consistent=consistent))

@@ -71,6 +71,9 @@ class SupervisorInputs:
     f_S: np.ndarray  # F/T force on the tool, in S [N]
     arm_in_view: Callable[[], bool]  # evaluated only when the vision lane needs it
     truth: Truth
+    # InertialPose's chosen X_GO (4x4) or None: evaluated only when the supervisor places
+    # (the hypotheses and their disambiguation cost milliseconds: not at 500 Hz)
+    X_GO: Callable[[], np.ndarray | None] = lambda: None
 
 
 @dataclass(frozen=True)
@@ -290,7 +293,7 @@ class CycleLogic:
             return self._enter(s, t, Phase.TRANSFER, steps)
         if s.phase is Phase.TRANSFER:  # the excited transfer ended without a switch
             est = inp.estimate
-            X_GO = est.X_GO if (est.consistent and est.X_GO is not None) else None
+            X_GO = inp.X_GO() if est.consistent else None
             if X_GO is None:
                 s = replace(s, cycle=replace(s.cycle, failure="no_estimate"))
             else:
@@ -358,13 +361,15 @@ class CycleLogic:
         trace = s.cycle.jkl_trace
         if not trace or t - trace[-1][0] >= JKL_LOG_PERIOD - 1e-9:
             s = replace(s, cycle=replace(s.cycle, jkl_trace=[*trace, (t, float(est.J_KL))]))
-        ready = (est.switch and est.consistent and est.X_GO is not None
+        ready = (est.switch and est.consistent
                  and t - s.transfer_t0 >= self.cfg.min_switch_time)
         if not ready:
             if t - s.transfer_t0 > self.cfg.estimation_timeout:
                 s = replace(s, estimation_active=False)
             return s
-        X_GO = np.asarray(est.X_GO)
+        X_GO = inp.X_GO()
+        if X_GO is None:  # no pose hypothesis survived the disambiguation: keep estimating
+            return s
         s = replace(s, cycle=replace(s.cycle, switch_time_s=t - s.transfer_t0))
         s = self._log_angle(s, inp, X_GO)
         s = replace(s, switched=True, X_GO_est=X_GO, estimation_active=False)
