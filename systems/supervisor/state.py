@@ -103,9 +103,9 @@ class EstimateInfo:
 
     switch: bool = False  # SkldSwitch: J_KL below its threshold
     J_KL: float = math.inf  # symmetric KL divergence (Eq. 7)
-    X_GO: np.ndarray | None = None  # chosen pose hypothesis, object in the gripper (4x4)
     consistent: bool = False  # physically consistent estimate
-    confidence: float = 0.0
+    # (the chosen pose hypothesis X_GO is read from InertialPose only when placing:
+    # SupervisorInputs.X_GO)
 
 
 @dataclass(frozen=True)
