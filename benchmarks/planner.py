@@ -46,29 +46,19 @@ def rendered_frames(pile_type: str, seed: int, n_parts: int, n_frames: int):
         k = data["intrinsics"]
         return (list(data["depth"]), CameraIntrinsics(*map(float, k[:4]), int(k[4]), int(k[5])),
                 RigidTransform(data["X_WC"]))
-    from pydrake.multibody.parsing import Parser
-    from pydrake.multibody.plant import AddMultibodyPlant
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
     import diagrams.capture as capture_module
+    from diagrams.cell_models import add_cell_models
     from diagrams.kinect import KinectConfig, add_kinect
-    from diagrams.pile import PileConfig, add_parts, generate_pile, set_pile_poses
-    from diagrams.plant_config import cell_plant_config
-    from diagrams.robot_plant import add_fixtures, add_robot
-    from models.bins import add_bins
+    from diagrams.pile import PileConfig, generate_pile, set_pile_poses
 
     pile = generate_pile(PileConfig(pile_type=pile_type, n_parts=n_parts, random_seed=seed))
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
-    parser = Parser(plant)
-    robot = add_robot(plant, parser)
-    add_fixtures(plant, parser)
-    add_bins(plant, parser)
-    if hasattr(capture_module, "add_cell_floor"):
-        capture_module.add_cell_floor(plant)
-    specs = {s.name: s for s in pile.specs}
-    instances = add_parts(plant, parser, [s.name for s in pile.specs], specs)
+    models = add_cell_models(builder, pile)
+    plant, scene_graph, robot = models.plant, models.scene_graph, models.robot
+    instances = models.part_instances
     plant.Finalize()
     config = KinectConfig(random_seed=seed)
     chain = add_kinect(builder, plant, scene_graph, config)

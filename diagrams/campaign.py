@@ -27,22 +27,11 @@ from pathlib import Path
 
 from diagrams.campaign_stats import aggregate, write_csv, write_plots
 from diagrams.campaign_trial import EXPERIMENTS, PLANNERS, CampaignError, TrialSettings
+from diagrams.cell import int_at_least
 
 CONFIG_FILE, TRIALS_FILE = "campaign.json", "trials.jsonl"
 
 
-def _int_at_least(minimum: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"expected a whole number >= {minimum}, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"expected a whole number >= {minimum}, "
-                                             f"got {value}")
-        return value
-    return parse
 
 
 def _positive_float(text: str) -> float:
@@ -59,16 +48,16 @@ def make_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m diagrams.campaign", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--experiment", required=True, choices=EXPERIMENTS)
-    p.add_argument("--trials", type=_int_at_least(1), required=True, help="seeded trials")
-    p.add_argument("--workers", type=_int_at_least(1), default=2, help="parallel trials")
+    p.add_argument("--trials", type=int_at_least(1), required=True, help="seeded trials")
+    p.add_argument("--workers", type=int_at_least(1), default=2, help="parallel trials")
     p.add_argument("--ray-address", default=None,
                    help="run on Ray: a cluster address (e.g. 'auto', 'ray://host:10001') "
                         "or 'local' for a local Ray with --workers CPUs")
     p.add_argument("--planner", choices=PLANNERS + ("both",), default="matched-filter")
     p.add_argument("--out", type=Path, default=Path("out/campaign"), help="output directory")
-    p.add_argument("--seed", type=_int_at_least(0), default=0, help="seed of the first trial")
-    p.add_argument("--parts", type=_int_at_least(1), default=6, help="parts per pile")
-    p.add_argument("--picks", type=_int_at_least(1), default=None,
+    p.add_argument("--seed", type=int_at_least(0), default=0, help="seed of the first trial")
+    p.add_argument("--parts", type=int_at_least(1), default=6, help="parts per pile")
+    p.add_argument("--picks", type=int_at_least(1), default=None,
                    help="successful picks per trial (default: all parts / 1 rod)")
     p.add_argument("--max-time", type=_positive_float, default=90.0,
                    help="simulated-time budget per trial [s]")

@@ -22,10 +22,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from pydrake.geometry import Box, Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
-from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -37,7 +34,6 @@ PILE_ALIASES = {"rods": "piston_rods", "metal": "mixed_metal", "mixed": "mix"}
 # The arm straight up: in the image it stays over its base (u <= 187 px), left of the bin
 # and the markers.  (The supervisor's home_q reaches over the bin in the image.)
 PARK_Q = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # [rad]
-FLOOR_THICKNESS = 0.01  # visual cell floor below z = 0 [m]
 
 
 class CaptureError(ValueError):
@@ -55,33 +51,18 @@ def resolve_pile_type(name: str) -> str:
     return resolved
 
 
-def add_cell_floor(plant) -> None:
-    """A visual floor with its top at z = 0 (the cell floor), so the image has a background."""
-    plant.RegisterVisualGeometry(plant.world_body(),
-                                 RigidTransform([0.3, 0.0, -FLOOR_THICKNESS / 2]),
-                                 Box(3.0, 3.0, FLOOR_THICKNESS), "cell_floor_visual",
-                                 np.array([0.45, 0.45, 0.42, 1.0]))
-
-
 def capture(pile_type: str, n_parts: int, seed: int, out: Path,
             record_time: float = 0.2) -> dict:
     """Runs the capture and writes the files; returns a summary."""
-    from diagrams.pile import PileConfig, add_parts, generate_pile, set_pile_poses
-    from diagrams.plant_config import cell_plant_config
-    from diagrams.robot_plant import add_fixtures, add_robot
-    from models.bins import add_bins
+    from diagrams.cell_models import add_cell_models
+    from diagrams.pile import PileConfig, generate_pile, set_pile_poses
 
     t0 = time.perf_counter()
     pile = generate_pile(PileConfig(pile_type=pile_type, n_parts=n_parts, random_seed=seed))
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
-    parser = Parser(plant)
-    robot = add_robot(plant, parser)
-    add_fixtures(plant, parser)
-    add_bins(plant, parser)
-    add_cell_floor(plant)
-    specs = {s.name: s for s in pile.specs}
-    instances = add_parts(plant, parser, [s.name for s in pile.specs], specs)
+    models = add_cell_models(builder, pile)
+    plant, scene_graph, robot = models.plant, models.scene_graph, models.robot
+    instances = models.part_instances
     plant.Finalize()
     config = KinectConfig(random_seed=seed)
     chain = add_kinect(builder, plant, scene_graph, config)

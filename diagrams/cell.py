@@ -30,7 +30,7 @@ PILE_ALIASES = {"rods": "piston_rods", "metal": "mixed_metal", "mixed": "mix",
                 "mix": "mix"}
 
 
-def _int_at_least(minimum: int):
+def int_at_least(minimum: int):
     """An argparse type: a whole number >= ``minimum``, with a message naming the form."""
 
     def parse(text: str) -> int:
@@ -46,8 +46,8 @@ def _int_at_least(minimum: int):
     return parse
 
 
-_positive_int = _int_at_least(1)
-_seed = _int_at_least(0)
+_positive_int = int_at_least(1)
+_seed = int_at_least(0)
 
 
 def make_parser() -> argparse.ArgumentParser:

@@ -265,13 +265,13 @@ MINIMAL_SCENE_MARKER_RADIUS = 0.015  # marker post radius of the minimal scene [
 
 def cell_scene(plant: MultibodyPlant, parser) -> None:
     """The cell's static scene: bins, fixtures (markers, feeder, Kinect mount), a floor."""
-    from diagrams.capture import add_cell_floor
+    from diagrams.cell_models import add_floor
     from diagrams.robot_plant import add_fixtures
     from models.bins import add_bins
 
     add_bins(plant, parser)
     add_fixtures(plant, parser)
-    add_cell_floor(plant)
+    add_floor(plant)
 
 
 def main(argv=None) -> int:

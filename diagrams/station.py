@@ -14,9 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.geometry import (
-    AddContactMaterial,
     AddRigidHydroelasticProperties,
-    Box,
     Meshcat,
     MeshcatVisualizer,
     MeshcatVisualizerParams,
@@ -24,17 +22,14 @@ from pydrake.geometry import (
     Role,
     RoleAssign,
 )
-from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
-from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlant
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
+from diagrams.cell_models import add_cell_models
 from diagrams.kinect import KinectChain, KinectConfig, add_kinect
-from diagrams.pile import Pile, PileConfig, add_parts, generate_pile, part_body
-from diagrams.plant_config import cell_plant_config
-from diagrams.robot_plant import RobotModel, add_fixtures, add_robot
+from diagrams.pile import Pile, PileConfig, generate_pile, part_body
+from diagrams.robot_plant import RobotModel
 from diagrams.sleep import PartSleeper, SleepConfig
-from models.bins import add_bins
 from models.specs import GRIPPER
 from systems.faults import FaultConfig
 from systems.faults.insert import insert_faults
@@ -102,19 +97,6 @@ class Cell:
     sleeper: PartSleeper | None = None
 
 
-FLOOR_SIZE = (3.0, 3.0, 0.02)  # the cell's floor slab, its top face at z = 0 [m]
-
-
-def add_floor(plant: MultibodyPlant) -> None:
-    """A floor slab with its top at z = 0 (visible to the Kinect beyond the bins)."""
-    X = RigidTransform([0.0, 0.0, -FLOOR_SIZE[2] / 2])
-    props = ProximityProperties()
-    AddContactMaterial(friction=CoulombFriction(0.5, 0.5), properties=props)
-    plant.RegisterCollisionGeometry(plant.world_body(), X, Box(*FLOOR_SIZE), "floor_c", props)
-    plant.RegisterVisualGeometry(plant.world_body(), X, Box(*FLOOR_SIZE), "floor_v",
-                                 np.array([0.35, 0.36, 0.38, 1.0]))
-
-
 def make_parts_rigid(plant: MultibodyPlant, scene_graph, instances) -> None:
     """Replace each part's compliant-hydroelastic properties by rigid ones (keeping the
     friction and point-contact material), see ``CellOptions.rigid_parts``."""
@@ -150,16 +132,11 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     options.validate()
     pile = generate_pile(options.pile, options.user_parts_dir) if pile is None else pile
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
-    parser = Parser(plant)
-    robot = add_robot(plant, parser)
-    add_fixtures(plant, parser)
-    add_bins(plant, parser)
-    specs = {s.name: s for s in pile.specs}
-    instances = add_parts(plant, parser, [s.name for s in pile.specs], specs)
+    models = add_cell_models(builder, pile)
+    plant, scene_graph, robot = models.plant, models.scene_graph, models.robot
+    instances = models.part_instances
     for m, X in zip(instances, pile.X_WO):
         plant.SetDefaultFloatingBaseBodyPose(part_body(plant, m), X)
-    add_floor(plant)
     # a parallel gripper's jaws are mechanically synchronised
     plant.AddCouplerConstraint(robot.jaw_joints[0], robot.jaw_joints[1], 1.0, 0.0)
     prepare_arm_pd(plant, robot)
