@@ -62,12 +62,25 @@ class EstimatorConfig:
     P0_diag: tuple = (1.0,) + (1e-2,) * 3 + (1e-4,) * 6
     bounds: ObservabilityBounds = field(default_factory=ObservabilityBounds)
     ft_sigma: tuple = tuple(ft_sigmas(FT_SENSOR))  # [N x3, N m x3]
+    # CALIBRATE uses only samples at which the encoders say the sensor frame is still:
+    # while it moves, the Kalman filter's acceleration lags and the gripper's own inertial
+    # load Z phi_gripper is wrong by up to ~0.1 N (a bias of ~10 g on the rod's mass).
+    still_accel: float = 0.05  # |a - g| of S below this [m/s^2]
+    still_omega: float = 0.02  # |omega| below this [rad/s]
+    still_alpha: float = 0.3  # |alpha| below this [rad/s^2]
+    min_still_samples: int = 10  # fewer still samples: the mean over all samples is used
 
     def __post_init__(self):
         if not self.rate_hz > 0.0:
             raise EstimatorConfigError(f"rate_hz must be positive [Hz], got {self.rate_hz}")
         if len(self.P0_diag) != 10 or min(self.P0_diag) <= 0.0:
             raise EstimatorConfigError("P0_diag must be ten positive prior variances")
+        for k in ("still_accel", "still_omega", "still_alpha"):
+            if not getattr(self, k) > 0.0:
+                raise EstimatorConfigError(f"{k} must be positive, got {getattr(self, k)!r}")
+        if not (isinstance(self.min_still_samples, int) and self.min_still_samples >= 1):
+            raise EstimatorConfigError(
+                f"min_still_samples must be an int >= 1, got {self.min_still_samples!r}")
 
 
 @dataclass(frozen=True)
@@ -75,10 +88,13 @@ class _State:
     est: EstimatorState
     zf: np.ndarray  # prefilter state (order, 126)
     mode: int
-    calib_sum: np.ndarray  # (12,) ft offset, gyro bias, accel bias sums
+    calib_sum: np.ndarray  # (12,) ft offset, gyro bias, accel bias sums (all samples)
     calib_n: int
+    still_sum: np.ndarray  # (12,) the same over the still samples only
+    still_n: int
     offsets: np.ndarray  # (12,)
     omega_prev: np.ndarray | None
+    offsets_still: bool = False  # the offsets come from still samples
 
     def __deepcopy__(self, memo):  # immutable (only ever replaced): no copy needed
         return self
@@ -147,7 +163,7 @@ class InertialParameterEstimator(LeafSystem):
 
     def _fresh(self) -> _State:
         return _State(self._fresh_est(), self._filter.initial_state(126), 0,
-                      np.zeros(12), 0, np.zeros(12), None)
+                      np.zeros(12), 0, np.zeros(12), 0, np.zeros(12), None)
 
     def _fresh_est(self) -> EstimatorState:
         return init_state(self._cfg.method, np.zeros(10), np.asarray(self._cfg.P0_diag),
@@ -180,19 +196,36 @@ class InertialParameterEstimator(LeafSystem):
         phi_g = self._gripper_phi(int(round(opening * 1e6)))  # cached per micrometre
         if mode == EstimatorMode.CALIBRATE:
             sample = np.concatenate([y_raw - Z @ phi_g, gyro - w_e, accel - (a_e - g_e)])
-            s = st.calib_sum + sample if st.mode == EstimatorMode.CALIBRATE else sample
-            n = st.calib_n + 1 if st.mode == EstimatorMode.CALIBRATE else 1
-            st = replace(st, calib_sum=s, calib_n=n, offsets=s / n, mode=mode)
+            cfg = self._cfg
+            # (before the sensors' first sample their outputs are zero: not a reading)
+            still = (np.any(y_raw != 0.0) and np.any(accel != 0.0)
+                     and np.linalg.norm(a_e) < cfg.still_accel
+                     and np.linalg.norm(w_e) < cfg.still_omega
+                     and np.linalg.norm(al_e) < cfg.still_alpha)
+            if st.mode != EstimatorMode.CALIBRATE:  # a new calibration window
+                st = replace(st, calib_sum=np.zeros(12), calib_n=0, still_sum=np.zeros(12),
+                             still_n=0)
+            st = replace(st, calib_sum=st.calib_sum + sample, calib_n=st.calib_n + 1, mode=mode)
+            if still:
+                st = replace(st, still_sum=st.still_sum + sample, still_n=st.still_n + 1)
+            if st.still_n >= cfg.min_still_samples:
+                st = replace(st, offsets=st.still_sum / st.still_n, offsets_still=True)
+            elif not st.offsets_still:
+                st = replace(st, offsets=st.calib_sum / st.calib_n)
         elif mode == EstimatorMode.ESTIMATE:
             w = gyro - st.offsets[6:9]
             acc = accel - st.offsets[9:12]
-            if st.mode != EstimatorMode.ESTIMATE or st.omega_prev is None:
-                st = replace(st, est=self._fresh_est(), zf=self._filter.initial_state(126),
-                             omega_prev=w)
+            start = st.mode != EstimatorMode.ESTIMATE or st.omega_prev is None
+            if start:
+                st = replace(st, est=self._fresh_est(), omega_prev=w)
             alpha = (w - st.omega_prev) / self._dt
             V = data_matrix_unchecked(acc, w, alpha)
             y = y_raw - st.offsets[:6] - V @ phi_g
-            zf, out = self._filter.step(st.zf, np.concatenate([y, V.ravel(), Z.ravel()]))
+            x = np.concatenate([y, V.ravel(), Z.ravel()])
+            # the filter starts from zero: the data are switched on at the start, and
+            # h * (y 1[t >= t0]) = (h * (V 1[t >= t0])) phi holds exactly
+            zf0 = self._filter.initial_state(126) if start else st.zf
+            zf, out = self._filter.step(zf0, x)
             est = update(st.est, out[6:66].reshape(6, 10),
                          out[66:].reshape(6, 10) if self._cfg.method == EstimatorMethod.RIV
                          else None, out[:6], self._sigma)

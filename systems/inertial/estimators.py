@@ -71,6 +71,10 @@ class EstimatorState:
     resid_sum: float  # running mean (window RESIDUAL_WINDOW) of whitened squared residuals
     n: int  # number of samples
     col_scale: np.ndarray  # (10,) RTLS column scaling (1 / column noise)
+    # sufficient statistics of the residual of *all* data at the current estimate:
+    # sum e^T W e = c_yy - 2 phi^T b_vy + phi^T info phi
+    b_vy: np.ndarray = None  # (10,) sum V^T W y
+    c_yy: float = 0.0  # sum y^T W y
 
 
 def init_state(method: EstimatorMethod, phi0, P0_diag, column_noise=None) -> EstimatorState:
@@ -87,7 +91,7 @@ def init_state(method: EstimatorMethod, phi0, P0_diag, column_noise=None) -> Est
     P0_inv = np.diag(1.0 / P0_diag)
     return EstimatorState(
         EstimatorMethod(method), phi0.copy(), np.diag(P0_diag), P0_inv, P0_inv.copy(),
-        np.zeros((10, 10)), np.zeros((11, 11)), 0.0, 0, 1.0 / col,
+        np.zeros((10, 10)), np.zeros((11, 11)), 0.0, 0, 1.0 / col, np.zeros(10), 0.0,
     )
 
 
@@ -126,6 +130,7 @@ def update(state: EstimatorState, V, Z, y, sigma) -> EstimatorState:
     w = 1.0 / sigma**2
     Lam = np.diag(sigma**2)
     info = state.info + V.T @ (w[:, None] * V)
+    state = replace(state, b_vy=state.b_vy + V.T @ (w * y), c_yy=state.c_yy + float(y @ (w * y)))
     method = state.method
     if method == EstimatorMethod.RTLS:
         s = _rtls_scale(state)
@@ -152,9 +157,22 @@ def update(state: EstimatorState, V, Z, y, sigma) -> EstimatorState:
                    resid_sum=_resid_mean(state, float(e @ (w * e))))
 
 
+def residual_level(state: EstimatorState) -> float:
+    """Mean whitened squared residual per row of all data at the current estimate (>= 1).
+
+    From the sufficient statistics, so it measures how well *this* phi explains the data,
+    not the (large) a-posteriori residuals of the first samples; 1 when the data fit to
+    the F/T noise, larger when the regressor noise or unmodelled forces do not."""
+    if state.n == 0:
+        return 1.0
+    phi = state.phi
+    e2 = state.c_yy - 2.0 * float(phi @ state.b_vy) + float(phi @ state.info @ phi)
+    return max(1.0, e2 / (6.0 * state.n))
+
+
 def covariance(state: EstimatorState) -> np.ndarray:
-    """Sigma_phi (10 x 10), scaled by the observed residual level (>= 1)."""
-    s2 = max(1.0, state.resid_sum)
+    """Sigma_phi (10 x 10), scaled by the residual level of the data (>= 1)."""
+    s2 = residual_level(state)
     if state.method == EstimatorMethod.RIV:
         C = state.P @ state.S_zz @ state.P.T
     else:

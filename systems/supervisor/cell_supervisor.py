@@ -28,7 +28,9 @@ def estimator_mode(s: SupervisorState) -> float:
     """The InertialParameterEstimator's mode (its EstimatorMode values)."""
     if s.estimation_active:
         return 2.0
-    if s.phase is Phase.APPROACH and s.active is not None and s.active.target is not None:
+    # the gripper is empty: calibrate the sensor offsets (the estimator uses the samples at
+    # which the arm is still: at home, between the approach's moves)
+    if s.phase in (Phase.START, Phase.WAIT_PLAN, Phase.APPROACH):
         return 1.0
     return 0.0
 

@@ -151,7 +151,7 @@ class CycleLogic:
         # the failed attempt may have moved parts: a pose planned before it is stale
         if s.vision in (VisionPhase.PLANNING, VisionPhase.READY):
             s = replace(s, plan=None, vision=VisionPhase.IDLE)
-        s = replace(s, cycle=cycle, estimation_active=False,
+        s = replace(s, cycle=cycle, estimation_active=False, estimation_pending=False,
                     consecutive_failures=s.consecutive_failures + 1)
         return self._enter(s, t, Phase.ABORT, steps)
 
@@ -286,7 +286,8 @@ class CycleLogic:
                 X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
                 tr = prim.transfer(X_WG, inp.q, self.excitation, self.pcfg)
                 steps, _ = self._targets(s, tr, Phase.TRANSFER)
-                s = replace(s, estimation_active=True, estimation_reset=s.estimation_reset + 1,
+                s = replace(s, estimation_pending=True, estimation_active=False,
+                            estimation_reset=s.estimation_reset + 1,
                             transfer_t0=t, switched=False, X_GO_est=None)
                 return self._enter(s, t, Phase.TRANSFER, steps)
             steps, s = self._place_steps(s, inp, None)
@@ -298,7 +299,7 @@ class CycleLogic:
                 s = replace(s, cycle=replace(s.cycle, failure="no_estimate"))
             else:
                 s = self._log_angle(s, inp, X_GO)
-            s = replace(s, estimation_active=False)
+            s = replace(s, estimation_active=False, estimation_pending=False)
             try:
                 steps, s = self._place_steps(s, inp, X_GO)
             except UnreachablePoseError as error:  # drop it into the drop bin instead
@@ -355,6 +356,9 @@ class CycleLogic:
 
     # ---------------------------------------------------------------- estimation
     def _estimation(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        if s.estimation_pending and s.phase is Phase.TRANSFER \
+                and inp.t - s.transfer_t0 >= self.cfg.estimation_delay - 1e-9:
+            return replace(s, estimation_pending=False, estimation_active=True)
         if not s.estimation_active or s.phase is not Phase.TRANSFER:
             return s
         t, est = inp.t, inp.estimate

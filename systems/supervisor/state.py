@@ -64,6 +64,10 @@ class SupervisorConfig:
     collision_force: float = 25.0  # |F/T force change| on approach that counts as a hit
     estimation_timeout: float = 3.0  # longest estimation trajectory before giving up
     min_switch_time: float = 0.1  # earliest switch after the transfer start
+    # the estimator starts this long after the transfer start: while the part leaves the
+    # pile it may still drag or carry a neighbour (the F/T then reads forces no inertial
+    # model of the part explains)
+    estimation_delay: float = 0.08
     view_margin: float = 0.06  # arm points within this of the bin's view cone occlude it
     home_q: tuple[float, ...] = (1.24, 0.01, 1.86, 0.0, 1.27, -1.9)  # out of view [rad]
     drop_height: float = 0.12  # release height of unknown parts above the drop bin floor
@@ -85,6 +89,10 @@ class SupervisorConfig:
         if not (isinstance(self.max_retries, int) and self.max_retries >= 0):
             raise SupervisorConfigError(f"max_retries must be an int >= 0, got "
                                         f"{self.max_retries!r}")
+        if not (isinstance(self.estimation_delay, int | float)
+                and 0.0 <= self.estimation_delay < self.estimation_timeout):
+            raise SupervisorConfigError("estimation_delay must be a number in [0, "
+                                        f"estimation_timeout), got {self.estimation_delay!r}")
         for name in ("grasp_timeout", "release_time", "collision_force", "estimation_timeout",
                      "view_margin", "drop_height", "planner_latency_budget"):
             value = getattr(self, name)
@@ -139,6 +147,7 @@ class SupervisorState:
     latency_overruns: int = 0  # plans slower than the latency budget
     # estimation lane
     estimation_active: bool = False
+    estimation_pending: bool = False  # the transfer started; estimation starts after a delay
     estimation_reset: int = 0
     transfer_t0: float = math.nan
     switched: bool = False
