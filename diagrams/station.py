@@ -172,6 +172,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                                   kinect.intrinsics.cx, kinect.intrinsics.cy,
                                   kinect.intrinsics.width, kinect.intrinsics.height)
     params = PlannerParams(mode=GraspMode.INNER if inner else GraspMode.OUTER,
+                           epsilon_p=GRIPPER.epsilon_p_inner if inner else GRIPPER.epsilon_p,
                            roi=bin_roi(kinect.X_WC_value, intrinsics),
                            random_seed=options.random_seed)
     planner = builder.AddNamedSystem(

@@ -124,6 +124,10 @@ class GripperSpec:
     grip_force: float = 60.0  # per jaw [N]
     stroke_time: float = 0.050  # first-order lag time constant of the stroke [s]
     epsilon_p: float = 0.015  # (assumed) min approach depth d_a for a valid pose [m]
+    # (assumed) the same for inner grasps: the jaws need to reach only half-way into the
+    # rod's 20 mm big-end ring to hold it by friction (a 15 mm threshold rejects most rods
+    # lying on other rods: their bores are 12-15 mm deep)
+    epsilon_p_inner: float = 0.010
     friction: float = 0.8  # (assumed) jaw pad Coulomb friction coefficient [-]
 
     @property
