@@ -75,11 +75,12 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         b["trials"] += 1
     for b in by_pile.values():
         b["success_rate"] = b["successes"] / b["attempts"] if b["attempts"] else None
-    accounting = {"bin": 0, "feeder": 0, "drop_bin": 0, "gripper": 0, "lost": 0, "total": 0}
+    places = ("bin", "feeder", "rejected", "drop_bin", "gripper", "lost")
+    accounting = dict.fromkeys(places, 0) | {"total": 0}
     lost = []
     for t in ok:
         a = t["accounting"] or {}
-        for key in ("bin", "feeder", "drop_bin", "gripper", "lost"):
+        for key in places:
             accounting[key] += len(a.get(key, []))
         accounting["total"] += int(a.get("total", 0))
         lost += [dict(item, seed=t["seed"]) for item in a.get("lost", [])]
@@ -105,9 +106,7 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "placement_angle_error_deg": describe(ok_i_values(succ, "placement_angle_error_deg")),
         "wall_s_per_trial": describe(t["wall_s"] for t in trials),
         "parts": dict(accounting, lost_parts=lost,
-                      accounted=accounting["total"] == sum(
-                          accounting[k] for k in ("bin", "feeder", "drop_bin", "gripper",
-                                                  "lost"))),
+                      accounted=accounting["total"] == sum(accounting[k] for k in places)),
         "fault_events": _count(e["fault"] for e in events),
         # None: no faults asked for; False: asked for, but the cell does not take them yet
         "faults_wired": sorted({str(t.get("faults_wired")) for t in trials}),
@@ -126,8 +125,8 @@ def ok_i_values(pairs, key: str) -> list:
 
 CSV_FIELDS = ("experiment", "seed", "pile_type", "planner", "faults", "status", "attempts",
               "successes", "end", "mean_cycle_s", "angle_error_deg_mean",
-              "placement_error_mm_mean", "failures", "bin", "feeder", "drop_bin", "gripper",
-              "lost", "sim_time", "wall_s", "error")
+              "placement_error_mm_mean", "failures", "bin", "feeder", "rejected", "drop_bin",
+              "gripper", "lost", "sim_time", "wall_s", "error")
 
 
 def _mean(values) -> float | str:
@@ -143,8 +142,8 @@ def csv_row(t: dict) -> dict:
                angle_error_deg_mean=_mean(t["angle_error_deg"][i] for i in succ),
                placement_error_mm_mean=_mean(t["placement_error_mm"][i] for i in succ),
                failures=";".join(f for f in t["failure"] if f),
-               **{k: len(a.get(k, [])) if a else "" for k in ("bin", "feeder", "drop_bin",
-                                                                "gripper", "lost")})
+               **{k: len(a.get(k, [])) if a else "" for k in ("bin", "feeder", "rejected",
+                                                                "drop_bin", "gripper", "lost")})
     return row
 
 

@@ -20,6 +20,8 @@ from systems.supervisor.state import EndReason, SupervisorState
 
 CHUNK = 0.1  # simulated seconds between progress updates and feeder checks [s]
 MACHINE_SHELF = np.array([-0.6, 0.6, 0.2])  # where the machine puts the rods it took [m]
+REJECT_SHELF = np.array([-0.6, 0.8, 0.2])  # where it puts rods that were not seated [m]
+FEEDER_REACH = 0.12  # a rod this close to its feeder pose is on the feeder [m]
 
 
 @dataclass
@@ -65,15 +67,18 @@ def options_from_args(args) -> CellOptions:
     return options
 
 
-def account_for_parts(cell: Cell, plant_context, shelved: set[str]) -> dict:
-    """Where every part is: bin, feeder (taken by the machine), drop bin, or lost."""
+def account_for_parts(cell: Cell, plant_context, shelved: set[str],
+                      rejected: set[str] = frozenset()) -> dict:
+    """Where every part is: bin, feeder (seated, taken by the machine), rejected (placed
+    but not seated, taken off the feeder), drop bin, gripper, or lost (with where)."""
     from models.fixtures.feeder import X_WO_feeder
 
-    out = {"bin": [], "feeder": sorted(shelved), "drop_bin": [], "gripper": [], "lost": []}
+    out = {"bin": [], "feeder": sorted(shelved), "rejected": sorted(rejected),
+           "drop_bin": [], "gripper": [], "lost": []}
     p_feeder = X_WO_feeder().translation()
     for m in cell.part_instances:
         name = cell.plant.GetModelInstanceName(m)
-        if name in shelved:
+        if name in shelved or name in rejected:
             continue
         p = cell.plant.EvalBodyPoseInWorld(plant_context, part_body(cell.plant, m)).translation()
         if not np.all(np.isfinite(p)):
@@ -97,20 +102,33 @@ def account_for_parts(cell: Cell, plant_context, shelved: set[str]) -> dict:
     return out
 
 
-def _unload_feeder(cell: Cell, plant_context, state: SupervisorState, shelved: set[str]):
-    """The machine takes a rod seated in the feeder: it moves to the machine's shelf (and
-    is locked there), so the feeder is free for the next one."""
+def _unload_feeder(cell: Cell, plant_context, state: SupervisorState, shelved: set[str],
+                   rejected: set[str]):
+    """The machine takes every rod placed into the feeder once its cycle has ended: a rod
+    seated at the defined pose goes to the machine's shelf, a misplaced one to the reject
+    shelf (a real feeder's reject chute), so the feeder is free for the next one.  Both
+    are locked there and accounted for ("feeder" and "rejected")."""
     for rec in state.records:
-        if rec.success and rec.destination == "feeder" and rec.part and rec.part not in shelved:
-            m = cell.plant.GetModelInstanceByName(rec.part)
-            body = part_body(cell.plant, m)
+        if rec.destination != "feeder" or not rec.part or rec.part in shelved \
+                or rec.part in rejected:
+            continue
+        m = cell.plant.GetModelInstanceByName(rec.part)
+        body = part_body(cell.plant, m)
+        if rec.success:
             p = MACHINE_SHELF + np.array([0.0, 0.0, 0.05 * len(shelved)])
-            cell.plant.SetFreeBodyPose(plant_context, body, RigidTransform(p))
-            cell.plant.SetFreeBodySpatialVelocity(plant_context, body,
-                                                  _zero_velocity())
-            for j in cell.plant.GetJointIndices(m):
-                cell.plant.get_joint(j).Lock(plant_context)
             shelved.add(rec.part)
+        else:
+            p_now = cell.plant.EvalBodyPoseInWorld(plant_context, body).translation()
+            from models.fixtures.feeder import X_WO_feeder
+
+            if np.linalg.norm(p_now - X_WO_feeder().translation()) > FEEDER_REACH:
+                continue  # not on the feeder (fell off, or never got there): leave it
+            p = REJECT_SHELF + np.array([0.0, 0.0, 0.05 * len(rejected)])
+            rejected.add(rec.part)
+        cell.plant.SetFreeBodyPose(plant_context, body, RigidTransform(p))
+        cell.plant.SetFreeBodySpatialVelocity(plant_context, body, _zero_velocity())
+        for j in cell.plant.GetJointIndices(m):
+            cell.plant.get_joint(j).Lock(plant_context)
 
 
 def _zero_velocity():
@@ -136,6 +154,7 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     cell.sleeper.sleep_all(context)
     simulator.Initialize()
     shelved: set[str] = set()
+    rejected: set[str] = set()
     events: list = []
     rng = np.random.default_rng([options.faults.random_seed, 1]) if options.faults else None
     t, period = 0.0, options.sleep.period
@@ -148,7 +167,7 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
             continue
         next_report += CHUNK
         state = cell.supervisor.get_state(sup_context)
-        _unload_feeder(cell, plant_context, state, shelved)
+        _unload_feeder(cell, plant_context, state, shelved, rejected)
         if options.faults is not None:
             events += apply_runner_faults(cell, context, t, options.faults, rng, dt=CHUNK)
         if progress is not None:
@@ -163,7 +182,8 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     threshold = float("nan")
     if cell.estimation is not None:
         threshold = float(getattr(cell.estimation, "jkl_threshold", float("nan")))
-    return CellRun(state, context.get_time(), account_for_parts(cell, plant_context, shelved),
+    accounting = account_for_parts(cell, plant_context, shelved, rejected)
+    return CellRun(state, context.get_time(), accounting,
                    _options_dict(options), threshold, events)
 
 

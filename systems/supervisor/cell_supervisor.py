@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
@@ -33,6 +35,44 @@ def estimator_mode(s: SupervisorState) -> float:
     if s.phase in (Phase.START, Phase.WAIT_PLAN, Phase.APPROACH):
         return 1.0
     return 0.0
+
+
+def with_estimated_pitch(result, p_OC: np.ndarray | None = None) -> np.ndarray:
+    """InertialPose's chosen X_GO (4x4) with the long axis pitched as the estimate says.
+
+    For inner grasps InertialPose levels the chosen pose (hole axis along z_G) and refines
+    its angle about z_G; a rod grasped where it lay tilted on others stays tilted in the
+    jaws, and placing it level would drop its far end onto the feeder first.  The long
+    axis's elevation out of the G x-y plane is taken from the unlevelled hypothesis (the
+    axis of the smallest principal moment, well determined); the angle about z_G and the
+    COM (``p_OC``: the COM in O; None keeps the origin) from the chosen pose.
+    ``canonical_X_GO`` then levels the rod about that axis."""
+    X = result.X_GO.GetAsMatrix4()
+    hyps = result.hypotheses_X_GO
+    if not hyps or not 0 <= result.chosen < len(hyps):
+        return X
+    u_raw = hyps[result.chosen].rotation().matrix()[:, 0]
+    x = X[:3, 0]
+    horiz = np.hypot(x[0], x[1])
+    if horiz < 1e-9:
+        return X
+    sign = 1.0 if u_raw[:2] @ x[:2] >= 0.0 else -1.0
+    el = math.asin(float(np.clip(sign * u_raw[2], -1.0, 1.0)))
+    u = np.array([x[0] / horiz * math.cos(el), x[1] / horiz * math.cos(el), math.sin(el)])
+    # rotate X about the axis perpendicular to x and u, about the COM
+    axis = np.cross(x / np.linalg.norm(x), u)
+    s, c = np.linalg.norm(axis), float(np.clip(x @ u / np.linalg.norm(x), -1.0, 1.0))
+    if s < 1e-12:
+        return X
+    k = axis / s
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    Rk = np.eye(3) + s * K + (1.0 - c) * K @ K
+    out = X.copy()
+    out[:3, :3] = Rk @ X[:3, :3]
+    if p_OC is not None:
+        p_OC = np.asarray(p_OC, dtype=float)
+        out[:3, 3] = X[:3, 3] + X[:3, :3] @ p_OC - out[:3, :3] @ p_OC
+    return out
 
 
 class CellSupervisor(LeafSystem):
@@ -93,8 +133,11 @@ class CellSupervisor(LeafSystem):
 
         if targets is None:
             x, y = LAYOUT.drop_bin_center_xy
+            from models.parts import PART_LIBRARY
+
             targets = Targets(X_WO_feeder().GetAsMatrix4(),
-                              np.array([x, y, LAYOUT.bin_floor_top_z + config.drop_height]))
+                              np.array([x, y, LAYOUT.bin_floor_top_z + config.drop_height]),
+                              p_OC=np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float))
         self._logic = CycleLogic(config, targets, excitation)
         self._truth = truth
         self._ft_index = int(ft_joint_index)
@@ -154,7 +197,9 @@ class CellSupervisor(LeafSystem):
         if not self.pose_port.HasValue(context):
             return None
         result = self.pose_port.Eval(context)
-        return None if result.status is PoseStatus.INVALID_INPUT else result.X_GO.GetAsMatrix4()
+        if result.status is PoseStatus.INVALID_INPUT:
+            return None
+        return with_estimated_pitch(result, self._logic.targets.p_OC)
 
     def _update(self, context, state):
         s = context.get_abstract_state(self._state).get_value()

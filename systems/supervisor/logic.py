@@ -82,26 +82,35 @@ class Targets:
 
     X_WO_feeder: np.ndarray  # the rod's defined pose in the feeder
     p_W_drop: np.ndarray  # release point of G above the drop bin
+    p_OC: np.ndarray | None = None  # the known part's COM in its frame O (None: origin kept)
 
 
-FLIP_X = np.diag([1.0, -1.0, -1.0])  # RotX(pi)
+def canonical_X_GO(X_GO: np.ndarray, p_OC: np.ndarray | None = None) -> np.ndarray:
+    """The rod's pose in the gripper as placed: its long axis as estimated, its bore axis
+    as close to the approach axis as that allows.
 
-
-def canonical_X_GO(X_GO: np.ndarray) -> np.ndarray:
-    """The rod's pose in the gripper as placed: flat, its bore axis z_O against z_G.
-
-    The gripper looks down (z_G = world -z) and the rod lies flat in the feeder (z_O = world
-    +z), so R_GO = RotZ(yaw) RotX(pi).  The piston rod is symmetric under a half turn about
-    its long axis (RotX(pi) maps it onto itself), so a hypothesis with z_O along z_G is the
-    same rod pose as its flipped twin; the inner grasp holds the bore axis along the
-    approach axis, so what remains of the rotation is the angle about it (paper Sec. IV-B).
+    The gripper looks down (z_G = world -z) and the rod lies flat in the feeder (z_O =
+    world +z), so a rod held flat has R_GO = RotZ(yaw) RotX(pi).  A rod grasped where it
+    lay tilted on others stays tilted in the jaws: its long axis x_O (the axis of the
+    smallest principal moment, well separated from the other two) is kept in full, pitch
+    included, so the place pose levels it.  The roll about the long axis is not: the other
+    two moments are within 7 % of each other (the bore axis is poorly observable), and the
+    piston rod is symmetric under a half turn about x_O, so z_O is taken perpendicular to
+    x_O and closest to -z_G.  With ``p_OC`` (the COM in O) the estimated COM is kept where
+    it was; otherwise the origin.
     """
     X = np.array(X_GO, dtype=float)
-    if X[2, 2] > 0.0:
-        X[:3, :3] = X[:3, :3] @ FLIP_X
-    yaw = math.atan2(X[1, 0], X[0, 0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    X[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ FLIP_X
+    x = X[:3, 0] / np.linalg.norm(X[:3, 0])
+    z = np.array([0.0, 0.0, -1.0])
+    z = z - (z @ x) * x
+    if np.linalg.norm(z) < 1e-6:  # long axis along the approach axis: not a flat part
+        z = np.cross(x, [0.0, 1.0, 0.0])
+    z /= np.linalg.norm(z)
+    R = np.column_stack([x, np.cross(z, x), z])
+    if p_OC is not None:
+        p_GC = X[:3, 3] + X[:3, :3] @ np.asarray(p_OC, dtype=float)
+        X[:3, 3] = p_GC - R @ np.asarray(p_OC, dtype=float)
+    X[:3, :3] = R
     return X
 
 
@@ -246,7 +255,7 @@ class CycleLogic:
         if self.cfg.mode == "known" and X_GO is not None:
             X_WO = self.targets.X_WO_feeder.copy()
             X_WO[2, 3] += self.cfg.place_clearance
-            X_WG = prim.place_pose_from_grasp(X_WO, canonical_X_GO(X_GO))
+            X_WG = prim.place_pose_from_grasp(X_WO, canonical_X_GO(X_GO, self.targets.p_OC))
             dest = "feeder"
         else:
             X_WG = fk_gripper(inp.q).copy()
@@ -288,7 +297,7 @@ class CycleLogic:
                 steps, _ = self._targets(s, tr, Phase.TRANSFER)
                 s = replace(s, estimation_pending=True, estimation_active=False,
                             estimation_reset=s.estimation_reset + 1,
-                            transfer_t0=t, switched=False, X_GO_est=None)
+                            transfer_t0=t, switched=False, X_GO_est=None, X_GO_true_est=None)
                 return self._enter(s, t, Phase.TRANSFER, steps)
             steps, s = self._place_steps(s, inp, None)
             return self._enter(s, t, Phase.TRANSFER, steps)
@@ -307,6 +316,7 @@ class CycleLogic:
                 steps, s = self._place_steps(s, inp, None)
             return replace(s, queue=tuple(steps), active=None)
         if s.phase is Phase.PLACE:
+            s = self._log_drift(s, inp)
             return self._enter(s, t, Phase.RELEASE,
                                [Step(Phase.RELEASE, gripper_close=cfg.grasp == "inner")])
         if s.phase is Phase.RELEASE:
@@ -384,12 +394,25 @@ class CycleLogic:
             steps, s = self._place_steps(s, inp, None)
         return replace(s, queue=tuple(steps), active=None)  # the OTG switches next cycle
 
+    def _log_drift(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        """The true grasp at the release against the true grasp at the estimate (log)."""
+        X0 = s.X_GO_true_est
+        if not s.grasped_part or X0 is None:
+            return s
+        X1 = inp.truth.X_GO(s.grasped_part)
+        R = X0[:3, :3].T @ X1[:3, :3]
+        angle = math.degrees(math.acos(float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+        mm = 1e3 * float(np.linalg.norm(X1[:3, 3] - X0[:3, 3]))
+        return replace(s, cycle=replace(s.cycle, grasp_drift_deg=angle, grasp_drift_mm=mm))
+
     def _log_angle(self, s: SupervisorState, inp: SupervisorInputs, X_GO: np.ndarray):
         """The estimated and the true grasp angle about the approach axis (for the log)."""
         if not s.grasped_part:
             return s
+        X_true = inp.truth.X_GO(s.grasped_part)
+        s = replace(s, X_GO_true_est=np.array(X_true, dtype=float))
         yaw_est = yaw_of(canonical_X_GO(X_GO))
-        yaw_true = yaw_of(canonical_X_GO(inp.truth.X_GO(s.grasped_part)))
+        yaw_true = yaw_of(canonical_X_GO(X_true))
         err = (yaw_est - yaw_true + math.pi) % (2 * math.pi) - math.pi
         return replace(s, cycle=replace(
             s.cycle, angle_est_deg=math.degrees(yaw_est), angle_true_deg=math.degrees(yaw_true),

@@ -45,6 +45,10 @@ class CycleRecord:
     angle_est_deg: float = math.nan  # estimated grasp angle about the approach axis
     angle_true_deg: float = math.nan  # the true one, from the simulation
     angle_error_deg: float = math.nan  # wrapped |est - true| (mod the part's symmetry)
+    # how far the part turned / moved in the jaws between the estimate and the release
+    # (ground truth): placement errors that the estimate cannot explain
+    grasp_drift_deg: float = math.nan
+    grasp_drift_mm: float = math.nan
     placement_error_mm: float = math.nan  # final part position vs its target
     placement_angle_error_deg: float = math.nan
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"

@@ -152,6 +152,7 @@ class SupervisorState:
     transfer_t0: float = math.nan
     switched: bool = False
     X_GO_est: np.ndarray | None = None
+    X_GO_true_est: np.ndarray | None = None  # the true grasp when it was estimated (log)
     # bookkeeping
     cycle: CycleRecord = field(default_factory=lambda: CycleRecord(index=0))
     records: tuple[CycleRecord, ...] = ()

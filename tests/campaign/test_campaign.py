@@ -45,8 +45,8 @@ def test_tiny_campaign_aggregates_and_resumes(tmp_path):
     assert sum(report["failures"].values()) == fails + len(trials) - len(ok)
     for t in ok:  # every part accounted for
         a = t["accounting"]
-        assert sum(len(a[key]) for key in ("bin", "feeder", "drop_bin", "gripper", "lost")) \
-            == a["total"] == 1
+        assert sum(len(a.get(key, [])) for key in ("bin", "feeder", "rejected", "drop_bin",
+                                                   "gripper", "lost")) == a["total"] == 1
     rows = list(csv.DictReader(open(out / "trials.csv")))
     assert [int(r["seed"]) for r in rows] == [0, 1]
     assert [int(r["attempts"]) for r in rows] == [t["attempts"] for t in
