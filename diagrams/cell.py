@@ -6,8 +6,9 @@ placed into the feeder: paper Sec. IV-B) and writes into ``--out`` (default ``ou
 
 * ``recording.html``: a self-contained Meshcat recording of the whole run;
 * ``summary.json``: ``cycles`` (one entry per pick attempt) and ``totals``;
-* ``timeline.png``, ``jkl.png``, ``placement.png``: the cycle's Gantt chart, the J_KL
-  convergence and the placement errors.
+* ``timeline.png``, ``jkl.png``, ``convergence.png``, ``placement.png``: the cycle's Gantt
+  chart, the J_KL trace, the estimated inertial features against the reference, and the
+  placement errors.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from diagrams.report import plot_jkl, plot_placement, plot_timeline
+from diagrams.report import plot_convergence, plot_jkl, plot_placement, plot_timeline
 from systems.supervisor.records import summarize
 from systems.supervisor.state import EndReason
 
@@ -105,6 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False))
     plot_timeline(cycles, args.out / "timeline.png")
     plot_jkl(cycles, result.jkl_threshold, args.out / "jkl.png")
+    plot_convergence(cycles, result.f_Q, args.out / "convergence.png")
     plot_placement(cycles, args.out / "placement.png")
     rate = totals.get("success_rate")
     rate_text = "n/a" if rate is None or (isinstance(rate, float) and math.isnan(rate)) \

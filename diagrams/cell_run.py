@@ -32,6 +32,7 @@ class CellRun:
     options_dict: dict
     jkl_threshold: float
     fault_events: list = dataclasses.field(default_factory=list)
+    f_Q: tuple | None = None  # the known part's reference features (None: unknown mode)
 
 
 def options_from_args(args) -> CellOptions:
@@ -183,8 +184,13 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     if cell.estimation is not None:
         threshold = float(getattr(cell.estimation, "jkl_threshold", float("nan")))
     accounting = account_for_parts(cell, plant_context, shelved, rejected)
+    f_Q = None
+    if cell.estimation is not None:
+        from models.parts import PART_LIBRARY
+
+        f_Q = tuple(float(v) for v in PART_LIBRARY["piston_rod"].f_Q)
     return CellRun(state, context.get_time(), accounting,
-                   _options_dict(options), threshold, events)
+                   _options_dict(options), threshold, events, f_Q)
 
 
 def _options_dict(options: CellOptions) -> dict:

@@ -97,6 +97,7 @@ def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, superv
     adapter = builder.AddNamedSystem("estimate_adapter", EstimateAdapter())
     builder.Connect(sw.J_output, adapter.J_port)
     builder.Connect(sw.switch_output, adapter.switch_port)
+    builder.Connect(sw.features_output, adapter.features_port)
     builder.Connect(pose.GetOutputPort("pose_result"), supervisor.pose_port)
     builder.Connect(est.status_output, adapter.status_port)
     builder.Connect(adapter.estimate_port, supervisor.estimate_port)

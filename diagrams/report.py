@@ -1,4 +1,5 @@
-"""Plots of a cell run: the cycle timeline (Gantt), J_KL convergence, placement errors."""
+"""Plots of a cell run: the cycle timeline (Gantt), J_KL and parameter convergence,
+placement errors."""
 
 from __future__ import annotations
 
@@ -71,6 +72,52 @@ def plot_jkl(cycles: list[CycleRecord], threshold: float, path: Path) -> Path:
     else:
         ax.text(0.5, 0.5, "no estimation in this run (unknown mode)", ha="center",
                 transform=ax.transAxes)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+FEATURE_LABELS = ("m [kg]", "I1 [kg m^2]", "I2 [kg m^2]", "I3 [kg m^2]")
+
+
+def plot_convergence(cycles: list[CycleRecord], f_Q, path: Path) -> Path:
+    """The estimate's invariant features f_o = [m, I1, I2, I3] (+- 1 std) during each
+    estimation trajectory, against the reference f_Q (the part's geometry)."""
+    fig, axes = plt.subplots(2, 2, figsize=(8, 5), sharex=True)
+    drawn = False
+    for c in cycles:
+        tr = [row for row in c.features_trace if all(math.isfinite(v) for v in row)]
+        if not tr:
+            continue
+        t0 = c.jkl_trace[0][0] if c.jkl_trace else tr[0][0]
+        ts = [row[0] - t0 for row in tr]
+        for k, ax in enumerate(axes.flat):
+            mean = [row[1 + k] for row in tr]
+            std = [row[5 + k] for row in tr]
+            line, = ax.plot(ts, mean, lw=1, label=f"pick {c.index}")
+            ax.fill_between(ts, [m - s for m, s in zip(mean, std)],
+                            [m + s for m, s in zip(mean, std)], color=line.get_color(),
+                            alpha=0.2, lw=0)
+        drawn = True
+    for k, ax in enumerate(axes.flat):
+        if f_Q is not None:
+            ax.axhline(float(f_Q[k]), color="k", ls="--", lw=1, label="reference f_Q")
+        ax.set_ylabel(FEATURE_LABELS[k])
+        if k >= 2:
+            ax.set_xlabel("time since transfer start [s]")
+    if drawn:
+        # the first samples are far off: show the neighbourhood of the reference
+        for k, ax in enumerate(axes.flat):
+            if f_Q is not None:
+                ref = float(f_Q[k])
+                span = 0.5 * abs(ref) if k else 0.03 * abs(ref)
+                ax.set_ylim(ref - span, ref + span)
+        axes.flat[0].legend(fontsize=7)
+    else:
+        axes.flat[0].text(0.5, 0.5, "no estimation in this run (unknown mode)",
+                          ha="center", transform=axes.flat[0].transAxes)
+    fig.suptitle("Inertial features of the estimate (+- 1 std) and the reference")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -20,12 +20,13 @@ class EstimateAdapter(LeafSystem):
         - J_KL
         - switch
         - status
+        - features
         output_ports:
         - estimate
 
-    ``J_KL`` (1), ``switch`` (1) from SkldSwitch; ``status`` (1) the estimator's
-    EstimateStatus.  ``estimate`` (EstimateInfo): computed on demand.  The pose hypothesis
-    itself (InertialPose's ``X_GO``) goes to the supervisor's own ``X_GO`` input, which it
+    ``J_KL`` (1), ``switch`` (1), ``features`` (8: f_o and the diagonal of Sigma_fo) from
+    SkldSwitch; ``status`` (1) the estimator's EstimateStatus.  ``estimate``
+    (EstimateInfo): computed on demand.  The pose hypothesis itself (InertialPose's ``X_GO``) goes to the supervisor's own ``X_GO`` input, which it
     evaluates only when it places.
     """
 
@@ -34,6 +35,7 @@ class EstimateAdapter(LeafSystem):
         self.J_port = self.DeclareVectorInputPort("J_KL", 1)
         self.switch_port = self.DeclareVectorInputPort("switch", 1)
         self.status_port = self.DeclareVectorInputPort("status", 1)
+        self.features_port = self.DeclareVectorInputPort("features", 8)
         self.estimate_port = self.DeclareAbstractOutputPort(
             "estimate", lambda: AbstractValue.Make(EstimateInfo()), self._calc)
 
@@ -41,6 +43,13 @@ class EstimateAdapter(LeafSystem):
         status = EstimateStatus(int(round(self.status_port.Eval(context)[0])))
         consistent = status is EstimateStatus.CONSISTENT
         J = float(self.J_port.Eval(context)[0])
+        f, std = (), ()
+        if self.features_port.HasValue(context):
+            x = np.asarray(self.features_port.Eval(context), dtype=float)
+            if np.all(np.isfinite(x)):
+                f = tuple(float(v) for v in x[:4])
+                std = tuple(float(v) for v in np.sqrt(np.clip(x[4:], 0.0, None)))
         output.set_value(EstimateInfo(
             switch=bool(self.switch_port.Eval(context)[0] > 0.5) and consistent,
-            J_KL=J if np.isfinite(J) else float("inf"), consistent=consistent))
+            J_KL=J if np.isfinite(J) else float("inf"), consistent=consistent,
+            features=f, features_std=std))

@@ -374,7 +374,11 @@ class CycleLogic:
         t, est = inp.t, inp.estimate
         trace = s.cycle.jkl_trace
         if not trace or t - trace[-1][0] >= JKL_LOG_PERIOD - 1e-9:
-            s = replace(s, cycle=replace(s.cycle, jkl_trace=[*trace, (t, float(est.J_KL))]))
+            cyc = replace(s.cycle, jkl_trace=[*trace, (t, float(est.J_KL))])
+            if len(est.features) == 4 and len(est.features_std) == 4:
+                cyc = replace(cyc, features_trace=[*cyc.features_trace,
+                                                   (t, *est.features, *est.features_std)])
+            s = replace(s, cycle=cyc)
         ready = (est.switch and est.consistent
                  and t - s.transfer_t0 >= self.cfg.min_switch_time)
         if not ready:

@@ -54,6 +54,8 @@ class CycleRecord:
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"
     phases: list[PhaseRecord] = field(default_factory=list)
     jkl_trace: list[tuple[float, float]] = field(default_factory=list)  # (t [s], J_KL)
+    # (t [s], m, I1, I2, I3, and their std) of the estimate, logged with J_KL
+    features_trace: list[tuple[float, ...]] = field(default_factory=list)
 
     @property
     def cycle_s(self) -> float:

@@ -112,6 +112,9 @@ class EstimateInfo:
     switch: bool = False  # SkldSwitch: J_KL below its threshold
     J_KL: float = math.inf  # symmetric KL divergence (Eq. 7)
     consistent: bool = False  # physically consistent estimate
+    # the estimate's invariant features f_o = [m, I1, I2, I3] [kg, kg m^2] and their std
+    features: tuple[float, ...] = ()
+    features_std: tuple[float, ...] = ()
     # (the chosen pose hypothesis X_GO is read from InertialPose only when placing:
     # SupervisorInputs.X_GO)
 

@@ -71,7 +71,7 @@ def test_one_pick_through_the_cli(tmp_path):
     assert c["dead_time_s"] <= vision_s + 0.01
     html = (out / "recording.html").read_text()
     assert "meshcat" in html.lower() and len(html) > 100_000
-    for name in ("timeline.png", "jkl.png", "placement.png"):
+    for name in ("timeline.png", "jkl.png", "convergence.png", "placement.png"):
         assert (out / name).stat().st_size > 1000
 
 
