@@ -26,8 +26,9 @@ class EstimateAdapter(LeafSystem):
 
     ``J_KL`` (1), ``switch`` (1), ``features`` (8: f_o and the diagonal of Sigma_fo) from
     SkldSwitch; ``status`` (1) the estimator's EstimateStatus.  ``estimate``
-    (EstimateInfo): computed on demand.  The pose hypothesis itself (InertialPose's ``X_GO``) goes to the supervisor's own ``X_GO`` input, which it
-    evaluates only when it places.
+    (EstimateInfo): computed on demand.  The pose hypothesis itself (InertialPose's
+    ``X_GO``) goes to the supervisor's own ``X_GO`` input, which it evaluates only when it
+    places.
     """
 
     def __init__(self):
