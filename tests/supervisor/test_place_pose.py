@@ -1,0 +1,154 @@
+"""The rod's place pose in the gripper (known mode): ``canonical_X_GO`` levels the rod about
+its estimated long axis x_O (pitch kept, roll removed, COM kept); ``with_estimated_pitch``
+takes the long axis's elevation from InertialPose's unlevelled hypothesis."""
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+
+from models.parts import PART_LIBRARY
+from systems.inertial.pose import PoseResult, PoseStatus
+from systems.supervisor.cell_supervisor import with_estimated_pitch
+from systems.supervisor.logic import canonical_X_GO
+
+P_OC = np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float)  # COM in O [m]
+P_GO = np.array([0.002, -0.001, -0.009])  # [m]
+YAWS = [0.0, 0.7, -2.3, math.pi - 0.1]
+BETAS = [0.05, -0.2, 0.4]
+
+
+def _rz(a):
+    return RotationMatrix.MakeZRotation(a).matrix()
+
+
+def _rx(a):
+    return RotationMatrix.MakeXRotation(a).matrix()
+
+
+def _axis_angle(k, a):
+    k = np.asarray(k, dtype=float) / np.linalg.norm(k)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(a) * K + (1.0 - math.cos(a)) * K @ K
+
+
+def _flat(yaw):
+    return _rz(yaw) @ _rx(math.pi)
+
+
+def _pitched(yaw, beta):
+    """The flat rod pitched by beta about the G x-y axis perpendicular to its long axis
+    (x_O then rises by beta out of the G x-y plane)."""
+    k = np.array([math.sin(yaw), -math.cos(yaw), 0.0])  # x_O x z_G
+    return _axis_angle(k, beta) @ _flat(yaw)
+
+
+def _X(R, p=P_GO):
+    X = np.eye(4)
+    X[:3, :3], X[:3, 3] = R, p
+    return X
+
+
+def _assert_rotation(R):
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-12)
+
+
+def _elevation(x):
+    return math.asin(float(x[2]) / float(np.linalg.norm(x)))
+
+
+def test_pitched_helper_pitches_the_long_axis():
+    R = _pitched(0.7, 0.3)
+    assert _elevation(R[:, 0]) == pytest.approx(0.3, abs=1e-12)
+    assert math.atan2(R[1, 0], R[0, 0]) == pytest.approx(0.7, abs=1e-12)
+
+
+@pytest.mark.parametrize("yaw", YAWS)
+def test_a_flat_rod_pose_is_kept(yaw):
+    X = _X(_flat(yaw))
+    np.testing.assert_allclose(canonical_X_GO(X), X, atol=1e-12)
+    np.testing.assert_allclose(canonical_X_GO(X, P_OC), X, atol=1e-12)
+
+
+@pytest.mark.parametrize("yaw", YAWS)
+@pytest.mark.parametrize("beta", BETAS)
+def test_a_pitched_rod_keeps_its_long_axis_and_hangs_its_bore_axis_down(yaw, beta):
+    X = _X(_pitched(yaw, beta) @ _rx(0.4))  # also rolled about x_O
+    out = canonical_X_GO(X)
+    R = out[:3, :3]
+    _assert_rotation(R)
+    np.testing.assert_allclose(R[:, 0], X[:3, 0], atol=1e-12)  # x_O kept, pitch included
+    assert _elevation(R[:, 0]) == pytest.approx(beta, abs=1e-12)
+    assert R[:, 2] @ R[:, 0] == pytest.approx(0.0, abs=1e-12)
+    # the unit z perpendicular to x with the largest -z_G component has -z_G . z = cos(beta)
+    assert -R[2, 2] == pytest.approx(math.cos(beta), abs=1e-12)
+    # the roll is gone: the same as the unrolled pitched pose; the origin is kept
+    np.testing.assert_allclose(R, _pitched(yaw, beta), atol=1e-12)
+    np.testing.assert_allclose(out[:3, 3], P_GO, atol=1e-15)
+    np.testing.assert_allclose(out[3], [0.0, 0.0, 0.0, 1.0])
+
+
+@pytest.mark.parametrize("yaw", YAWS)
+@pytest.mark.parametrize("beta", BETAS)
+def test_the_half_turn_twin_maps_to_the_same_pose_and_the_com_is_kept(yaw, beta):
+    R0 = _pitched(yaw, beta) @ _rx(-0.3)
+    for R in (R0, R0 @ _rx(math.pi)):  # the rod and its half-turn twin about x_O
+        X = _X(R)
+        out = canonical_X_GO(X, P_OC)
+        np.testing.assert_allclose(out[:3, :3], _pitched(yaw, beta), atol=1e-12)
+        # the COM p_GO + R p_OC stays where the estimate put it
+        np.testing.assert_allclose(out[:3, 3] + out[:3, :3] @ P_OC,
+                                   X[:3, 3] + X[:3, :3] @ P_OC, atol=1e-12)
+    assert np.linalg.norm(P_OC) > 0.01  # (the COM is not at O: the check is not void)
+
+
+# ---------------------------------------------------------------- with_estimated_pitch
+def _result(X_GO, hyps, chosen=1):
+    return PoseResult(PoseStatus.UNIQUE, RigidTransform(X_GO),
+                      tuple(RigidTransform(_X(R)) for R in hyps), np.zeros(len(hyps)),
+                      chosen, 1.0)
+
+
+@pytest.mark.parametrize("psi", [0.3, -1.9, 2.8])
+@pytest.mark.parametrize("beta", BETAS)
+@pytest.mark.parametrize("flipped", [False, True])
+def test_with_estimated_pitch_takes_the_elevation_of_the_chosen_hypothesis(psi, beta,
+                                                                           flipped):
+    X_lev = _X(_flat(psi))  # InertialPose's levelled, yaw-refined pose
+    # the unlevelled hypothesis: a slightly different yaw, pitched, rolled; its x axis may
+    # point the other way (-x: the same long axis)
+    R_h = _pitched(psi + 0.04, beta) @ _rx(0.2)
+    if flipped:
+        R_h = R_h @ _rz(math.pi)
+    other = _pitched(psi + 1.0, -0.6)  # not chosen
+    out = with_estimated_pitch(_result(X_lev, [other, R_h, other]), P_OC)
+    R = out[:3, :3]
+    _assert_rotation(R)
+    x = R[:, 0]
+    assert math.atan2(x[1], x[0]) == pytest.approx(psi, abs=1e-12)  # yaw of the levelled
+    assert _elevation(x) == pytest.approx(beta, abs=1e-12)  # elevation of the hypothesis
+    np.testing.assert_allclose(out[:3, 3] + R @ P_OC, X_lev[:3, 3] + X_lev[:3, :3] @ P_OC,
+                               atol=1e-12)
+    # a pitch only: the rotation is the levelled pose pitched about its own axis
+    np.testing.assert_allclose(R, _pitched(psi, beta), atol=1e-12)
+    # then canonical_X_GO keeps it (pitch and COM)
+    np.testing.assert_allclose(canonical_X_GO(out, P_OC), out, atol=1e-12)
+
+
+def test_with_estimated_pitch_without_p_OC_keeps_the_origin():
+    X_lev = _X(_flat(0.5))
+    out = with_estimated_pitch(_result(X_lev, [_flat(0.5), _pitched(0.5, 0.2)]))
+    np.testing.assert_allclose(out[:3, 3], P_GO, atol=1e-15)
+    assert _elevation(out[:3, 0]) == pytest.approx(0.2, abs=1e-12)
+
+
+def test_with_estimated_pitch_without_hypotheses_returns_X_GO():
+    X_lev = _X(_flat(0.5))
+    np.testing.assert_allclose(with_estimated_pitch(_result(X_lev, []), P_OC), X_lev,
+                               atol=1e-15)
+    # a chosen index outside the list: also the chosen pose as is
+    np.testing.assert_allclose(
+        with_estimated_pitch(_result(X_lev, [_pitched(0.5, 0.2)], chosen=3), P_OC), X_lev,
+        atol=1e-15)
