@@ -92,16 +92,19 @@ def test_a_pitched_rod_keeps_its_long_axis_and_hangs_its_bore_axis_down(yaw, bet
 
 @pytest.mark.parametrize("yaw", YAWS)
 @pytest.mark.parametrize("beta", BETAS)
-def test_the_half_turn_twin_maps_to_the_same_pose_and_the_com_is_kept(yaw, beta):
+# the rod's COM lies on its long axis (a roll or the twin's half turn does not move it):
+# also a COM off the axis, which they do move
+@pytest.mark.parametrize("p_OC", [P_OC, np.array([0.03, 0.006, -0.004])])
+def test_the_half_turn_twin_maps_to_the_same_pose_and_the_com_is_kept(yaw, beta, p_OC):
     R0 = _pitched(yaw, beta) @ _rx(-0.3)
     for R in (R0, R0 @ _rx(math.pi)):  # the rod and its half-turn twin about x_O
         X = _X(R)
-        out = canonical_X_GO(X, P_OC)
+        out = canonical_X_GO(X, p_OC)
         np.testing.assert_allclose(out[:3, :3], _pitched(yaw, beta), atol=1e-12)
         # the COM p_GO + R p_OC stays where the estimate put it
-        np.testing.assert_allclose(out[:3, 3] + out[:3, :3] @ P_OC,
-                                   X[:3, 3] + X[:3, :3] @ P_OC, atol=1e-12)
-    assert np.linalg.norm(P_OC) > 0.01  # (the COM is not at O: the check is not void)
+        np.testing.assert_allclose(out[:3, 3] + out[:3, :3] @ p_OC,
+                                   X[:3, 3] + X[:3, :3] @ p_OC, atol=1e-12)
+    assert np.linalg.norm(p_OC) > 0.01  # (the COM is not at O: the check is not void)
 
 
 # ---------------------------------------------------------------- with_estimated_pitch
