@@ -149,7 +149,7 @@ def test_a_new_calibration_window_resets_the_sums(between):
         rig.feed("still", mode=between, g_dir=R)
     offset2 = FT_OFFSET + np.array([0.3, 0.2, -0.4, 0.01, 0.02, -0.01])  # the offset drifted
     second = []
-    for k in range(8):
+    for _ in range(8):
         second.append(rig.feed("still", offset=offset2))
         rig.feed("accel", offset=offset2)
         if len(second) < 5:  # too few yet: the last window's still offsets are kept
