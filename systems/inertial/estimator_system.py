@@ -198,19 +198,21 @@ class InertialParameterEstimator(LeafSystem):
             sample = np.concatenate([y_raw - Z @ phi_g, gyro - w_e, accel - (a_e - g_e)])
             cfg = self._cfg
             # (before the sensors' first sample their outputs are zero: not a reading)
-            still = (np.any(y_raw != 0.0) and np.any(accel != 0.0)
-                     and np.linalg.norm(a_e) < cfg.still_accel
+            reading = bool(np.any(y_raw != 0.0) and np.any(accel != 0.0))
+            still = (reading and np.linalg.norm(a_e) < cfg.still_accel
                      and np.linalg.norm(w_e) < cfg.still_omega
                      and np.linalg.norm(al_e) < cfg.still_alpha)
             if st.mode != EstimatorMode.CALIBRATE:  # a new calibration window
                 st = replace(st, calib_sum=np.zeros(12), calib_n=0, still_sum=np.zeros(12),
                              still_n=0)
-            st = replace(st, calib_sum=st.calib_sum + sample, calib_n=st.calib_n + 1, mode=mode)
+            st = replace(st, mode=mode)
+            if reading:
+                st = replace(st, calib_sum=st.calib_sum + sample, calib_n=st.calib_n + 1)
             if still:
                 st = replace(st, still_sum=st.still_sum + sample, still_n=st.still_n + 1)
             if st.still_n >= cfg.min_still_samples:
                 st = replace(st, offsets=st.still_sum / st.still_n, offsets_still=True)
-            elif not st.offsets_still:
+            elif not st.offsets_still and st.calib_n > 0:
                 st = replace(st, offsets=st.calib_sum / st.calib_n)
         elif mode == EstimatorMode.ESTIMATE:
             w = gyro - st.offsets[6:9]

@@ -139,6 +139,17 @@ def test_with_too_few_still_samples_the_offsets_are_the_mean_of_all():
     np.testing.assert_allclose(rig.offsets(), _mean(still), rtol=0.0, atol=1e-9)
 
 
+def test_the_fallback_mean_leaves_out_unsampled_readings():
+    # 2 readings before the sensors' first sample (zero outputs) and 5 still samples, fewer
+    # than min_still_samples: the offsets are the mean of the 5 real readings
+    rig = _Rig(min_still_samples=10)
+    rig.feed("no_wrench")
+    rig.feed("no_accel")
+    real = [rig.feed("still") for _ in range(5)]
+    np.testing.assert_allclose(rig.offsets(), _mean(real), rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(rig.offsets()[:6], FT_OFFSET, atol=5e-3)
+
+
 @pytest.mark.parametrize("between", [EstimatorMode.IDLE, EstimatorMode.ESTIMATE])
 def test_a_new_calibration_window_resets_the_sums(between):
     rig = _Rig(min_still_samples=5)
