@@ -107,14 +107,14 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     wu0, wv0 = max(u0 - margin_u, 0), max(v0 - margin_v, 0)
     wu1, wv1 = min(u1 + margin_u, w), min(v1 + margin_v, h)
     Dw = D[wv0:wv1, wu0:wu1]
-    valid = np.isfinite(Dw) & (Dw > 0)
+    valid = (Dw > 0) & (Dw < _INF)  # NaN compares false: finite and > 0
     valid_u8 = valid.view(np.uint8)
-    if not valid_u8.any():
+    if not cv2.countNonZero(valid_u8):
         return PlanResult(PlanStatus.INVALID_INPUT, message="no valid depth pixel in the roi",
                           total_s=time.perf_counter() - t_start)
-    z_far = float(cv2.minMaxLoc(np.nan_to_num(Dw, nan=0.0, posinf=0.0), valid_u8)[1])
-    filled = Dw.copy()
-    np.copyto(filled, np.float32(z_far), where=~valid)
+    z_far = float(cv2.minMaxLoc(Dw, valid_u8)[1])  # masked: NaN/inf pixels are never read
+    filled = np.full(Dw.shape, z_far, np.float32)
+    cv2.copyTo(Dw, valid_u8, filled)
     filled = cv2.medianBlur(filled, 3)  # removes single-pixel spikes before M_d and C
     ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
     M_d = float(cv2.minMaxLoc(filled[rv0:rv1, ru0:ru1],
@@ -132,25 +132,30 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     M_q = math.exp(round(math.log(max(M_d, 1e-3)) / _SCALE_BIN) * _SCALE_BIN)
     px_x, px_y = M_q * k / intrinsics.fx, M_q * k / intrinsics.fy
     kernel = _kernel(gripper, params.mode, px_x, px_y)
-    # C = K'_G correlated with the height -I_D (filter2D correlates, it does not flip).
-    C = -cv2.filter2D(small, cv2.CV_32F, kernel, borderType=cv2.BORDER_REPLICATE)
+    r_nms = max(1, int(round(params.suppression_radius / px_x)))
+    # C is needed only where extrema may lie (the roi) and where the non-maximum
+    # suppression looks (r_nms around it): region [sr0, sr1) x [sc0, sc1) of the 1/k image.
+    qr0, qr1 = rv0 // k, min(-(-rv1 // k), hk)  # the roi at 1/k
+    qc0, qc1 = ru0 // k, min(-(-ru1 // k), wk)
+    sr0, sr1 = max(qr0 - r_nms, 0), min(qr1 + r_nms, hk)
+    sc0, sc1 = max(qc0 - r_nms, 0), min(qc1 + r_nms, wk)
+    # C = K'_G correlated with the height -I_D.
+    C = -_correlate(small, kernel, sr0, sr1, sc0, sc1)
     S = -C if params.mode is GraspMode.INNER else C  # inner grasps: the minima of C
     # Hypotheses: centre in the roi and valid, local maximum of S, S > min_score.
-    mask = np.zeros(S.shape, dtype=bool)
-    mask[rv0 // k:-(-rv1 // k), ru0 // k:-(-ru1 // k)] = True
-    valid_small = valid[:hk * k, :wk * k]
+    mask = np.zeros(S.shape, dtype=np.uint8)
+    mask[qr0 - sr0:qr1 - sr0, qc0 - sc0:qc1 - sc0] = 1
+    valid_small = valid_u8[sr0 * k:sr1 * k, sc0 * k:sc1 * k]
     if k > 1:
-        valid_small = cv2.resize(valid_small.astype(np.float32), (wk, hk),
+        valid_small = cv2.resize(valid_small.astype(np.float32), (sc1 - sc0, sr1 - sr0),
                                  interpolation=cv2.INTER_AREA) > 0.5
     mask &= valid_small
     if params.mode is GraspMode.INNER:  # only enclosed holes (bores), not gaps between parts
-        sub = (slice(rv0 // k, -(-rv1 // k)), slice(ru0 // k, -(-ru1 // k)))
-        enclosed = np.zeros(S.shape, dtype=bool)
-        enclosed[sub] = enclosed_depth(small[sub]) > params.min_score
-        mask &= enclosed
-    r_nms = max(1, int(round(params.suppression_radius / px_x)))
-    disc = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r_nms + 1, 2 * r_nms + 1))
-    is_max = (S >= cv2.dilate(S, disc)) & mask & (S > params.min_score)
+        enclosed = enclosed_depth(small[qr0:qr1, qc0:qc1]) > params.min_score
+        mask[qr0 - sr0:qr1 - sr0, qc0 - sc0:qc1 - sc0] &= enclosed
+    disc = _disc(r_nms)
+    is_max = (S >= cv2.dilate(S, disc)) & (S > params.min_score)
+    is_max &= mask.view(bool)
     rows, cols = np.nonzero(is_max)
     order = np.argsort(-S[rows, cols], kind="stable")
     rows, cols = rows[order], cols[order]
@@ -160,7 +165,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     rng = np.random.default_rng(params.random_seed)
     debug = None
     if params.keep_debug:
-        debug = PlanDebug(C, (wu0, wv0), k, kernel, M_d, (u0, v0, u1, v1))
+        debug = PlanDebug(C, (wu0 + sc0 * k, wv0 + sr0 * k), k, kernel, M_d, (u0, v0, u1, v1))
     result = PlanResult(PlanStatus.NO_CANDIDATE, debug=debug)
     taken: list[tuple[int, int]] = []
     r2 = r_nms * r_nms
@@ -171,8 +176,8 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
             continue  # inside a deleted local area of C
         taken.append((rr, cc))
         du, dv = _subpixel(S, rr, cc)
-        u = (cc + du + 0.5) * k - 0.5  # crop pixel coordinates
-        v = (rr + dv + 0.5) * k - 0.5
+        u = (cc + sc0 + du + 0.5) * k - 0.5  # crop pixel coordinates
+        v = (rr + sr0 + dv + 0.5) * k - 0.5
         score = float(S[rr, cc])
         ev = evaluate(scene, u, v, rng, want_patch=params.keep_debug)
         if ev.verdict is Verdict.ACCEPTED and not (ru0 <= ev.u < ru1 and rv0 <= ev.v < rv1):
@@ -203,6 +208,27 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
 
 
 _SCALE_BIN = 0.01  # relative bin of M_d for the kernel cache
+_INF = np.float32(np.inf)
+
+
+def _correlate(image: np.ndarray, kernel: np.ndarray, r0: int, r1: int, c0: int,
+               c1: int) -> np.ndarray:
+    """Rows [r0, r1) x columns [c0, c1) of the correlation of ``image`` with the odd square
+    ``kernel``, the image continued by replicating its border (= ``cv2.filter2D(image,
+    CV_32F, kernel, borderType=BORDER_REPLICATE)[r0:r1, c0:c1]``, computed on that
+    window only)."""
+    h, w = image.shape
+    half = kernel.shape[0] // 2
+    a0, a1 = max(r0 - half, 0), min(r1 + half, h)
+    b0, b1 = max(c0 - half, 0), min(c1 + half, w)
+    window = cv2.copyMakeBorder(image[a0:a1, b0:b1], a0 - (r0 - half), (r1 + half) - a1,
+                                b0 - (c0 - half), (c1 + half) - b1, cv2.BORDER_REPLICATE)
+    return cv2.matchTemplate(window, kernel, cv2.TM_CCORR)
+
+
+@functools.lru_cache(maxsize=16)
+def _disc(radius: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
 
 
 def enclosed_depth(depth: np.ndarray) -> np.ndarray:
@@ -231,14 +257,14 @@ def _kernel(gripper: GripperSpec, mode: GraspMode, px_x: float, px_y: float) -> 
 
 def _subpixel(S: np.ndarray, r: int, c: int) -> tuple[float, float]:
     """Quadratic interpolation of the extremum's position in S [px of S]."""
+    h, w = S.shape
+    b = float(S[r, c])
     out = []
-    for dr, dc, n, i in ((0, 1, S.shape[1], c), (1, 0, S.shape[0], r)):
+    for n, i, lo, hi in ((w, c, (r, c - 1), (r, c + 1)), (h, r, (r - 1, c), (r + 1, c))):
         if 0 < i < n - 1:
-            a = float(S[r - dr, c - dc])
-            b = float(S[r, c])
-            e = float(S[r + dr, c + dc])
+            a, e = float(S[lo]), float(S[hi])
             den = a - 2.0 * b + e
-            out.append(0.0 if den >= 0 else float(np.clip(0.5 * (a - e) / den, -0.5, 0.5)))
+            out.append(0.0 if den >= 0 else min(max(0.5 * (a - e) / den, -0.5), 0.5))
         else:
             out.append(0.0)
     return out[0], out[1]

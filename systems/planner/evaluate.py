@@ -56,6 +56,13 @@ class Evaluation:
 
 def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
     """The 8-connected component of ``mask`` containing (r, c), or one within 2 px."""
+    comp = _component_and_box(mask, r, c)
+    return None if comp is None else comp[0]
+
+
+def _component_and_box(mask: np.ndarray, r: int, c: int):
+    """(component, (x, y, w, h) bounding box) of ``_component_at``, by flood fill from the
+    seed (its cost grows with the component, not with the window); None if no seed."""
     if not mask[r, c]:
         r0, r1, c0, c1 = max(r - 2, 0), r + 3, max(c - 2, 0), c + 3
         rr, cc = np.nonzero(mask[r0:r1, c0:c1])
@@ -63,15 +70,16 @@ def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
             return None
         k = int(np.argmin((rr + r0 - r) ** 2 + (cc + c0 - c) ** 2))
         r, c = int(rr[k] + r0), int(cc[k] + c0)
-    _, labels = cv2.connectedComponents(mask.astype(np.uint8), connectivity=8)
-    return labels == labels[r, c]
+    img = mask.astype(np.uint8)
+    _, _, _, box = cv2.floodFill(img, None, (c, r), 2, 0, 0, 8)
+    return img == 2, box
 
 
 def _depth_edges(D: np.ndarray, jump: float) -> np.ndarray:
     """Pixels with a 4-neighbour more than ``jump`` [m] nearer or farther."""
     edges = np.zeros(D.shape, dtype=bool)
-    dx = np.abs(D[:, 1:] - D[:, :-1]) > jump
-    dy = np.abs(D[1:, :] - D[:-1, :]) > jump
+    dx = cv2.absdiff(D[:, 1:], D[:, :-1]) > jump
+    dy = cv2.absdiff(D[1:, :], D[:-1, :]) > jump
     edges[:, 1:] |= dx
     edges[:, :-1] |= dx
     edges[1:, :] |= dy
@@ -85,16 +93,16 @@ def _quantile(values: np.ndarray, q: float) -> float:
     return float(np.partition(values, i)[i])
 
 
-def _refine_direction(patch: np.ndarray, cu: int, cv: int, radius: int,
+def _refine_direction(rows: np.ndarray, cols: np.ndarray, cu: int, cv: int, radius: int,
                       direction: np.ndarray) -> np.ndarray:
     """Principal axis of the structure inside the disc of ``radius`` around (cu, cv), if it
     is elongated (eigenvalue ratio > 2) and within 20 deg of the skeleton line: removes the
     pixel quantisation of short skeleton segments.  A centred strip clipped by a disc keeps
-    its axes as principal axes, so this is unbiased for straight parts."""
-    rows, cols = np.nonzero(patch)
+    its axes as principal axes, so this is unbiased for straight parts.  ``rows, cols``:
+    the structure's pixels (``np.nonzero`` of the patch)."""
     du, dv = cols - cu, rows - cv
     keep = du * du + dv * dv <= radius * radius
-    if keep.sum() < 6:
+    if np.count_nonzero(keep) < 6:
         return direction
     x, y = du[keep].astype(float), dv[keep].astype(float)
     x -= x.mean()
@@ -120,11 +128,11 @@ def _wrap_phi(phi: float) -> float:
 def _footprint_min(depth: np.ndarray, valid: np.ndarray, footprint: np.ndarray,
                    min_fraction: float) -> float | None:
     """Minimum valid depth under a footprint, None if it has too few valid pixels."""
-    n = int(footprint.sum())
+    n = np.count_nonzero(footprint)
     if n == 0:
         return None
     inside = footprint & valid
-    if inside.sum() < max(1, min_fraction * n):
+    if np.count_nonzero(inside) < max(1, min_fraction * n):
         return None
     return float(depth[inside].min())
 
@@ -156,7 +164,7 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     xc, yc = (u - intr.cx) * z0 / intr.fx, (v - intr.cy) * z0 / intr.fy
     r = np.hypot(X - xc, Y - yc)
     ring = valid & (r >= k.annulus_in) & (r < k.annulus_out)
-    if ring.sum() < 3:
+    if np.count_nonzero(ring) < 3:
         return Evaluation(Verdict.NO_DATA)
     outer = p.mode is GraspMode.OUTER
     if outer:
@@ -175,10 +183,11 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         structure = valid & (D < thr) & (D > z0 - 0.5 * step) & ~_depth_edges(D, p.edge_jump)
     else:
         structure = D > thr
-    comp = _component_at(structure, vi - v0, ui - u0)
-    if comp is None:
+    found = _component_and_box(structure, vi - v0, ui - u0)
+    if found is None:
         return Evaluation(Verdict.FLAT)
-    touches = comp[0, :].any() or comp[-1, :].any() or comp[:, 0].any() or comp[:, -1].any()
+    comp, (bx, by, bw, bh) = found
+    touches = bx == 0 or by == 0 or bx + bw == comp.shape[1] or by + bh == comp.shape[0]
     if not outer and touches:
         return Evaluation(Verdict.OPEN_HOLE)  # a gap between parts, not a bore
 
@@ -191,7 +200,7 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     # 20-30 skeleton pixels) and mapped back to full-resolution patch pixels.
     q = p.skeleton_downsample
     rows, cols = np.nonzero(patch)
-    r0, r1, c0, c1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+    r0, r1, c0, c1 = int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1
     box = patch[r0:r1, c0:c1]
     if q > 1:
         hq, wq = max(1, -(-box.shape[0] // q)), max(1, -(-box.shape[1] // q))
@@ -201,9 +210,14 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     else:
         small = box
     skel_small = skeletonize(small, max_iterations=max(hp_u, hp_v))
-    pts = np.argwhere(skel_small)[:, ::-1] * float(q) + (0.5 * (q - 1) + np.array([c0, r0]))
-    if len(pts) < 6:  # a degenerate skeleton (blob-like part): fit the region itself
-        pts = np.argwhere(patch)[:, ::-1].astype(float)
+    s_rows, s_cols = np.nonzero(skel_small)
+    if len(s_rows) >= 6:  # (u, v) of the skeleton pixels in the patch
+        pts = np.empty((len(s_rows), 2))
+        pts[:, 0] = s_cols * float(q) + (0.5 * (q - 1) + c0)
+        pts[:, 1] = s_rows * float(q) + (0.5 * (q - 1) + r0)
+    else:  # a degenerate skeleton (blob-like part): fit the region itself
+        pts = np.empty((len(rows), 2))
+        pts[:, 0], pts[:, 1] = cols, rows
     skel = np.zeros_like(patch)
     if want_patch:
         iu = np.clip(np.round(pts[:, 0]).astype(int), 0, patch.shape[1] - 1)
@@ -215,8 +229,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     else:
         point, direction = fit_line_lstsq(pts)
     if p.refine_phi:
-        direction = _refine_direction(patch, ui - u0 - pu0, vi - v0 - pv0, min(hp_u, hp_v),
-                                      direction)
+        direction = _refine_direction(rows, cols, ui - u0 - pu0, vi - v0 - pv0,
+                                      min(hp_u, hp_v), direction)
     theta = math.atan2(direction[1] / intr.fy, direction[0] / intr.fx)  # metric direction
     phi = _wrap_phi(theta + math.pi / 2.0)
     patch_dbg = None

@@ -39,20 +39,27 @@ def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
     """Zhang-Suen thinning of a 2-D binary image; returns a bool array of the same shape.
 
     All per-iteration work is OpenCV: the neighbour code (at most 255) fits uint8 exactly.
+    A deletion table entry that fires on a background pixel is harmless (saturating
+    subtraction keeps it 0), so the image itself is not needed to mask the table; changes
+    are detected from the foreground count.  Thinning has converged once two consecutive
+    sub-iterations deleted nothing (the next one sees the image its twin saw), which is the
+    same image as running whole iterations until one deletes nothing.
     """
     img = np.zeros((binary.shape[0] + 2, binary.shape[1] + 2), dtype=np.uint8)
     img[1:-1, 1:-1] = binary.astype(bool)
+    count = cv2.countNonZero(img)
+    idle = 0  # consecutive sub-iterations without a deletion
     for _ in range(max_iterations):
-        changed = 0
         for lut in _LUTS:
             codes = cv2.filter2D(img, -1, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT)
-            delete = cv2.bitwise_and(cv2.LUT(codes, lut), img)
-            n = cv2.countNonZero(delete)
-            if n:
-                img = cv2.subtract(img, delete)
-                changed += n
-        if not changed:
-            break
+            thinned = cv2.subtract(img, cv2.LUT(codes, lut))
+            n = cv2.countNonZero(thinned)
+            if n < count:
+                img, count, idle = thinned, n, 0
+            else:
+                idle += 1
+                if idle == 2:
+                    return img[1:-1, 1:-1] > 0
     return img[1:-1, 1:-1] > 0
 
 
@@ -85,11 +92,14 @@ def fit_line_ransac(points: np.ndarray, rng: np.random.Generator, iterations: in
     p_i = points[ij[:, 0]]
     d = points[ij[:, 1]] - p_i
     norm = np.hypot(d[:, 0], d[:, 1])
-    rel_x = points[None, :, 0] - p_i[:, 0, None]
-    rel_y = points[None, :, 1] - p_i[:, 1, None]
-    inliers = np.abs(rel_x * d[:, 1, None] - rel_y * d[:, 0, None]) <= (
-        inlier_distance * norm)[:, None]
-    chosen = points[inliers[int(np.argmax(inliers.sum(axis=1)))]]
+    # Distance of every point to every sample line (times its length), as one product:
+    # (p - p_i) x d = p x d - p_i x d.  Pixel coordinates are multiples of 1/2, so every
+    # term is exact in float64 and the test is the same as with the differences.
+    normal = np.stack([d[:, 1], -d[:, 0]])  # (2, m)
+    cross = points @ normal - (p_i[:, 0] * d[:, 1] - p_i[:, 1] * d[:, 0])
+    inliers = np.abs(cross) <= inlier_distance * norm  # (n, m)
+    counts = np.count_nonzero(inliers, axis=0)
+    chosen = points[inliers[:, int(np.argmax(counts))]]
     if len(chosen) < 2:
         return fit_line_lstsq(points)
     return fit_line_lstsq(chosen)

@@ -1,0 +1,127 @@
+"""A/B latency of Algorithm 1 at two commits: ``python -m benchmarks.planner_ab [--ref REV]``.
+
+Prints one JSON object: the median CPU time of ``plan()`` (outer grasps, the bin's interior
+as region of interest) of this work tree ("new") and of ``systems/planner`` at git revision
+``--ref`` ("ref", default ``main``), on the same cached Kinect-chain frames of
+``python -m benchmarks.planner`` (run that first), in one process, frame by frame
+alternating which version runs first, so that both see the same machine load.  It also
+checks that both compute the same thing: status, hypothesis verdicts and pose per frame
+(largest differences reported).
+
+The reference is loaded from ``git show REV:systems/planner/<file>`` into a private package
+``_ref_planner`` (its ``systems.planner`` imports are renamed); the rest of the repository
+(``models``) is shared.
+"""
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import importlib  # noqa: E402
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+from pydrake.math import RigidTransform  # noqa: E402
+
+from benchmarks.planner import OUT  # noqa: E402
+from models.specs import GRIPPER  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+NAME = "_ref_planner"
+
+
+def load_reference(rev: str, where: Path):
+    """``systems.planner`` at ``rev`` as the package ``_ref_planner`` (under ``where``)."""
+    listing = subprocess.run(["git", "ls-tree", "--name-only", f"{rev}:systems/planner"],
+                             cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    package = where / NAME
+    package.mkdir()
+    for name in listing.split():
+        if name.endswith(".py"):
+            text = subprocess.run(["git", "show", f"{rev}:systems/planner/{name}"], cwd=ROOT,
+                                  check=True, capture_output=True, text=True).stdout
+            (package / name).write_text(text.replace("systems.planner", NAME))
+    sys.path.insert(0, str(where))
+    return importlib.import_module(NAME)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m benchmarks.planner_ab")
+    ap.add_argument("--ref", default="main", help="git revision of the reference planner")
+    ap.add_argument("--repeats", type=int, default=1, help="passes over the frames")
+    args = ap.parse_args(argv)
+    cv2.setNumThreads(1)
+    files = sorted(OUT.glob("frames_*.npz"))
+    if not files:
+        print(f"error: no cached frames in {OUT}: run python -m benchmarks.planner first",
+              file=sys.stderr)
+        return 2
+    import systems.planner as new
+    from systems.planner.roi import bin_roi
+
+    with tempfile.TemporaryDirectory() as tmp:
+        ref = load_reference(args.ref, Path(tmp))
+        times = {"new": [], "ref": []}
+        corr = {"new": [], "ref": []}
+        worst = {"u": 0.0, "v": 0.0, "phi": 0.0, "d_a": 0.0, "X_WG": 0.0}
+        mismatches, compared = [], 0
+        flip = 0
+        for path in files:
+            data = np.load(path)
+            k = data["intrinsics"]
+            X_WC = RigidTransform(data["X_WC"])
+            mods = {"new": new, "ref": ref}
+            intr = {n: m.CameraIntrinsics(*map(float, k[:4]), int(k[4]), int(k[5]))
+                    for n, m in mods.items()}
+            roi = bin_roi(X_WC, intr["new"])
+            params = {n: m.PlannerParams(mode=m.GraspMode.OUTER, roi=roi)
+                      for n, m in mods.items()}
+            for n, m in mods.items():  # warm-up: kernel caches
+                m.plan(data["depth"][0], intr[n], X_WC, GRIPPER, params[n])
+            for _ in range(args.repeats):
+                for depth in data["depth"]:
+                    out = {}
+                    order = ("new", "ref") if flip % 2 == 0 else ("ref", "new")
+                    flip += 1
+                    for n in order:
+                        out[n] = mods[n].plan(depth, intr[n], X_WC, GRIPPER, params[n])
+                        times[n].append(out[n].cpu_s)
+                        corr[n].append(out[n].correlation_cpu_s)
+                    compared += 1
+                    a, b = out["new"], out["ref"]
+                    verdicts = ([h.verdict.value for h in a.hypotheses],
+                                [h.verdict.value for h in b.hypotheses])
+                    if a.status.value != b.status.value or verdicts[0] != verdicts[1]:
+                        mismatches.append({"file": path.name, "status": [a.status.value,
+                                                                         b.status.value]})
+                    elif a.best is not None:
+                        for f in ("u", "v", "phi", "d_a"):
+                            worst[f] = max(worst[f], abs(getattr(a.best, f) - getattr(b.best, f)))
+                        worst["X_WG"] = max(worst["X_WG"], float(np.abs(
+                            a.best.X_WG.GetAsMatrix4() - b.best.X_WG.GetAsMatrix4()).max()))
+    med = {n: 1e3 * float(np.median(t)) for n, t in times.items()}
+    print(json.dumps({
+        "ref": args.ref, "frames": compared,
+        "median_ms": med, "p90_ms": {n: 1e3 * float(np.percentile(t, 90))
+                                     for n, t in times.items()},
+        "correlation_ms": {n: 1e3 * float(np.median(t)) for n, t in corr.items()},
+        "evaluation_ms": {n: 1e3 * float(np.median(np.subtract(times[n], corr[n])))
+                          for n in times},
+        "ratio_ref_over_new": med["ref"] / med["new"],
+        "same_result": not mismatches, "mismatches": mismatches[:10],
+        "max_abs_difference": worst,
+        "timing": "CPU time of the planning thread (time.thread_time), one cv2 thread; "
+                  f"{os.cpu_count()} cores shared with other jobs",
+    }, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
