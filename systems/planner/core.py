@@ -92,7 +92,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         return PlanResult(PlanStatus.INVALID_INPUT, message="roi lies outside the image")
     radii = kernel_radii(gripper, params.mode)
     roi_raw = D[v0:v1:2, u0:u1:2]  # every 2nd pixel: only bounds the working crop
-    roi_raw = roi_raw[np.isfinite(roi_raw) & (roi_raw > 0)]
+    roi_raw = roi_raw[(roi_raw > 0) & (roi_raw < _INF)]  # finite and > 0 (NaN compares false)
     if roi_raw.size == 0:
         return PlanResult(PlanStatus.INVALID_INPUT, message="no valid depth pixel in the roi",
                           total_s=time.perf_counter() - t_start)
@@ -119,8 +119,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
     M_d = float(cv2.minMaxLoc(filled[rv0:rv1, ru0:ru1],
                               np.ascontiguousarray(valid_u8[rv0:rv1, ru0:ru1]))[0])  # global min
-    crop = CameraIntrinsics(intrinsics.fx, intrinsics.fy, intrinsics.cx - wu0,
-                            intrinsics.cy - wv0, wu1 - wu0, wv1 - wv0)
+    crop = _crop_intrinsics(intrinsics, wu0, wv0, wu1, wv1)
 
     # Correlation at 1/k resolution; s = M_d / f by the intercept theorem (M_d rounded to
     # 1 % bins, i.e. the kernel to a third of a pixel, so that kernels can be cached).
@@ -224,6 +223,14 @@ def _correlate(image: np.ndarray, kernel: np.ndarray, r0: int, r1: int, c0: int,
     window = cv2.copyMakeBorder(image[a0:a1, b0:b1], a0 - (r0 - half), (r1 + half) - a1,
                                 b0 - (c0 - half), (c1 + half) - b1, cv2.BORDER_REPLICATE)
     return cv2.matchTemplate(window, kernel, cv2.TM_CCORR)
+
+
+@functools.lru_cache(maxsize=64)
+def _crop_intrinsics(intrinsics: CameraIntrinsics, u0: int, v0: int, u1: int,
+                     v1: int) -> CameraIntrinsics:
+    """The intrinsics of the crop [u0, u1) x [v0, v1) (cached: a few crops per camera)."""
+    return CameraIntrinsics(intrinsics.fx, intrinsics.fy, intrinsics.cx - u0,
+                            intrinsics.cy - v0, u1 - u0, v1 - v0)
 
 
 @functools.lru_cache(maxsize=16)

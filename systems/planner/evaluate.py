@@ -162,7 +162,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     X = (uu - intr.cx) * D / intr.fx
     Y = (vv - intr.cy) * D / intr.fy
     xc, yc = (u - intr.cx) * z0 / intr.fx, (v - intr.cy) * z0 / intr.fy
-    r = np.hypot(X - xc, Y - yc)
+    dX, dY = X - xc, Y - yc  # relative to the hypothesis (xc, yc: moved by the centring)
+    r = np.hypot(dX, dY)
     ring = valid & (r >= k.annulus_in) & (r < k.annulus_out)
     if np.count_nonzero(ring) < 3:
         return Evaluation(Verdict.NO_DATA)
@@ -240,7 +241,6 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
                                point, direction)
 
     cphi, sphi = math.cos(phi), math.sin(phi)
-    dX, dY = X - xc, Y - yc
     xg = cphi * dX + sphi * dY
     yg = -sphi * dX + cphi * dY
     strip = np.abs(yg) <= g.jaw_size[1] / 2.0

@@ -24,6 +24,7 @@ annulus [m]: high for "high region with low surroundings" (outer), low for holes
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -43,6 +44,7 @@ class KernelRadii:
     support: float  # kernel support radius (palm's circumscribed radius) [m]
 
 
+@functools.lru_cache(maxsize=16)
 def kernel_radii(gripper: GripperSpec, mode: GraspMode) -> KernelRadii:
     """Radii of K_G's zones, from the jaw and palm geometry [m]."""
     jaw_x, jaw_y = gripper.jaw_size[0], gripper.jaw_size[1]

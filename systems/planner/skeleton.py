@@ -67,7 +67,7 @@ def fit_line_lstsq(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Total least squares line through (N, 2) points: (point, unit direction).
 
     Closed form: the principal axis of the 2x2 scatter matrix."""
-    centre = points.mean(axis=0)
+    centre = np.ones(len(points)) @ points / len(points)  # the mean (pixel sums are exact)
     d = points - centre
     sxx, syy, sxy = float(d[:, 0] @ d[:, 0]), float(d[:, 1] @ d[:, 1]), float(d[:, 0] @ d[:, 1])
     theta = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
@@ -92,14 +92,18 @@ def fit_line_ransac(points: np.ndarray, rng: np.random.Generator, iterations: in
     p_i = points[ij[:, 0]]
     d = points[ij[:, 1]] - p_i
     norm = np.hypot(d[:, 0], d[:, 1])
-    # Distance of every point to every sample line (times its length), as one product:
-    # (p - p_i) x d = p x d - p_i x d.  Pixel coordinates are multiples of 1/2, so every
-    # term is exact in float64 and the test is the same as with the differences.
-    normal = np.stack([d[:, 1], -d[:, 0]])  # (2, m)
-    cross = points @ normal - (p_i[:, 0] * d[:, 1] - p_i[:, 1] * d[:, 0])
-    inliers = np.abs(cross) <= inlier_distance * norm  # (n, m)
-    counts = np.count_nonzero(inliers, axis=0)
-    chosen = points[inliers[:, int(np.argmax(counts))]]
+    # Distance of every point to every sample line (times its length) as one product:
+    # (p - p_i) x d = [p, 1] . [d_y, -d_x, -(p_i x d)].  Pixel coordinates are multiples
+    # of 1/2, so every term is exact in float64 and the test equals the one on differences.
+    line = np.empty((len(ij), 3))
+    line[:, 0], line[:, 1] = d[:, 1], -d[:, 0]
+    line[:, 2] = p_i[:, 1] * d[:, 0] - p_i[:, 0] * d[:, 1]
+    homogeneous = np.ones((n, 3))
+    homogeneous[:, :2] = points
+    distance = line @ homogeneous.T  # (samples, points)
+    np.abs(distance, out=distance)
+    inliers = distance <= (inlier_distance * norm)[:, None]
+    chosen = points[inliers[int(np.argmax(np.count_nonzero(inliers, axis=1)))]]
     if len(chosen) < 2:
         return fit_line_lstsq(points)
     return fit_line_lstsq(chosen)
