@@ -129,11 +129,15 @@ def run_trial(experiment: str, seed: int, settings: TrialSettings) -> dict:
     try:
         settings.validate()
         if settings.planner == "antipodal":
-            from diagrams.station import CellOptions
+            from systems.planner.antipodal_system import (
+                PlannerDependencyError,
+                require_manipulation,
+            )
 
-            if "planner" not in {f.name for f in dataclasses.fields(CellOptions)}:
-                out.update(status="not_available",
-                           error="the antipodal planner is not wired into the cell yet")
+            try:
+                require_manipulation()
+            except PlannerDependencyError as error:
+                out.update(status="not_available", error=str(error))
                 return out
         options = cell_options_for(experiment, seed, settings)
         out["faults_wired"] = (hasattr(options, "faults") if settings.faults else None)

@@ -14,6 +14,7 @@ placed into the feeder: paper Sec. IV-B) and writes into ``--out`` (default ``ou
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -64,7 +65,8 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", choices=("known", "unknown"),
                    help="known: rods into the feeder; unknown: clear into the drop bin")
     p.add_argument("--planner", choices=("matched-filter", "antipodal"),
-                   default="matched-filter", help="gripper-pose planner")
+                   help="gripper-pose planner (default: the scenario's, matched-filter); "
+                        "antipodal needs the 'bench' extra and --mode unknown")
     p.add_argument("--out", type=Path, default=Path("out"), help="output directory")
     p.add_argument("--meshcat", action="store_true", help="serve a live Meshcat viewer")
     p.add_argument("--max-time", type=float, default=120.0,
@@ -79,11 +81,15 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         options = options_from_args(args)
-    except (ValueError, TypeError, FileNotFoundError) as error:
+        if args.planner is not None:
+            options = dataclasses.replace(options, planner=args.planner)
+            options.validate()
+        if options.planner == "antipodal":
+            from systems.planner.antipodal_system import require_manipulation
+
+            require_manipulation()
+    except (ValueError, TypeError, FileNotFoundError, ImportError) as error:
         print(f"error: {error}", file=sys.stderr)
-        return 2
-    if args.planner != "matched-filter":
-        print("error: --planner antipodal is not wired into the cell yet", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()

@@ -31,6 +31,7 @@ from diagrams.pile import PileConfig, PileError, available_specs, part_pool
 from models.bins import bin_interior_bounds
 from models.bins.placement import BinFitError, check_part_fits_bin
 from models.parts import PartError
+from systems.planner.planner_system import PLANNERS
 
 SCENARIOS_DIR = Path(__file__).resolve().parents[1] / "models" / "scenarios"
 MODES = ("known", "unknown")
@@ -53,6 +54,9 @@ class Scenario:
     grasp: str = "inner"  # "inner" (jaws open in a bore) or "outer" (jaws close on it)
     known_part: str = "piston_rod"  # library part whose f_Q is the reference (known mode)
     cycles: int = 10  # pick-and-place cycles to run [-], >= 1
+    # gripper-pose planner: "matched-filter" (Algorithm 1, paper Sec. II) or "antipodal"
+    # (point-cloud sampler of the manipulation package; outer grasps, mode "unknown")
+    planner: str = "matched-filter"
     user_parts_dir: str = ""  # directory of user parts ("" = none); relative to the YAML
     pile: PileConfig = field(default_factory=PileConfig)  # the pile in the bin
     kinect: KinectConfig = field(default_factory=KinectConfig)  # depth sensor chain
@@ -123,6 +127,11 @@ def validate_scenario(s: Scenario, where: str = "scenario") -> None:
         raise ScenarioError(f"{where}: grasp must be one of {GRASPS}, got {s.grasp!r}")
     if s.cycles < 1:
         raise ScenarioError(f"{where}: cycles must be >= 1, got {s.cycles}")
+    if s.planner not in PLANNERS:
+        raise ScenarioError(f"{where}: planner must be one of {PLANNERS}, got {s.planner!r}")
+    if s.planner == "antipodal" and s.mode == "known":
+        raise ScenarioError(f"{where}: planner 'antipodal' plans outer grasps only: use "
+                            f"mode 'unknown'")
     try:
         s.pile.validate()
         specs = available_specs(s.user_parts_path)
@@ -194,6 +203,7 @@ def cell_options(s: Scenario):
         user_parts_dir=s.user_parts_dir or None,
         kinect=dataclasses.replace(s.kinect),
         estimation=s.mode == "known",
+        planner=s.planner,
         random_seed=s.random_seed,
     )
 

@@ -37,7 +37,7 @@ from systems.gripper.pneumatic import PneumaticGripper
 from systems.motion.arm_control import ArmControlConfig, add_arm_controller, prepare_arm_pd
 from systems.motion.excitation import ExcitationParams, scale_to_limits
 from systems.motion.gripper_driver import GripperDriver
-from systems.planner.planner_system import GripperPosePlanner
+from systems.planner.planner_system import PLANNERS, GripperPosePlanner
 from systems.planner.roi import bin_roi
 from systems.planner.types import CameraIntrinsics, GraspMode, PlannerParams
 from systems.supervisor.cell_supervisor import CellSupervisor
@@ -68,6 +68,9 @@ class CellOptions:
     # scaled to the hand joints' limits (systems.motion.excitation.default_excitation).
     excitation: ExcitationParams | None = None
     faults: FaultConfig | None = None  # fault injection (systems.faults), None: no faults
+    # gripper-pose planner: "matched-filter" (Algorithm 1) or "antipodal" (the point-cloud
+    # sampler of the manipulation package, outer grasps only; needs the 'bench' extra)
+    planner: str = "matched-filter"
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -75,6 +78,12 @@ class CellOptions:
             raise CellOptionsError(f"mode must be 'known' or 'unknown', got {self.mode!r}")
         if not (isinstance(self.cycles, int) and self.cycles >= 1):
             raise CellOptionsError(f"cycles must be an int >= 1, got {self.cycles!r}")
+        if self.planner not in PLANNERS:
+            raise CellOptionsError(f"planner must be one of {PLANNERS}, got {self.planner!r}")
+        if self.planner == "antipodal" and self.mode == "known":
+            raise CellOptionsError("planner 'antipodal' plans outer grasps only; the known "
+                                   "mode grasps the rods' bores from inside: use mode "
+                                   "'unknown'")
         self.pile.validate()
         self.kinect.validate()
 
@@ -175,9 +184,16 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                            epsilon_p=GRIPPER.epsilon_p_inner if inner else GRIPPER.epsilon_p,
                            roi=bin_roi(kinect.X_WC_value, intrinsics),
                            random_seed=options.random_seed)
-    planner = builder.AddNamedSystem(
-        "gripper_pose_planner", GripperPosePlanner(intrinsics, GRIPPER, params,
-                                                   kinect.X_WC_value, keep_debug=False))
+    if options.planner == "antipodal":
+        from systems.planner.antipodal_system import AntipodalParams, AntipodalPlanner
+
+        planner_system = AntipodalPlanner(intrinsics, GRIPPER,
+                                          AntipodalParams(random_seed=options.random_seed),
+                                          kinect.X_WC_value)
+    else:
+        planner_system = GripperPosePlanner(intrinsics, GRIPPER, params, kinect.X_WC_value,
+                                            keep_debug=False)
+    planner = builder.AddNamedSystem("gripper_pose_planner", planner_system)
     builder.Connect(kinect.X_WC, planner.get_X_WC_input_port())
 
     # supervisor

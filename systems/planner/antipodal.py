@@ -127,21 +127,36 @@ def holds_points(X_WB: RigidTransform, cloud: PointCloud) -> bool:
                               axis=0)))
 
 
-def first_valid_grasp(scene: AntipodalScene, cloud: PointCloud, rng: np.random.Generator,
-                      max_samples: int, max_time_s: float):
-    """Samples candidates until the first finite cost with points between the fingers:
-    (seconds, samples, cost, X_WB); cost inf and X_WB None if none within the caps."""
+def valid_grasps(scene: AntipodalScene, cloud: PointCloud, rng: np.random.Generator,
+                 max_samples: int, max_time_s: float, wanted: int = 1):
+    """Samples candidates until ``wanted`` of them have a finite cost with points between
+    the fingers (or a cap is hit): (list of (cost, X_WB) in sampling order, samples)."""
     from manipulation.clutter import GenerateAntipodalGraspCandidate
 
     t0 = time.perf_counter()
-    for n in range(1, max_samples + 1):
+    found = []
+    samples = 0
+    for samples in range(1, max_samples + 1):  # noqa: B007 - the count is returned
         try:
             cost, X_WB = GenerateAntipodalGraspCandidate(scene.diagram, scene.context, cloud,
                                                          rng)
         except (RuntimeError, ValueError):  # degenerate frames from near-vertical normals
             cost, X_WB = np.inf, None
         if np.isfinite(cost) and holds_points(X_WB, cloud):
-            return time.perf_counter() - t0, n, float(cost), X_WB
+            found.append((float(cost), X_WB))
+            if len(found) >= wanted:
+                break
         if time.perf_counter() - t0 > max_time_s:
             break
+    return found, samples
+
+
+def first_valid_grasp(scene: AntipodalScene, cloud: PointCloud, rng: np.random.Generator,
+                      max_samples: int, max_time_s: float):
+    """Samples candidates until the first finite cost with points between the fingers:
+    (seconds, samples, cost, X_WB); cost inf and X_WB None if none within the caps."""
+    t0 = time.perf_counter()
+    found, n = valid_grasps(scene, cloud, rng, max_samples, max_time_s, 1)
+    if found:
+        return time.perf_counter() - t0, n, found[0][0], found[0][1]
     return time.perf_counter() - t0, n, float("inf"), None

@@ -87,10 +87,9 @@ def test_trial_timeout_and_bad_experiment_are_records():
     assert rec["status"] == "timeout" and "wall-time budget" in rec["error"]
     rec = run_trial("sorting", 3, TINY)
     assert rec["status"] == "error" and "experiment" in rec["error"] and rec["seed"] == 3
-    rec = run_trial("unknown-objects", 3, TrialSettings(planner="antipodal"))
-    assert rec["status"] in ("not_available", "ok", "error")
-    if rec["status"] == "not_available":
-        assert "antipodal" in rec["error"]
+    # the antipodal planner plans outer grasps only (or its extra is missing): a record
+    rec = run_trial("bin-picking", 3, TrialSettings(planner="antipodal"))
+    assert rec["status"] in ("not_available", "error") and "antipodal" in rec["error"]
 
 
 def test_ray_local(tmp_path):
