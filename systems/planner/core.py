@@ -9,9 +9,13 @@ K'_G -> extrema of C (maxima for outer grasps, minima for inner grasps) in the r
 interest, best first -> for each: z, patch -> binary -> skeleton -> line -> Phi, d_a from the
 jaw footprints, palm check; accept or delete the local area of C and continue -> pixel to world.
 
-Speed: C is computed only on the ROI plus the kernel's margin, at 1/k resolution
-(``params.correlation_downsample``); every hypothesis is then evaluated at full resolution,
-so the downsampling only affects which extrema are proposed, not the pose accuracy.
+Speed: C is computed at 1/k resolution (``params.correlation_downsample``) and only where
+extrema can be proposed: the ROI plus the non-maximum-suppression radius (``_correlate``:
+``cv2.matchTemplate`` on that window of the image, continued by replicating the working
+crop's border, i.e. the values ``cv2.filter2D(..., BORDER_REPLICATE)`` gives there).  Every
+hypothesis is then evaluated at full resolution, so the downsampling only affects which
+extrema are proposed, not the pose accuracy.  ``python -m benchmarks.planner_ab`` checks
+that a change computes the same poses as a git revision and compares their latencies.
 """
 
 from __future__ import annotations
