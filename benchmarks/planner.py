@@ -13,6 +13,8 @@ outer grasps on every pile type and inner grasps on the piston rods (paper Sec. 
 split like the paper into correlation + extremum search and evaluation.  Baseline: the
 antipodal sampler of the ``manipulation`` package (``systems.planner.antipodal``), time to
 its first valid grasp on the same frames and the same gripper geometry; ratio = speedup.
+``python -m benchmarks.planner_ab --ref REV`` times this planner against the one at git
+revision REV on the cached frames in one run and checks that both compute the same poses.
 """
 
 import os
