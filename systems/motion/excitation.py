@@ -1,14 +1,23 @@
 """Excitation for inertial estimation: sinusoids superposed in the hand joints J4..J6.
 
-The estimation trajectory is the OTG transfer (planned with the hand joints' limits reduced
-by the excitation's share, and stretched to at least ``lengthen`` times the time-optimal
-transfer and ``min_duration``) plus s_i(t) = e(t) A_i sin(2 pi f_i t + phi_i), i = J4..J6,
-where the envelope e(t) is a quintic smoothstep ramp-in over ``ramp_time``, 1, and a
-ramp-out ending with the stretched transfer at T_end.  e and its first two derivatives
-vanish at both ends, so position, velocity and acceleration stay continuous when the
-excitation starts, ends, or is cut off by a switch (the OTG then replans from the total
-p, v, a).  ``excitation_bounds`` gives conservative bounds of |s|, |s'|, |s''|, |s'''| that
-the OTG subtracts from the hand joints' limits, so the sum always respects them.
+The estimation trajectory is the OTG transfer plus s_i(t) = e(t) k_i A_i sin(2 pi f_i t +
+phi_i), i = J4..J6, where the envelope e(t) is a quintic smoothstep ramp-in over
+``ramp_time``, 1, and a ramp-out ending with the transfer at T_end.  e and its first two
+derivatives vanish at both ends, so position, velocity and acceleration stay continuous
+when the excitation starts, ends, or is cut off by a switch (the OTG then replans from the
+total p, v, a).
+
+Two ways to make room for it (``ExcitationParams.fit``):
+
+* ``fit=True``: superpose on the plain time-optimal transfer.  ``fit_scale`` gives, per
+  hand joint, the largest k_i <= 1 for which the sampled sum (the OTG's 2 ms samples)
+  stays within the joint's position, velocity, acceleration and jerk limits.  Only if some
+  k_i stays below ``fit_floor`` is the transfer stretched (in steps of ``stretch_step`` up
+  to ``max_lengthen`` times the time-optimal one) until it fits: the lengthening comes
+  from the excitation only where it does not fit into the plain transfer.
+* ``fit=False`` (k_i = 1): the transfer is planned with the hand joints' limits reduced by
+  the conservative ``excitation_bounds`` and stretched to at least ``lengthen`` times the
+  time-optimal transfer and ``min_duration``.
 """
 
 from dataclasses import dataclass, field, replace
@@ -39,6 +48,12 @@ class ExcitationParams:
         min_duration: the excited transfer lasts at least this long [s], >= 2 ramp_time.
         lengthen: ... and at least this factor times the time-optimal transfer [-], >= 1
             (the paper reports about +20 %).
+        fit: superpose on the plain transfer, amplitudes scaled to the joints' headroom.
+        fit_floor: with ``fit``, stretch the transfer until every k_i >= fit_floor [-],
+            in [0, 1] (0: never stretch).
+        max_lengthen: ... but at most to this factor times the time-optimal one [-],
+            >= lengthen.
+        stretch_step: relative step of that stretch [-], > 0.
     """
 
     amplitude: list[float] = field(default_factory=lambda: [0.5, 0.5, 0.5])  # [rad]
@@ -47,6 +62,10 @@ class ExcitationParams:
     ramp_time: float = 0.4
     min_duration: float = 0.8
     lengthen: float = 1.2
+    fit: bool = False
+    fit_floor: float = 0.5
+    max_lengthen: float = 1.5
+    stretch_step: float = 0.02
 
     def __post_init__(self):
         self.validate()
@@ -66,6 +85,12 @@ class ExcitationParams:
             raise ExcitationParamError("excitation min_duration [s] must be >= 2 ramp_time")
         if not self.lengthen >= 1.0:
             raise ExcitationParamError("excitation lengthen factor must be >= 1")
+        if not 0.0 <= self.fit_floor <= 1.0:
+            raise ExcitationParamError("excitation fit_floor must be in [0, 1]")
+        if not self.max_lengthen >= self.lengthen:
+            raise ExcitationParamError("excitation max_lengthen must be >= lengthen (>= 1)")
+        if not self.stretch_step > 0:
+            raise ExcitationParamError("excitation stretch_step [-] must be > 0")
 
 
 def _smoothstep(x: float) -> tuple[float, float, float, float]:
@@ -119,6 +144,61 @@ def excitation_offset(params: ExcitationParams, t: float, T_end: float) -> np.nd
     return out
 
 
+def excitation_offsets(params: ExcitationParams, t, T_end: float) -> np.ndarray:
+    """Vectorised ``excitation_offset``: (4, n, 3) for the n times ``t``."""
+    t = np.asarray(t, dtype=float)
+    Tr = params.ramp_time
+
+    def smooth(x):
+        inner = (x > 0.0) & (x < 1.0)
+        x = np.clip(x, 0.0, 1.0)
+        x2 = x * x
+        return np.stack([x2 * x * (10.0 - 15.0 * x + 6.0 * x2), 30.0 * x2 * (1.0 - x) ** 2,
+                         60.0 * x * (1.0 - x) * (1.0 - 2.0 * x),
+                         np.where(inner, 60.0 - 360.0 * x + 360.0 * x2, 0.0)])
+
+    a = smooth(t / Tr) * np.array([1.0, 1.0 / Tr, Tr**-2, Tr**-3])[:, None]
+    b = smooth((T_end - t) / Tr) * np.array([1.0, -1.0 / Tr, Tr**-2, -(Tr**-3)])[:, None]
+    e = [x[:, None] for x in _product(a, b)]
+    w = 2.0 * np.pi * np.asarray(params.frequency, dtype=float)
+    A = np.asarray(params.amplitude, dtype=float)
+    arg = w[None, :] * t[:, None] + np.asarray(params.phase, dtype=float)[None, :]
+    sn, cs = np.sin(arg), np.cos(arg)
+    u = (A * sn, A * w * cs, -A * w**2 * sn, -A * w**3 * cs)
+    inside = ((t > 0.0) & (t < T_end))[None, :, None]
+    return np.stack(_product(e, u)) * inside
+
+
+def fit_scale(params: ExcitationParams, p, v, a, dt: float, q_lower, q_upper, v_max, a_max,
+              j_max, T_end: float | None = None) -> np.ndarray:
+    """Largest k_i in [0, 1] per hand joint such that the transfer's samples plus k_i
+    times the excitation stay within the limits.
+
+    p, v, a: (n, 6) samples at t = 0, dt, ..., (n - 1) dt (the first row is the start, the
+    last one at or after the excitation's end T_end, default (n - 1) dt); limits: (6,).  The
+    checked quantities are those of the OTG's output: position, velocity, acceleration and
+    the jerk as the change of a over one cycle / dt.
+    """
+    hand = list(HAND_JOINTS)
+    p, v, a = (np.asarray(x, dtype=float)[:, hand] for x in (p, v, a))
+    lo, hi, vm, am, jm = (np.asarray(x, dtype=float)[hand]
+                          for x in (q_lower, q_upper, v_max, a_max, j_max))
+    n = p.shape[0]
+    S = excitation_offsets(params, dt * np.arange(n), (n - 1) * dt if T_end is None else T_end)
+
+    def room(x, y, lower, upper):  # largest k >= 0 with lower <= x + k y <= upper
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(y > 0, (upper - x) / y, np.where(y < 0, (lower - x) / y, np.inf))
+        return np.clip(r.min(axis=0), 0.0, None)
+
+    k = np.ones(3)
+    k = np.minimum(k, room(p, S[0], lo, hi))
+    k = np.minimum(k, room(v, S[1], -vm, vm))
+    k = np.minimum(k, room(a, S[2], -am, am))
+    k = np.minimum(k, room(np.diff(a, axis=0), np.diff(S[2], axis=0), -jm * dt, jm * dt))
+    return k * (1.0 - 1e-9)
+
+
 def excitation_bounds(params: ExcitationParams) -> np.ndarray:
     """(4, 3): conservative bounds of |s|, |s'|, |s''|, |s'''| per hand joint."""
     Tr = params.ramp_time
@@ -158,3 +238,16 @@ def default_excitation(v_max, a_max, j_max, share: float = 0.8) -> ExcitationPar
     data-matrix condition number over bin-to-feeder transfers (share 0.5..0.9, several
     frequency sets): about 3-4x lower than the plain transfer's, see benchmarks.motion."""
     return scale_to_limits(ExcitationParams(), v_max, a_max, j_max, share)
+
+
+def estimation_excitation() -> ExcitationParams:
+    """The cell's estimation excitation: 1.5 / 2.0 / 2.5 Hz in J4 / J5 / J6 (the inertial
+    rig's spectrum), superposed on the plain time-optimal transfer (``fit``) with at most
+    0.15 rad each and a 0.3 s ramp; the transfer is stretched (at most to 1.5 x) only while
+    some joint gets less than 30 % of that (0.045 rad).  On the typical bin-to-feeder
+    transfer (``benchmarks.motion``) the amplitudes that fit are about 0.05 / 0.065 /
+    0.15 rad with no lengthening: J4 turns by pi there and has the least headroom."""
+    return ExcitationParams(amplitude=[0.15, 0.15, 0.15], frequency=[1.5, 2.0, 2.5],
+                            phase=[0.0, 2.1, 4.2], ramp_time=0.3, min_duration=0.6,
+                            lengthen=1.0, fit=True, fit_floor=0.3, max_lengthen=1.5,
+                            stretch_step=0.01)

@@ -18,7 +18,15 @@ from collections import OrderedDict
 from dataclasses import dataclass, replace
 
 import numpy as np
-from ruckig import ControlInterface, InputParameter, Result, Ruckig, Synchronization, Trajectory
+from ruckig import (
+    ControlInterface,
+    InputParameter,
+    Result,
+    Ruckig,
+    RuckigError,
+    Synchronization,
+    Trajectory,
+)
 
 from models.specs import RX60, RX60Spec
 from systems.motion.excitation import (
@@ -27,7 +35,9 @@ from systems.motion.excitation import (
     ExcitationParams,
     excitation_bounds,
     excitation_offset,
+    fit_scale,
 )
+from systems.motion.path import JointPath
 
 N = 6
 _HAND = list(HAND_JOINTS)
@@ -61,24 +71,34 @@ class JointTarget:
     seq: int
     excitation: ExcitationParams | None = None  # hand-joint sinusoids (position mode)
     straight: bool = False  # straight line in joint space (ruckig phase synchronisation)
+    a: np.ndarray | None = None  # (6,) target acceleration [rad/s^2] (None: zero)
+    path: JointPath | None = None  # follow this joint path to its end (q, v, a: its end)
 
     def __post_init__(self):  # private read-only copies: safe to share between contexts
-        for name in ("q", "v"):
+        if self.a is None:
+            object.__setattr__(self, "a", np.zeros(N))
+        for name in ("q", "v", "a"):
             try:
                 arr = np.array(getattr(self, name), dtype=float)
             except (TypeError, ValueError):
                 arr = np.full(1, np.nan)  # refused by validate_target
             object.__setattr__(self, name, arr)
-        _freeze(self.q, self.v)
+        _freeze(self.q, self.v, self.a)
 
     def __deepcopy__(self, memo):  # immutable (read-only arrays): Drake's state copies share it
         return self
 
     @staticmethod
     def position(q, seq: int, v=None, excitation: ExcitationParams | None = None,
-                 straight: bool = False):
+                 straight: bool = False, a=None):
         v = np.zeros(N) if v is None else v
-        return JointTarget(TargetMode.POSITION, q, v, seq, excitation, straight)
+        return JointTarget(TargetMode.POSITION, q, v, seq, excitation, straight, a)
+
+    @staticmethod
+    def along(path: JointPath, seq: int):
+        """Follow ``path`` from the current state to its end (reached at ``speed_end``)."""
+        q, v, a = path.state(path.length, path.speed_end, 0.0)
+        return JointTarget(TargetMode.POSITION, q, v, seq, None, False, a, path)
 
     @staticmethod
     def velocity(v, seq: int):
@@ -132,6 +152,7 @@ class OtgState:
     reached: bool = False  # the active plan (and its excitation) has ended
     seq_rejected: int = -1  # latest refused seq (the previous motion went on)
     message: str = ""  # why seq_rejected was refused, or why a limit stop happened
+    passed: bool = False  # braking after a pass-through target that had no successor
 
     def __post_init__(self):
         _freeze(self.p, self.v, self.a, self.origin)
@@ -155,9 +176,23 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
     """'' if ``target`` is acceptable, else a message naming the offending quantity."""
     if not isinstance(target, JointTarget):
         return f"target must be a JointTarget, got {type(target).__name__}"
-    for name, x in (("q", target.q), ("v", target.v)):
+    for name, x in (("q", target.q), ("v", target.v), ("a", target.a)):
         if np.shape(x) != (N,) or not np.all(np.isfinite(x)):
             return f"target {name} must be {N} finite floats"
+    bad = np.nonzero(np.abs(target.a) > limits.a_max + tol)[0]
+    if bad.size:
+        j = bad[0]
+        return (f"target acceleration of J{j + 1} = {target.a[j]:.4g} rad/s^2 exceeds "
+                f"a_max = {limits.a_max[j]:.4g} rad/s^2")
+    if target.path is not None:
+        if not isinstance(target.path, JointPath):
+            return "target path must be a JointPath"
+        if target.excitation is not None or target.mode is not TargetMode.POSITION:
+            return "a path target must be a position target without excitation"
+        q = target.path.q
+        bad = np.nonzero(np.any((q < limits.q_lower - tol) | (q > limits.q_upper + tol), axis=0))[0]
+        if bad.size:
+            return f"target path leaves the position limits of J{bad[0] + 1}"
     bad = np.nonzero(np.abs(target.v) > limits.v_max + tol)[0]
     if bad.size:
         j = bad[0]
@@ -181,6 +216,24 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
     return ""
 
 
+def _smoothstep_with_derivatives(x: float) -> tuple[float, float, float]:
+    """S(x) = 10x^3 - 15x^4 + 6x^5 clamped to [0, 1], and S', S''."""
+    if x <= 0.0:
+        return 0.0, 0.0, 0.0
+    if x >= 1.0:
+        return 1.0, 0.0, 0.0
+    return (x**3 * (10 - 15 * x + 6 * x * x), 30 * x * x * (1 - x) ** 2,
+            60 * x * (1 - x) * (1 - 2 * x))
+
+
+def _calculate(otg: Ruckig, inp: InputParameter, traj: Trajectory) -> tuple[Trajectory, Result]:
+    """ruckig's calculate; an input it refuses (RuckigError) is a Result error."""
+    try:
+        return traj, otg.calculate(inp, traj)
+    except RuckigError:
+        return traj, Result.ErrorInvalidInput
+
+
 _PLANNERS: weakref.WeakSet = weakref.WeakSet()
 
 
@@ -191,16 +244,25 @@ def _release_ruckig_objects() -> None:
     for planner in list(_PLANNERS):
         planner._cache.clear()
         planner._otg = None
+        planner._otg1 = None
 
 
 class OtgPlanner:
     """ruckig wrapper: ``step(state, target) -> state`` at a fixed cycle ``dt``."""
 
-    def __init__(self, limits: MotionLimits, dt: float = 0.002, cache_size: int = 16):
+    def __init__(self, limits: MotionLimits, dt: float = 0.002, cache_size: int = 16,
+                 pass_through_grace: float = 0.01):
         if not dt > 0:
             raise ValueError("OTG cycle time dt [s] must be > 0")
+        if not pass_through_grace >= 0:
+            raise ValueError("OTG pass_through_grace [s] must be >= 0")
         self.limits = limits
         self.dt = float(dt)
+        self.pass_through_grace = float(pass_through_grace)
+        self.path_capture = 0.02  # farthest joint offset [rad] from a path to enter it
+        self.path_fade_time = 0.04  # velocity/acceleration residuals fade out over this [s]
+        self.path_min_rest = 0.01  # shortest rest of a path that is followed [m]
+        self._otg1 = Ruckig(1, self.dt)
         self._otg = Ruckig(N, self.dt)
         self._cache: OrderedDict[bytes, tuple[Trajectory, Result]] = OrderedDict()
         self._cache_size = cache_size
@@ -217,21 +279,26 @@ class OtgPlanner:
 
     def plan(self, origin: np.ndarray, target: JointTarget) -> tuple[Trajectory, Result]:
         """The (memoised) ruckig trajectory from ``origin`` (p, v, a) to ``target``."""
-        exc = target.excitation
-        key = (origin.tobytes() + target.q.tobytes() + target.v.tobytes()
-               + target.mode.value.encode() + repr(exc).encode() + bytes([target.straight]))
-        hit = self._cache.get(key)
-        if hit is not None:
-            self._cache.move_to_end(key)
-            return hit
+        return self._plan(origin, target)[:2]
+
+    def excitation_of(self, origin: np.ndarray, target: JointTarget) -> ExcitationParams | None:
+        """The excitation as superposed on the plan from ``origin`` to ``target``: with
+        ``fit``, the amplitudes scaled to what fits (``excitation.fit_scale``)."""
+        return self._plan(origin, target)[2]
+
+    def _calc(self, origin, target, exc=None, minimum_duration=None, share=None):
         v, a, j = self._hand_limits(exc)
+        if share is not None:  # the hand joints planned with share x their limits
+            v[_HAND] *= share
+            a[_HAND] *= share
+            j[_HAND] *= share
         inp = InputParameter(N)
         inp.current_position = origin[:N]
         inp.current_velocity = origin[N:2 * N]
         inp.current_acceleration = origin[2 * N:]
         inp.target_position = target.q
         inp.target_velocity = target.v
-        inp.target_acceleration = np.zeros(N)
+        inp.target_acceleration = target.a
         inp.max_velocity = v
         inp.max_acceleration = a
         inp.max_jerk = j
@@ -239,25 +306,186 @@ class OtgPlanner:
             inp.control_interface = ControlInterface.Velocity
         if target.straight:
             inp.synchronization = Synchronization.Phase  # falls back to Time if impossible
-        if exc is not None:
+        if minimum_duration is not None:
+            inp.minimum_duration = minimum_duration
+        return _calculate(self._otg, inp, Trajectory(N))
+
+    def _samples(self, origin, traj) -> np.ndarray:
+        """(n, 18): origin, then p, v, a at dt, 2 dt, ... up to the first t >= duration."""
+        n = int(np.ceil(traj.duration / self.dt - 1e-9))
+        rows = [origin] + [np.concatenate(traj.at_time(k * self.dt)[:3])
+                           for k in range(1, n + 1)]
+        return np.array(rows)
+
+    def _hand_share(self, origin, target, T: float, iterations: int = 12) -> np.ndarray:
+        """Per hand joint the smallest share (of v, a, j limits, in [0.05, 1]) with which
+        the joint alone still reaches its target within T: the rest is the excitation's."""
+        lim = self.limits
+        share = np.ones(3)
+        otg = Ruckig(1, self.dt)
+        for i, j in enumerate(_HAND):
+            def duration(r, j=j):
+                inp = InputParameter(1)
+                inp.current_position = [origin[j]]
+                inp.current_velocity = [origin[N + j]]
+                inp.current_acceleration = [origin[2 * N + j]]
+                inp.target_position = [target.q[j]]
+                inp.target_velocity = [target.v[j]]
+                inp.target_acceleration = [target.a[j]]
+                inp.max_velocity = [r * lim.v_max[j]]
+                inp.max_acceleration = [r * lim.a_max[j]]
+                inp.max_jerk = [r * lim.j_max[j]]
+                traj = Trajectory(1)
+                try:
+                    ok = otg.calculate(inp, traj) in (Result.Working, Result.Finished)
+                except RuckigError:  # e.g. the target state outside the reduced limits
+                    ok = False
+                return traj.duration if ok else np.inf
+            # the target's own velocity and acceleration must fit into the share
+            lo = min(1.0, max(0.05, abs(target.v[j]) / lim.v_max[j] * 1.001,
+                              abs(target.a[j]) / lim.a_max[j] * 1.001))
+            hi = 1.0
+            if duration(lo) <= T:
+                share[i] = lo
+                continue
+            for _ in range(iterations):
+                mid = 0.5 * (lo + hi)
+                lo, hi = (lo, mid) if duration(mid) <= T else (mid, hi)
+            share[i] = hi
+        return share
+
+    def _fit(self, origin, target, exc):
+        """The shortest plan (to within ``stretch_step``) on which k_i >= fit_floor, between
+        the time-optimal one and ``max_lengthen`` x it, and the excitation with amplitudes
+        k_i A_i.  At each duration T the hand joints are planned with the smallest share of
+        their limits that keeps T (``_hand_share``): the excitation gets the rest."""
+        lim = self.limits
+
+        def attempt(T, T0):
+            share = self._hand_share(origin, target, T)
+            traj, result = self._calc(origin, target, None, T if T > T0 else None, share)
+            if result not in (Result.Working, Result.Finished):  # full hand limits then
+                traj, result = self._calc(origin, target, None, T if T > T0 else None)
+            if result not in (Result.Working, Result.Finished):
+                return traj, result, np.zeros(3), True
+            H = self._samples(origin, traj)
+            k = fit_scale(exc, H[:, :N], H[:, N:2 * N], H[:, 2 * N:], self.dt, lim.q_lower,
+                          lim.q_upper, lim.v_max, lim.a_max, lim.j_max, traj.duration)
+            return traj, result, k, bool(np.all(k >= exc.fit_floor))
+
+        def done(r):
+            amplitude = [float(x) for x in np.asarray(exc.amplitude) * r[2]]
+            return r[0], r[1], replace(exc, amplitude=amplitude)
+
+        T0 = self._calc(origin, target)[0].duration
+        lo = max(exc.lengthen * T0, exc.min_duration)
+        best = attempt(lo, T0)
+        if best[3]:
+            return done(best)
+        hi = max(exc.max_lengthen * T0, lo)
+        best = attempt(hi, T0)
+        if not best[3]:
+            return done(best)  # the best there is: smaller amplitudes, within the limits
+        while hi > lo * (1.0 + exc.stretch_step):
+            mid = 0.5 * (lo + hi)
+            r = attempt(mid, T0)
+            if r[3]:
+                hi, best = mid, r
+            else:
+                lo = mid
+        return done(best)
+
+    def _plan(self, origin: np.ndarray, target: JointTarget):
+        exc = target.excitation
+        key = (origin.tobytes() + target.q.tobytes() + target.v.tobytes() + target.a.tobytes()
+               + target.mode.value.encode() + repr(exc).encode() + bytes([target.straight])
+               + (target.path.key if target.path is not None else b""))
+        hit = self._cache.get(key)
+        if hit is not None:
+            self._cache.move_to_end(key)
+            return hit
+        if target.path is not None:
+            entry = self._plan_path(origin, target)
+        elif exc is None:
+            entry = (*self._calc(origin, target), None, None)
+        elif exc.fit:
+            entry = (*self._fit(origin, target, exc), None)
+        else:
             # stretch the transfer: at least lengthen x the time-optimal one (paper: ~+20 %)
             fastest, _ = self.plan(origin, replace(target, excitation=None))
-            inp.minimum_duration = max(exc.lengthen * fastest.duration, exc.min_duration)
-        traj = Trajectory(N)
-        result = self._otg.calculate(inp, traj)
-        self._cache[key] = (traj, result)
+            entry = (*self._calc(origin, target, exc,
+                                 max(exc.lengthen * fastest.duration, exc.min_duration)), exc,
+                     None)
+        self._cache[key] = entry
         if len(self._cache) > self._cache_size:
             self._cache.popitem(last=False)
-        return traj, result
+        return entry
 
-    def _check_plan(self, traj: Trajectory, result: Result, target: JointTarget) -> str:
+    def _plan_path(self, origin: np.ndarray, target: JointTarget):
+        """1-D profile along the path from the point s0 nearest to origin's position.
+
+        The residual (origin minus the path state there) is absorbed so that p, v, a stay
+        continuous: the position offset dp decays along the path, dp (1 - S(x)), x = (s -
+        s0) / (length - s0) with the quintic smoothstep S (no jump at the end, a jerk of
+        order |dp| l'^3 / length^3); the velocity and acceleration residuals (tiny: the
+        part across the path) fade out in time over ``path_fade_time``.  An origin farther
+        than ``path_capture`` from the path, or too near its end: a joint move to its end.
+        """
+        path = target.path
+        p0, v0, a0 = origin[:N], origin[N:2 * N], origin[2 * N:]
+        s0 = path.project(p0)
+        d1, d2 = path.eval(s0, 1), path.eval(s0, 2)
+        n2 = float(d1 @ d1)
+        sd0 = float(d1 @ v0) / n2
+        sdd0 = float(d1 @ (a0 - d2 * sd0 * sd0)) / n2
+        qp, qv, qa = path.state(s0, sd0, sdd0)
+        dp = p0 - qp
+        if np.abs(dp).max() > self.path_capture or path.length - s0 < self.path_min_rest:
+            traj, result = self._calc(origin, replace(target, path=None, straight=True))
+            return traj, result, None, None
+        inp = InputParameter(1)
+        inp.current_position, inp.current_velocity, inp.current_acceleration = [s0], [sd0], [sdd0]
+        inp.target_position, inp.target_velocity = [path.length], [path.speed_end]
+        inp.target_acceleration = [0.0]
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = [path.v_l], [path.a_l], [path.j_l]
+        resid = (s0, dp, v0 - qv, a0 - qa)
+        return (*_calculate(self._otg1, inp, Trajectory(1)), None, resid)
+
+    def _path_sample(self, target, traj, resid, t):
+        s, sd, sdd = (x[0] for x in traj.at_time(t)[:3])
+        path = target.path
+        p, v, a = path.state(s, sd, sdd)
+        s0, dp, dv, da = resid
+        lam = path.length - s0
+        S = _smoothstep_with_derivatives((s - s0) / lam)
+        w0, w1, w2 = 1.0 - S[0], -S[1] / lam, -S[2] / lam**2
+        p, v, a = p + dp * w0, v + dp * w1 * sd, a + dp * (w2 * sd * sd + w1 * sdd)
+        Tf = self.path_fade_time
+        if t < Tf:
+            u = t / Tf
+            b = np.array([
+                [Tf * (u - 6 * u**3 + 8 * u**4 - 3 * u**5),
+                 Tf**2 * (u**2 - 3 * u**3 + 3 * u**4 - u**5) / 2],
+                [1 - 18 * u**2 + 32 * u**3 - 15 * u**4,
+                 Tf * (2 * u - 9 * u**2 + 12 * u**3 - 5 * u**4) / 2],
+                [(-36 * u + 96 * u**2 - 60 * u**3) / Tf,
+                 (2 - 18 * u + 36 * u**2 - 20 * u**3) / 2],
+            ])
+            r = np.stack([dv, da])
+            p, v, a = p + b[0] @ r, v + b[1] @ r, a + b[2] @ r
+        return p, v, a
+
+    def _check_plan(self, traj: Trajectory, result: Result, target: JointTarget,
+                    exc: ExcitationParams | None = None, resid=None) -> str:
         if result not in (Result.Working, Result.Finished):
             return f"ruckig could not plan the trajectory ({result.name})"
+        if resid is not None:
+            return ""  # a path: its knots were checked against the limits (validate_target)
         ext = traj.position_extrema
         lo = np.array([b.min for b in ext])
         hi = np.array([b.max for b in ext])
-        if target.excitation is not None:
-            A = np.asarray(target.excitation.amplitude)
+        if exc is not None:
+            A = np.asarray(exc.amplitude)
             lo[_HAND] -= A
             hi[_HAND] += A
         bad = np.nonzero((lo < self.limits.q_lower - 1e-9) | (hi > self.limits.q_upper + 1e-9))[0]
@@ -269,11 +497,13 @@ class OtgPlanner:
         return ""
 
     def _sample(self, origin, target, k, T_end):
-        traj, _ = self.plan(origin, target)
+        traj, _, exc, resid = self._plan(origin, target)
         t = k * self.dt
+        if resid is not None:
+            return (*self._path_sample(target, traj, resid, t), traj.duration)
         p, v, a = (np.array(x) for x in traj.at_time(t))
-        if target.excitation is not None and T_end > 0:
-            s = excitation_offset(target.excitation, t, T_end)
+        if exc is not None and T_end > 0:
+            s = excitation_offset(exc, t, T_end)
             p[_HAND] += s[0]
             v[_HAND] += s[1]
             a[_HAND] += s[2]
@@ -282,14 +512,14 @@ class OtgPlanner:
     def _accept(self, state: OtgState, target: JointTarget, status=OtgStatus.MOVING,
                 message: str = "") -> OtgState | str:
         origin = np.concatenate([state.p, state.v, state.a])
-        traj, result = self.plan(origin, target)
-        err = self._check_plan(traj, result, target)
+        traj, result, exc, resid = self._plan(origin, target)
+        err = self._check_plan(traj, result, target, exc, resid)
         if err:
             return err
         T_end = traj.duration if target.excitation is not None else 0.0
         return replace(state, origin=origin, target=target, k=0, T_end=T_end,
                        duration=traj.duration, seq_accepted=target.seq, status=status,
-                       message=message)
+                       message=message, passed=False)
 
     def step(self, state: OtgState, target: JointTarget | None, _guard: bool = True) -> OtgState:
         """One cycle: accept a new target (if any), then advance by ``dt``."""
@@ -316,10 +546,21 @@ class OtgPlanner:
                 return self.step(replace(braking, seq_seen=state.seq_seen), None, _guard=False)
         t = k * self.dt
         done = bool(t >= duration - 1e-12 and t >= state.T_end)
+        if done and moving_on and state.target.mode is TargetMode.POSITION \
+                and t - duration > self.pass_through_grace + 1e-12:
+            # a pass-through target (reached with its velocity) and no next target within
+            # the grace time: brake to rest instead of coasting on (still "reached")
+            stop = JointTarget.velocity(np.zeros(N), state.seq_accepted)
+            braking = self._accept(state, stop, OtgStatus.REACHED,
+                                   f"target seq {state.seq_accepted} passed through, no next "
+                                   "target: braking to rest")
+            if not isinstance(braking, str):
+                braking = replace(braking, seq_seen=state.seq_seen, passed=True)
+                return self.step(braking, None, _guard=False)
         status = state.status
         if status is not OtgStatus.LIMIT_STOP:
-            status = OtgStatus.REACHED if done else OtgStatus.MOVING
-        return replace(state, p=p, v=v, a=a, k=k, status=status, reached=done)
+            status = OtgStatus.REACHED if done or state.passed else OtgStatus.MOVING
+        return replace(state, p=p, v=v, a=a, k=k, status=status, reached=done or state.passed)
 
     def _can_stop(self, p, v, a) -> bool:
         """True if braking to rest from (p, v, a) stays inside the joint limits."""

@@ -3,10 +3,22 @@
 Each primitive is a pure function of poses and the current configuration that returns a
 ``Primitive``: joint waypoints (from the analytic IK) for the OTG, and/or a gripper
 command.  Straight-line primitives (approach, depart, place, retreat) split the Cartesian
-segment of G into rest-to-rest pieces, each a straight joint-space move (ruckig phase
-synchronisation), short enough that G stays within ``line_tol`` of the line; consecutive
-waypoints keep the IK branch of the previous one.  The supervisor sequences the primitives:
-it sends the next waypoint when ``target_reached`` rises (``Primitive.targets``).
+segment of G into pieces short enough that G stays within ``line_tol`` of the line;
+consecutive waypoints keep the IK branch of the previous one.  The supervisor sequences
+the primitives: it sends the next waypoint when ``target_reached`` rises
+(``Primitive.targets``).
+
+Blending (``PrimitiveConfig.blend``): the OTG passes through the intermediate waypoints
+without stopping.  The pass-through joint velocity at a waypoint is the line's joint
+tangent dq/dl there (from the IK at l +- 0.1 mm) times a speed along the line taken from a
+trapezoidal profile whose speed and acceleration are ``blend_share`` of what the joint
+limits allow along the line.  Each blended piece is planned exactly as the OTG will run it
+(from the previous waypoint's p, v, a = 0) and split further until G stays within
+``line_tol`` of the line and moves forward along it.  The approach's joint move reaches the
+pre-grasp pose already moving down the approach line (``pregrasp_speed``), the transfer
+reaches the pre-place pose moving down the place line (``preplace_speed``), and the depart
+leaves its top moving up (``depart_speed``) into the transfer.  A pass-through target that
+gets no successor is braked to rest by the OTG (``OtgPlanner.pass_through_grace``).
 
 Poses: the planner's gripper pose X_WG_pick has G on the picked surface, z_G along the
 camera axis (world -z, ``R_WG = RotZ(phi) RotX(pi)``); the approach ends ``d_grasp`` below
@@ -22,7 +34,8 @@ from models.specs import GRIPPER
 from systems.motion.excitation import ExcitationParams
 from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
 from systems.motion.kinematics import fk_gripper, make_pose, rot_z
-from systems.motion.otg_core import JointTarget
+from systems.motion.otg_core import JointTarget, MotionLimits
+from systems.motion.path import JointPath, path_limits
 
 R_DOWN = np.diag([1.0, -1.0, -1.0])  # RotX(pi): z_G along world -z
 
@@ -47,6 +60,12 @@ class PrimitiveConfig:
     preplace_height: float = 0.06  # start of the place descent above X_WG_place [m]
     retreat_height: float = 0.10  # lift after the release [m]
     line_tol: float = 1e-3  # max deviation of G from a straight-line primitive [m]
+    blend: bool = True  # pass through intermediate waypoints (False: rest-to-rest)
+    blend_share: float = 0.6  # share of the line speed/acceleration the joints allow [-]
+    pregrasp_speed: float = 0.3  # G's speed down the approach line at the pre-grasp [m/s]
+    preplace_speed: float = 0.3  # G's speed down the place line at the pre-place [m/s]
+    depart_speed: float = 0.3  # G's speed up at the top of the depart [m/s]
+    path_knot_spacing: float = 0.01  # IK knots of a blended line's joint path [m]
 
     def __post_init__(self):
         self.validate()
@@ -58,6 +77,13 @@ class PrimitiveConfig:
                 raise PrimitiveConfigError(f"primitive {name} must be > 0 (metres or m/s)")
         if self.depth_clearance < 0:
             raise PrimitiveConfigError("primitive depth_clearance [m] must be >= 0")
+        for name in ("pregrasp_speed", "preplace_speed", "depart_speed"):
+            if not getattr(self, name) >= 0:
+                raise PrimitiveConfigError(f"primitive {name} [m/s] must be >= 0")
+        if not self.path_knot_spacing > 0:
+            raise PrimitiveConfigError("primitive path_knot_spacing [m] must be > 0")
+        if not 0.0 < self.blend_share <= 1.0:
+            raise PrimitiveConfigError("primitive blend_share [-] must be in (0, 1]")
 
 
 @dataclass(frozen=True)
@@ -65,6 +91,8 @@ class Waypoint:
     q: np.ndarray  # (6,) [rad]
     v: np.ndarray  # (6,) via velocity [rad/s], zero at the end of a primitive
     X_WG: np.ndarray  # (4, 4) pose of G at q
+    a: np.ndarray | None = None  # (6,) acceleration at q [rad/s^2] (None: zero)
+    path: JointPath | None = None  # blended line: the OTG follows this path to q
 
 
 @dataclass(frozen=True)
@@ -81,7 +109,8 @@ class Primitive:
 
     def targets(self, seq0: int) -> list[JointTarget]:
         """OTG targets, sequence numbers seq0, seq0 + 1, ..."""
-        return [JointTarget.position(w.q, seq0 + i, w.v, self.excitation, self.straight)
+        return [JointTarget.along(w.path, seq0 + i) if w.path is not None else
+                JointTarget.position(w.q, seq0 + i, w.v, self.excitation, self.straight, w.a)
                 for i, w in enumerate(self.waypoints)]
 
 
@@ -129,26 +158,104 @@ def joint_line_deviation(q0: np.ndarray, q1: np.ndarray, X0: np.ndarray,
     return worst
 
 
+_LIMITS = MotionLimits.from_spec()
+
+
+def _line_pose(X_start: np.ndarray, X_end: np.ndarray, s: float) -> np.ndarray:
+    return make_pose(X_end[:3, :3], X_start[:3, 3] + s * (X_end[:3, 3] - X_start[:3, 3]))
+
+
+def _tangent(X_start, X_end, s: float, q: np.ndarray, what: str, h: float = 1e-4):
+    """dq/dl [rad/m] of the line's IK at the fraction s (l: metres along the line)."""
+    length = float(np.linalg.norm(X_end[:3, 3] - X_start[:3, 3]))
+    ds = min(h / length, 0.5)
+    s0, s1 = max(0.0, s - ds), min(1.0, s + ds)
+    q0 = _ik(_line_pose(X_start, X_end, s0), q, what)
+    q1 = _ik(_line_pose(X_start, X_end, s1), q, what)
+    return (q1 - q0) / ((s1 - s0) * length)
+
+
+def line_path(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
+              cfg: PrimitiveConfig, what: str, v_start: float = 0.0,
+              v_end: float = 0.0) -> JointPath:
+    """The joint path of the straight segment X_start -> X_end (same rotation) from
+    q_start's IK branch: knots every ``path_knot_spacing``, entered at ``v_start`` and left
+    at ``v_end`` [m/s] (both capped by the path's speed limit)."""
+    length = float(np.linalg.norm(X_end[:3, 3] - X_start[:3, 3]))
+    n = max(2, int(np.ceil(length / cfg.path_knot_spacing)) + 1)
+    ss = np.linspace(0.0, 1.0, n)
+    qs, q = [], np.asarray(q_start, dtype=float)
+    for s in ss:
+        q = _ik(_line_pose(X_start, X_end, s), q, what)
+        qs.append(q)
+    dq = [_tangent(X_start, X_end, s, q, what) for s, q in zip(ss, qs)]
+    lim = path_limits(ss * length, qs, dq, _LIMITS.v_max, _LIMITS.a_max, _LIMITS.j_max,
+                      cfg.blend_share)
+    return JointPath(ss * length, qs, dq, *lim, min(v_start, lim[0]), min(v_end, lim[0]))
+
+
+def path_line_deviation(path: JointPath, X_start: np.ndarray, X_end: np.ndarray) -> float:
+    """Largest distance of G from the segment X_start -> X_end along the spline q(l)."""
+    p0, d = X_start[:3, 3], X_end[:3, 3] - X_start[:3, 3]
+    worst = 0.0
+    for q in path.eval(path.dense(8)):
+        p = fk_gripper(q)[:3, 3]
+        u = np.clip((p - p0) @ d / (d @ d), 0.0, 1.0)
+        worst = max(worst, float(np.linalg.norm(p - p0 - u * d)))
+    return worst
+
+
+def line_start_velocity(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
+                        speed: float, cfg: PrimitiveConfig | None = None,
+                        what: str = "line") -> tuple[np.ndarray, np.ndarray]:
+    """(v, a): the joint velocity [rad/s] and acceleration [rad/s^2] with which to arrive
+    at q_start for G to enter the line X_start -> X_end at ``speed`` [m/s] (capped by the
+    line path's limit), i.e. the start state of ``line_path``; zeros without blending."""
+    cfg = _cfg(cfg)
+    if not cfg.blend or speed <= 0:
+        return np.zeros(6), np.zeros(6)
+    path = line_path(X_start, X_end, q_start, cfg, what, v_start=speed)
+    _, v, a = path.state(0.0, path.speed_start, 0.0)
+    return v, a
+
+
+def _line_primitive(name: str, X_start, X_end, q_start, cfg: PrimitiveConfig,
+                    v_start: float = 0.0, v_end: float = 0.0) -> Primitive:
+    if not cfg.blend:
+        return Primitive(name, line_waypoints(X_start, X_end, q_start, cfg, name),
+                         straight=True)
+    path = line_path(X_start, X_end, q_start, cfg, name, v_start, v_end)
+    q, v, a = path.state(path.length, path.speed_end, 0.0)
+    return Primitive(name, [Waypoint(q, v, X_end, a, path)], straight=True)
+
+
+def _chord_waypoints(X_start, X_end, q_start, cfg, what):
+    """(fractions s, waypoints at rest): split until each straight joint move keeps G within
+    line_tol of the line (the deviation grows with the square of the piece length)."""
+    ss: list[float] = []
+    wps: list[Waypoint] = []
+    s0, q0, X0 = 0.0, np.asarray(q_start, dtype=float), X_start
+    while s0 < 1.0 - 1e-12:
+        s1 = 1.0
+        while True:
+            X1 = _line_pose(X_start, X_end, s1)
+            q1 = _ik(X1, q0, what)
+            if joint_line_deviation(q0, q1, X0, X1) <= cfg.line_tol or s1 - s0 < 1e-3:
+                break
+            s1 = s0 + 0.5 * (s1 - s0)
+        ss.append(s1)
+        wps.append(Waypoint(q1, np.zeros(6), X1))
+        s0, q0, X0 = s1, q1, X1
+    return ss, wps
+
+
 def line_waypoints(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
                    cfg: PrimitiveConfig, what: str) -> list[Waypoint]:
     """Rest-to-rest waypoints along the straight segment X_start -> X_end (same rotation),
     excluding the start.  Each piece is a straight joint-space move (the OTG's phase
     synchronisation), split until G deviates from the line by at most ``cfg.line_tol``
     (the deviation grows with the square of the piece length)."""
-    d = X_end[:3, 3] - X_start[:3, 3]
-    wps: list[Waypoint] = []
-    s0, q0, X0 = 0.0, np.asarray(q_start, dtype=float), X_start
-    while s0 < 1.0 - 1e-12:
-        s1 = 1.0
-        while True:
-            X1 = make_pose(X_end[:3, :3], X_start[:3, 3] + s1 * d)
-            q1 = _ik(X1, q0, what)
-            if joint_line_deviation(q0, q1, X0, X1) <= cfg.line_tol or s1 - s0 < 1e-3:
-                break
-            s1 = s0 + 0.5 * (s1 - s0)
-        wps.append(Waypoint(q1, np.zeros(6), X1))
-        s0, q0, X0 = s1, q1, X1
-    return wps
+    return _chord_waypoints(X_start, X_end, q_start, cfg, what)[1]
 
 
 def _shift(X: np.ndarray, dz_W: float) -> np.ndarray:
@@ -171,9 +278,11 @@ def approach(X_WG_pick: np.ndarray, d_a: float, q_now: np.ndarray,
     X_grasp = X_WG_pick.copy()
     X_grasp[:3, 3] += d_grasp * z_G
     q_pre = _ik(X_pre, q_now, "pre-grasp pose")
-    first = Waypoint(q_pre, np.zeros(6), X_pre)
-    return Primitive("approach_joint", [first]), Primitive(
-        "approach", line_waypoints(X_pre, X_grasp, q_pre, cfg, "approach"), straight=True)
+    v_pre, a_pre = line_start_velocity(X_pre, X_grasp, q_pre, cfg.pregrasp_speed, cfg,
+                                       "approach")
+    first = Waypoint(q_pre, v_pre, X_pre, a_pre)
+    return Primitive("approach_joint", [first]), _line_primitive(
+        "approach", X_pre, X_grasp, q_pre, cfg, v_start=cfg.pregrasp_speed)
 
 
 def close() -> Primitive:
@@ -185,16 +294,17 @@ def open_gripper() -> Primitive:
 
 
 def vertical(name: str, X_WG_now: np.ndarray, q_now: np.ndarray, height: float,
-             cfg: PrimitiveConfig | None = None) -> Primitive:
-    """Straight up by ``height`` (world +z)."""
+             cfg: PrimitiveConfig | None = None, v_end: float = 0.0) -> Primitive:
+    """Straight up by ``height`` (world +z) from rest, leaving the top at ``v_end`` [m/s]."""
     cfg = _cfg(cfg)
     X_up = _shift(X_WG_now, height)
-    return Primitive(name, line_waypoints(X_WG_now, X_up, q_now, cfg, name), straight=True)
+    return _line_primitive(name, X_WG_now, X_up, q_now, cfg, v_end=v_end)
 
 
 def depart(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
+    """Straight up from the pick pose; leaves the top moving up (``depart_speed``)."""
     cfg = _cfg(cfg)
-    return vertical("depart", X_WG_now, q_now, cfg.depart_height, cfg)
+    return vertical("depart", X_WG_now, q_now, cfg.depart_height, cfg, cfg.depart_speed)
 
 
 def retreat(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
@@ -205,12 +315,15 @@ def retreat(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
 def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,
              excitation: ExcitationParams | None = None,
              cfg: PrimitiveConfig | None = None) -> Primitive:
-    """One time-optimal joint move to the pre-place pose (with or without excitation)."""
+    """One time-optimal joint move to the pre-place pose (with or without excitation),
+    arriving there moving down the place line (``preplace_speed``)."""
     cfg = _cfg(cfg)
     X_pre = _shift(X_WG_place, cfg.preplace_height)
     q_pre = _ik(X_pre, q_now, "pre-place pose")
+    v_pre, a_pre = line_start_velocity(X_pre, X_WG_place, q_pre, cfg.preplace_speed, cfg,
+                                       "place")
     name = "transfer_excited" if excitation is not None else "transfer"
-    return Primitive(name, [Waypoint(q_pre, np.zeros(6), X_pre)], excitation=excitation)
+    return Primitive(name, [Waypoint(q_pre, v_pre, X_pre, a_pre)], excitation=excitation)
 
 
 def place(X_WG_place: np.ndarray, q_now: np.ndarray,
@@ -218,8 +331,8 @@ def place(X_WG_place: np.ndarray, q_now: np.ndarray,
     """Straight down from the pre-place pose to X_WG_place."""
     cfg = _cfg(cfg)
     X_pre = _shift(X_WG_place, cfg.preplace_height)
-    return Primitive("place", line_waypoints(X_pre, X_WG_place, q_now, cfg, "place"),
-                     straight=True)
+    return _line_primitive("place", X_pre, X_WG_place, q_now, cfg,
+                           v_start=cfg.preplace_speed)
 
 
 def place_pose_from_grasp(X_WO_target: np.ndarray, X_GO: np.ndarray) -> np.ndarray:

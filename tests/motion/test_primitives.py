@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from models.specs import GRIPPER, LAYOUT
-from systems.motion.excitation import default_excitation
+from systems.motion.excitation import default_excitation, estimation_excitation
 from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
 from systems.motion.kinematics import fk_gripper, make_pose, pose_error, rot_z
 from systems.motion.otg_core import MotionLimits, OtgPlanner, OtgState
@@ -78,20 +78,27 @@ def test_depart_and_retreat_go_straight_up():
         assert prim.straight
         s, p_G = _follow(OtgPlanner(L), q, prim)
         assert np.hypot(p_G[:, 0] - BIN_X, p_G[:, 1] - BIN_Y).max() <= CFG.line_tol * 1.05
-        assert fk_gripper(s.p)[2, 3] == pytest.approx(0.03 + h, abs=1e-9)
+        assert np.all(np.diff(p_G[:, 2]) >= -1e-12)  # monotonically up
+        if prim.name == "depart":  # passes its top moving up: reached within one cycle
+            assert 0.03 + h - 1e-9 <= fk_gripper(s.p)[2, 3] \
+                <= 0.03 + h + 1.01 * CFG.depart_speed * 0.002
+        else:
+            assert fk_gripper(s.p)[2, 3] == pytest.approx(0.03 + h, abs=1e-9)
 
 
 def test_transfer_and_place_put_G_at_the_place_pose():
     X_place = gripper_pose(FEEDER + [0, 0, 0.02], LAYOUT.feeder_yaw + 0.2)
     X_grasp = gripper_pose((BIN_X, BIN_Y, 0.15), 0.0)
     q0 = solve_ik_gripper(X_grasp, Q_HOME).q
-    for exc in (None, default_excitation(L.v_max, L.a_max, L.j_max)):
+    for exc in (None, default_excitation(L.v_max, L.a_max, L.j_max), estimation_excitation()):
         tr = transfer(X_place, q0, excitation=exc)
         assert len(tr.waypoints) == 1 and tr.excitation is exc
         assert all(t.excitation is exc for t in tr.targets(5))
         s, _ = _follow(OtgPlanner(L), q0, tr)
-        np.testing.assert_allclose(fk_gripper(s.p)[:3, 3],
-                                   X_place[:3, 3] + [0, 0, CFG.preplace_height], atol=1e-9)
+        # reached moving down the place line: within one cycle of the pre-place pose
+        p_end = fk_gripper(s.p)[:3, 3] - (X_place[:3, 3] + [0, 0, CFG.preplace_height])
+        assert np.abs(p_end[:2]).max() < 1e-6
+        assert -1.01 * CFG.preplace_speed * 0.002 <= p_end[2] <= 1e-9
         pl = place(X_place, s.p)
         s2, p_G = _follow(OtgPlanner(L), s.p, pl)
         dp, dr = pose_error(fk_gripper(s2.p), X_place)
