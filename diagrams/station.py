@@ -35,7 +35,7 @@ from systems.faults import FaultConfig
 from systems.faults.insert import insert_faults
 from systems.gripper.pneumatic import PneumaticGripper
 from systems.motion.arm_control import ArmControlConfig, add_arm_controller, prepare_arm_pd
-from systems.motion.excitation import ExcitationParams, scale_to_limits
+from systems.motion.excitation import ExcitationParams, estimation_excitation
 from systems.motion.gripper_driver import GripperDriver
 from systems.planner.planner_system import PLANNERS, GripperPosePlanner
 from systems.planner.roi import bin_roi
@@ -126,13 +126,11 @@ def make_parts_rigid(plant: MultibodyPlant, scene_graph, instances) -> None:
 
 def cell_excitation(limits) -> ExcitationParams:
     """The estimation trajectory's sinusoids: 1.5 / 2.0 / 2.5 Hz in J4..J6 (the frequencies
-    of the inertial benchmark's rig), lasting at least 1.2 s, scaled to 95 % of the hand
-    joints' limits left by the OTG (measured in the cell: the RIV estimate of the rod
-    becomes consistent after about 1.2 s of it; the default 0.7-1.15 Hz set never did)."""
-    return scale_to_limits(ExcitationParams(amplitude=(0.3, 0.3, 0.3), frequency=(1.5, 2.0, 2.5),
-                                            phase=(0.0, 2.1, 4.2), ramp_time=0.3,
-                                            min_duration=1.2),
-                           limits.v_max, limits.a_max, limits.j_max, 0.95)
+    of the inertial benchmark's rig) superposed on the plain transfer, amplitudes fitted
+    into the joints' headroom by the OTG (``systems.motion.excitation.estimation_excitation``;
+    ``limits`` are the OTG's own, so the fit needs no copy of them)."""
+    del limits
+    return estimation_excitation()
 
 
 def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
