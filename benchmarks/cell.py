@@ -15,10 +15,12 @@ a shared machine):
     modes (``CycleRecord.cycle_s``: start of an attempt to the next attempt's start).
   * ``dead_time_s_median``: robot idle waiting for vision, median over all attempts.
   * ``transfer_lengthening_pct``: how much longer the excited transfer (estimation
-    trajectory, ``systems.motion.excitation.default_excitation``) is than the plain one, on
-    the typical bin-to-feeder transfer of ``benchmarks.motion`` (the OTG at the RX60's
-    limits).  The cell's measured transfer phases are reported per mode beside it (known
-    and unknown mode go to different places, so they are not a like-for-like pair).
+    trajectory with the cell's excitation, ``diagrams.station.cell_excitation``, fitted
+    into the plain transfer by the OTG) is than the plain one, on the typical
+    bin-to-feeder transfer of ``benchmarks.motion`` (the OTG at the RX60's limits), with
+    the amplitudes that fitted.  The cell's measured transfer phases are reported per mode
+    beside it (known and unknown mode go to different places, so they are not a
+    like-for-like pair), and the median duration of every phase (``phase_s_median``).
 
 A mode whose run raises is reported under ``errors`` with the exception (and the process
 exits 1): the failure stays visible.
@@ -49,20 +51,26 @@ MODES = {  # mode -> pile type (known mode picks piston rods, paper Sec. IV-B)
 
 def transfer_lengthening() -> dict:
     """Plain vs excited typical transfer, planned by the OTG (``benchmarks.motion``)."""
+    from dataclasses import replace
+
     from benchmarks.motion import _run, typical_cycle
-    from systems.motion.excitation import default_excitation
-    from systems.motion.otg_core import JointTarget, MotionLimits, OtgPlanner
+    from diagrams.station import cell_excitation
+    from systems.motion.otg_core import MotionLimits, OtgPlanner
 
     limits = MotionLimits.from_spec()
     planner = OtgPlanner(limits)
     cycle = typical_cycle()
-    q_start, q_end = cycle["depart"].q_end, cycle["transfer"].q_end
-    plain = len(_run(planner, q_start, cycle["transfer"].targets(0))) * planner.dt
-    exc = default_excitation(limits.v_max, limits.a_max, limits.j_max)
-    excited = len(_run(planner, q_start,
-                       [JointTarget.position(q_end, 0, excitation=exc)])) * planner.dt
+    q_start = cycle["depart"].q_end
+    target = cycle["transfer"].targets(0)[0]
+    plain = len(_run(planner, q_start, [target])) * planner.dt
+    exc = cell_excitation(limits)
+    excited_target = replace(target, excitation=exc)
+    excited = len(_run(planner, q_start, [excited_target])) * planner.dt
+    fitted = planner.excitation_of(np.r_[q_start, np.zeros(12)], excited_target)
     return {"transfer_s": round(plain, 3), "transfer_excited_s": round(excited, 3),
-            "transfer_lengthening_pct": round(100.0 * (excited - plain) / plain, 1)}
+            "transfer_lengthening_pct": round(100.0 * (excited - plain) / plain, 1),
+            "excitation_amplitude_rad": [round(a, 4) for a in fitted.amplitude],
+            "excitation_frequency_hz": list(exc.frequency)}
 
 
 def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
@@ -89,6 +97,12 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
     cycles_done = list(result.state.records)
     summary = summarize(cycles_done, result.sim_time)
     transfers = [p.duration for c in cycles_done for p in c.phases if p.name == "transfer"]
+    phase_s: dict[str, list[float]] = {}
+    for c in cycles_done:
+        if c.success:
+            for p in c.phases:
+                if p.resource == "robot":
+                    phase_s.setdefault(p.name, []).append(p.duration)
     return {
         "mode": mode, "pile": MODES[mode], "n_parts": n_parts,
         "end": (result.state.end.value if result.state.end is not EndReason.RUNNING
@@ -100,6 +114,7 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
         "cycle_s": [round(c.cycle_s, 3) for c in cycles_done if c.success],
         "dead_time_s": [round(c.dead_time_s, 3) for c in cycles_done],
         "transfer_phase_s": [round(x, 3) for x in transfers],
+        "phase_s_median": {k: _median(v) for k, v in phase_s.items()},
         "accounting": {k: (len(v) if isinstance(v, list) else v)
                        for k, v in result.accounting.items()},
     }
@@ -142,6 +157,7 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
                         "cycle_s_median": _median(r["cycle_s"]),
                         "dead_time_s_median": _median(r["dead_time_s"]),
                         "transfer_phase_s_median": _median(r["transfer_phase_s"]),
+                        "phase_s_median": r["phase_s_median"],
                         "rtf": r["rtf"], "end": r["end"]} for m, r in rows.items()},
         "modes": rows,
         "errors": errors,

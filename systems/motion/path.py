@@ -128,11 +128,12 @@ class JointPath:
 
 def path_limits(l, q, dq, v_max, a_max, j_max, share: float) -> tuple[float, float, float]:
     """(v_l, a_l, j_l): ``share`` of the speed, acceleration and jerk along the path that
-    every joint allows, the curvature terms taken at their largest."""
+    every joint allows at every point of the path (dense samples of the spline), the
+    curvature terms taken at full speed and acceleration."""
     tmp = JointPath(l, q, dq, 1.0, 1.0, 1.0, 0.0, 0.0)
     s = tmp.dense(16)
-    d1, d2, d3 = (np.abs(tmp.eval(s, k)).max(axis=0) for k in (1, 2, 3))
-    v_max, a_max, j_max = (np.asarray(x, dtype=float) for x in (v_max, a_max, j_max))
+    d1, d2, d3 = (np.abs(tmp.eval(s, k)) for k in (1, 2, 3))  # (n, 6) each
+    v_max, a_max, j_max = (np.asarray(x, dtype=float)[None, :] for x in (v_max, a_max, j_max))
 
     def cap(room, d):
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -141,15 +142,34 @@ def path_limits(l, q, dq, v_max, a_max, j_max, share: float) -> tuple[float, flo
 
     # speed: the joints' speed limits, and at most half of a_max (j_max) for the
     # centripetal terms q2 l'^2 (q3 l'^3), qk = d^k q / dl^k
-    with np.errstate(divide="ignore"):
-        v_curv = min(float(np.min(np.sqrt(0.5 * a_max / np.maximum(d2, 1e-12)))),
-                     float(np.min(np.cbrt(0.5 * j_max / np.maximum(d3, 1e-12)))))
+    v_curv = min(cap(0.5 * a_max, d2) ** 0.5, cap(0.5 * j_max, d3) ** (1.0 / 3.0))
     v_l = share * min(cap(v_max, d1), v_curv)
     # a = q2 l'^2 + q1 l'': what is left after the centripetal part at full speed
     a_l = share * cap(a_max - d2 * v_l**2, d1)
-    # jerk = q3 l'^3 + 3 q2 l' l'' + q1 l''' : what the first two leave
+    # jerk = q3 l'^3 + 3 q2 l' l'' + q1 l'(3) : what the first two leave
     j_room = j_max - d3 * v_l**3 - 3 * d2 * v_l * a_l
     if np.any(j_room <= 0):
         raise JointPathError("path curvature leaves no jerk at the speed/acceleration limit")
     j_l = share * cap(j_room, d1)
     return v_l, a_l, j_l
+
+
+def stop_distance(v: float, a_max: float, j_max: float) -> float:
+    """Distance of a jerk-limited stop from speed v at zero acceleration (the same as a
+    start from rest to v) [m]."""
+    if v <= 0:
+        return 0.0
+    if v >= a_max**2 / j_max:
+        return 0.5 * v * (v / a_max + a_max / j_max)
+    return v * np.sqrt(v / j_max)
+
+
+def reachable_speed(distance: float, a_max: float, j_max: float) -> float:
+    """The largest speed from which a jerk-limited stop fits into ``distance`` [m/s]."""
+    lo, hi = 0.0, 1.0
+    while stop_distance(hi, a_max, j_max) < distance:
+        hi *= 2.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stop_distance(mid, a_max, j_max) <= distance else (lo, mid)
+    return lo

@@ -35,7 +35,7 @@ from systems.motion.excitation import ExcitationParams
 from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
 from systems.motion.kinematics import fk_gripper, make_pose, rot_z
 from systems.motion.otg_core import JointTarget, MotionLimits
-from systems.motion.path import JointPath, path_limits
+from systems.motion.path import JointPath, path_limits, reachable_speed
 
 R_DOWN = np.diag([1.0, -1.0, -1.0])  # RotX(pi): z_G along world -z
 
@@ -61,10 +61,11 @@ class PrimitiveConfig:
     retreat_height: float = 0.10  # lift after the release [m]
     line_tol: float = 1e-3  # max deviation of G from a straight-line primitive [m]
     blend: bool = True  # pass through intermediate waypoints (False: rest-to-rest)
-    blend_share: float = 0.6  # share of the line speed/acceleration the joints allow [-]
-    pregrasp_speed: float = 0.3  # G's speed down the approach line at the pre-grasp [m/s]
-    preplace_speed: float = 0.3  # G's speed down the place line at the pre-place [m/s]
-    depart_speed: float = 0.3  # G's speed up at the top of the depart [m/s]
+    blend_share: float = 0.8  # share of the line speed/acceleration the joints allow [-]
+    pregrasp_speed: float = 0.5  # G's speed down the approach line at the pre-grasp [m/s]
+    preplace_speed: float = 0.5  # G's speed down the place line at the pre-place [m/s]
+    depart_speed: float = 0.5  # G's speed up at the top of the depart [m/s]
+    retreat_speed: float = 0.5  # G's speed up at the top of the retreat [m/s]
     path_knot_spacing: float = 0.01  # IK knots of a blended line's joint path [m]
 
     def __post_init__(self):
@@ -77,7 +78,7 @@ class PrimitiveConfig:
                 raise PrimitiveConfigError(f"primitive {name} must be > 0 (metres or m/s)")
         if self.depth_clearance < 0:
             raise PrimitiveConfigError("primitive depth_clearance [m] must be >= 0")
-        for name in ("pregrasp_speed", "preplace_speed", "depart_speed"):
+        for name in ("pregrasp_speed", "preplace_speed", "depart_speed", "retreat_speed"):
             if not getattr(self, name) >= 0:
                 raise PrimitiveConfigError(f"primitive {name} [m/s] must be >= 0")
         if not self.path_knot_spacing > 0:
@@ -191,7 +192,10 @@ def line_path(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
     dq = [_tangent(X_start, X_end, s, q, what) for s, q in zip(ss, qs)]
     lim = path_limits(ss * length, qs, dq, _LIMITS.v_max, _LIMITS.a_max, _LIMITS.j_max,
                       cfg.blend_share)
-    return JointPath(ss * length, qs, dq, *lim, min(v_start, lim[0]), min(v_end, lim[0]))
+    # entry and exit speeds from (to) which a stop (start) fits into 80 % of the line:
+    # the 1-D profile then never overshoots the line's end or starts backwards
+    v_fit = min(lim[0], reachable_speed(0.8 * length, lim[1], lim[2]))
+    return JointPath(ss * length, qs, dq, *lim, min(v_start, v_fit), min(v_end, v_fit))
 
 
 def path_line_deviation(path: JointPath, X_start: np.ndarray, X_end: np.ndarray) -> float:
@@ -308,8 +312,10 @@ def depart(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
 
 
 def retreat(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
+    """Straight up from the release pose; leaves the top moving up (``retreat_speed``):
+    the OTG brakes if the next approach does not follow at once."""
     cfg = _cfg(cfg)
-    return vertical("retreat", X_WG_now, q_now, cfg.retreat_height, cfg)
+    return vertical("retreat", X_WG_now, q_now, cfg.retreat_height, cfg, cfg.retreat_speed)
 
 
 def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,

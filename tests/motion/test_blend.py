@@ -6,7 +6,7 @@ import pytest
 from benchmarks.motion import Q_HOME, typical_cycle
 from systems.motion.kinematics import fk_gripper
 from systems.motion.otg_core import JointTarget, MotionLimits, OtgPlanner, OtgState, OtgStatus
-from systems.motion.path import JointPath, JointPathError
+from systems.motion.path import JointPath, JointPathError, reachable_speed, stop_distance
 from systems.motion.primitives import PrimitiveConfig, line_path, path_line_deviation
 
 L = MotionLimits.from_spec()
@@ -172,7 +172,7 @@ def test_path_target_from_a_small_offset_is_continuous():
     """Entering a path a little off (tracking error, the sample after a pass-through): the
     offset fades out, p, v, a stay continuous and within the limits."""
     c = typical_cycle()
-    path = c["retreat"].waypoints[-1].path  # ends at rest
+    path = c["place"].waypoints[-1].path  # ends at rest
     planner = OtgPlanner(L, DT)
     s = OtgState.hold(path.q[0] + np.array([3e-4, -2e-4, 1e-4, 0, 2e-4, -1e-4]))
     H = [np.r_[s.p, s.v, s.a]]
@@ -203,4 +203,7 @@ def test_joint_path_errors():
     X0 = c["approach_joint"].waypoints[0].X_WG
     X1 = c["approach"].waypoints[-1].X_WG
     path = line_path(X0, X1, c["approach_joint"].q_end, PrimitiveConfig(), "approach", 10.0)
-    assert path.speed_start == pytest.approx(path.v_l)  # capped by the path's speed limit
+    # capped by the path's speed limit and by a stop that fits into 80 % of the line
+    cap = min(path.v_l, reachable_speed(0.8 * path.length, path.a_l, path.j_l))
+    assert path.speed_start == pytest.approx(cap)
+    assert stop_distance(cap, path.a_l, path.j_l) == pytest.approx(0.8 * path.length)

@@ -79,11 +79,9 @@ def test_depart_and_retreat_go_straight_up():
         s, p_G = _follow(OtgPlanner(L), q, prim)
         assert np.hypot(p_G[:, 0] - BIN_X, p_G[:, 1] - BIN_Y).max() <= CFG.line_tol * 1.05
         assert np.all(np.diff(p_G[:, 2]) >= -1e-12)  # monotonically up
-        if prim.name == "depart":  # passes its top moving up: reached within one cycle
-            assert 0.03 + h - 1e-9 <= fk_gripper(s.p)[2, 3] \
-                <= 0.03 + h + 1.01 * CFG.depart_speed * 0.002
-        else:
-            assert fk_gripper(s.p)[2, 3] == pytest.approx(0.03 + h, abs=1e-9)
+        # both pass their top moving up: reached within one cycle of it
+        speed = CFG.depart_speed if prim.name == "depart" else CFG.retreat_speed
+        assert 0.03 + h - 1e-9 <= fk_gripper(s.p)[2, 3] <= 0.03 + h + 1.01 * speed * 0.002
 
 
 def test_transfer_and_place_put_G_at_the_place_pose():
