@@ -14,21 +14,30 @@ shared machine):
     tracking_alternatives: PD alone, PD + gravity, InverseDynamicsController (with the
     rig's real-time factor, which includes the part's contact and the pneumatic gripper).
   * transfer_s: the typical bin-to-feeder transfer (above the bin after the depart, to
-    above the feeder) at the RX60's limits; transfer_excited_s with the default excitation
-    and the data-matrix condition numbers of both.
+    above the feeder) at the RX60's limits; transfer_excited_s with the cell's excitation
+    (``excitation.estimation_excitation``: 1.5 / 2.0 / 2.5 Hz fitted into the plain
+    transfer by the OTG), transfer_lengthening_pct, the amplitudes that fitted
+    (excitation_amplitude_rad) and the data-matrix condition numbers of both.
+  * primitive_durations_s: the typical pick-and-place cycle (home -> approach -> depart ->
+    transfer -> place -> retreat) run back to back through the OTG, each target sent as
+    soon as the previous one is reached (as the supervisor does), blended (the default
+    ``PrimitiveConfig``) and rest-to-rest (``blend=False``, primitive_durations_rest_s);
+    cycle_motion_s / cycle_motion_rest_s their sums; line_deviation_mm_max: the largest
+    distance of G (FK of the OTG samples) from the straight line of the blended approach,
+    place and the lifts (beyond a lift's top excluded: it is passed moving up).
 """
 
 import argparse
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from models.specs import LAYOUT, RX60
 from systems.motion.arm_control import ArmControlConfig
-from systems.motion.excitation import default_excitation
+from systems.motion.excitation import estimation_excitation
 from systems.motion.excitation_quality import data_matrix_condition
 from systems.motion.ik import solve_ik_gripper
 from systems.motion.kinematics import fk_gripper
@@ -79,6 +88,44 @@ def typical_cycle(cfg: MotionBenchmarkConfig | None = None,
             "place": down, "retreat": back}
 
 
+ORDER = ("approach_joint", "approach", "depart", "transfer", "place", "retreat")
+
+
+def run_chain(planner, q0, primitives):
+    """The primitives' targets back to back; (samples (n, 18), primitive name per sample)."""
+    s, rows, names, seq = OtgState.hold(q0), [], [], 0
+    for prim in primitives:
+        targets = prim.targets(seq)
+        seq += len(targets)
+        i = 0
+        while i < len(targets):
+            s = planner.step(s, targets[i])
+            if s.last_target_rejected:
+                raise RuntimeError(f"{prim.name}: target refused: {s.message}")
+            rows.append(np.r_[s.p, s.v, s.a])
+            names.append(prim.name)
+            if s.reached and s.seq_accepted == targets[i].seq:
+                i += 1
+    return np.array(rows), np.array(names)
+
+
+def line_deviation(cycle, H, names) -> float:
+    """Largest distance [m] of G from the straight lines of the cycle's line primitives."""
+    worst = 0.0
+    for name in ("approach", "depart", "place", "retreat"):
+        path = cycle[name].waypoints[-1].path
+        if path is None:  # rest-to-rest pieces
+            continue
+        p0, p1 = fk_gripper(path.q[0])[:3, 3], fk_gripper(path.q[-1])[:3, 3]
+        d = p1 - p0
+        for q in H[names == name, :6]:
+            p = fk_gripper(q)[:3, 3]
+            u = (p - p0) @ d / (d @ d)
+            if u <= 1.0:
+                worst = max(worst, float(np.linalg.norm(p - p0 - max(u, 0.0) * d)))
+    return worst
+
+
 def _run(planner, q0, targets):
     s, rows, i = OtgState.hold(q0), [], 0
     while True:
@@ -109,7 +156,7 @@ def bench_otg(cfg, limits, rng):
     otg = _TimedOtg(limits, q0=Q_HOME)
     ctx = otg.CreateDefaultContext()
     sim = Simulator(otg, ctx)
-    exc = default_excitation(limits.v_max, limits.a_max, limits.j_max)
+    exc = estimation_excitation()
     span = limits.q_upper - limits.q_lower
     t, seq = 0.0, 0
     while t < cfg.otg_sim_time:
@@ -196,15 +243,15 @@ def main(argv=None) -> dict:
     cycle = typical_cycle(cfg)
     q_start, q_end = cycle["depart"].q_end, cycle["transfer"].q_end
     plain = _run(planner, q_start, cycle["transfer"].targets(0))
-    exc = default_excitation(limits.v_max, limits.a_max, limits.j_max)
-    excited = _run(planner, q_start, [JointTarget.position(q_end, 0, excitation=exc)])
-    durations = {name: round(len(_run(planner, start, p.targets(0)))
-                             * planner.dt, 3)
-                 for name, p, start in (
-                     ("approach", cycle["approach"], cycle["approach_joint"].q_end),
-                     ("depart", cycle["depart"], cycle["approach"].q_end),
-                     ("place", cycle["place"], cycle["transfer"].q_end),
-                     ("retreat", cycle["retreat"], cycle["place"].q_end))}
+    exc = estimation_excitation()
+    excited_target = replace(cycle["transfer"].targets(0)[0], excitation=exc)
+    excited = _run(planner, q_start, [excited_target])
+    fitted = planner.excitation_of(np.r_[q_start, np.zeros(12)], excited_target)
+    H, names = run_chain(planner, Q_HOME, [cycle[k] for k in ORDER])
+    rest = typical_cycle(cfg, PrimitiveConfig(blend=False))
+    H_rest, names_rest = run_chain(planner, Q_HOME, [rest[k] for k in ORDER])
+    durations = {k: round(float(np.sum(names == k)) * planner.dt, 3) for k in ORDER}
+    durations_rest = {k: round(float(np.sum(names_rest == k)) * planner.dt, 3) for k in ORDER}
     med, p99, n_updates, cpu_med, cpu_p99 = bench_otg(cfg, limits, rng)
     rms, max_err, rtf = bench_tracking(cfg, q_start, q_end)
     tracking_alternatives = {}
@@ -229,13 +276,19 @@ def main(argv=None) -> dict:
         "tracking_alternatives": tracking_alternatives,
         "transfer_s": round(len(plain) * planner.dt, 3),
         "transfer_excited_s": round(len(excited) * planner.dt, 3),
-        "excitation_amplitude_rad": [round(a, 4) for a in exc.amplitude],
+        "transfer_lengthening_pct": round(100.0 * (len(excited) - len(plain)) / len(plain), 1),
+        "excitation_amplitude_rad": [round(a, 4) for a in fitted.amplitude],
+        "excitation_amplitude_max_rad": [round(a, 4) for a in exc.amplitude],
         "excitation_frequency_hz": list(exc.frequency),
         "cond_data_matrix_transfer": round(data_matrix_condition(
             plain[:, :6], plain[:, 6:12], plain[:, 12:]), 1),
         "cond_data_matrix_excited": round(data_matrix_condition(
             excited[:, :6], excited[:, 6:12], excited[:, 12:]), 1),
         "primitive_durations_s": durations,
+        "primitive_durations_rest_s": durations_rest,
+        "cycle_motion_s": round(len(H) * planner.dt, 3),
+        "cycle_motion_rest_s": round(len(H_rest) * planner.dt, 3),
+        "line_deviation_mm_max": round(1e3 * line_deviation(cycle, H, names), 5),
         "machine_note": "2 shared cores, timings provisional",
         "random_seed": cfg.random_seed,
     }

@@ -12,6 +12,7 @@ every speed and passes the knots without stopping.  The 1-D limits ``v_l``, ``a_
 
 from __future__ import annotations
 
+import bisect
 import hashlib
 from dataclasses import dataclass
 
@@ -74,6 +75,7 @@ class JointPath:
                                                      self.speed_start, self.speed_end])):
             h.update(np.ascontiguousarray(x).tobytes())
         object.__setattr__(self, "key", h.digest())
+        object.__setattr__(self, "_knots", [float(x) for x in self.l])
 
     def __deepcopy__(self, memo):
         return self
@@ -102,9 +104,20 @@ class JointPath:
         return out[0] if scalar else out
 
     def state(self, s: float, sd: float, sdd: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Joint p, v, a at arc length s moving with l' = sd, l'' = sdd."""
-        d1, d2 = self.eval(s, 1), self.eval(s, 2)
-        return self.eval(s), d1 * sd, d2 * sd * sd + d1 * sdd
+        """Joint p, v, a at arc length s moving with l' = sd, l'' = sdd (the OTG's per-cycle
+        sample: scalar code, about 10x faster than three ``eval`` calls)."""
+        m = self.l.size
+        i = min(max(bisect.bisect_right(self._knots, s) - 1, 0), m - 2)
+        h = self._knots[i + 1] - self._knots[i]
+        u = (s - self._knots[i]) / h
+        u2, u3 = u * u, u * u * u
+        q0, q1, m0, m1 = self.q[i], self.q[i + 1], h * self.dq[i], h * self.dq[i + 1]
+        p = ((2 * u3 - 3 * u2 + 1) * q0 + (u3 - 2 * u2 + u) * m0 + (3 * u2 - 2 * u3) * q1
+             + (u3 - u2) * m1)
+        d1 = ((6 * u2 - 6 * u) * q0 + (3 * u2 - 4 * u + 1) * m0 + (6 * u - 6 * u2) * q1
+              + (3 * u2 - 2 * u) * m1) / h
+        d2 = ((12 * u - 6) * q0 + (6 * u - 4) * m0 + (6 - 12 * u) * q1 + (6 * u - 2) * m1) / (h * h)
+        return p, d1 * sd, d2 * (sd * sd) + d1 * sdd
 
     def project(self, p: np.ndarray, iterations: int = 8) -> float:
         """The arc length of the point of the path nearest to the joint position p."""
