@@ -32,7 +32,11 @@ class OtgController(LeafSystem):
 
     ``target`` (AbstractValue of ``JointTarget``, optional): a new ``seq`` is validated and,
     if accepted, planned from the current sample in the same cycle, so the next sample
-    follows it.  Refused targets leave the motion unchanged; ``status`` says why.
+    follows it.  Refused targets leave the motion unchanged; ``status`` says why.  A target
+    with a ``path`` (``JointTarget.along``) moves along that joint path (a Cartesian straight
+    line of G) to its end; a position target with a non-zero velocity is passed through
+    with it (reached when passed) and braked to rest if no new target follows within
+    ``OtgPlanner.pass_through_grace``.
     ``q_desired``, ``v_desired``, ``a_desired`` (6 each, rad, rad/s, rad/s^2) and
     ``state_desired`` (12: q, v, for the plant's PD actuators) are the sample to be reached
     at the end of the current cycle.  ``target_reached`` (1: 1.0 when the latest target on

@@ -35,9 +35,10 @@ def test_scene_benchmark_rejects_bad_settings(kwargs):
         run(n_parts=1, **kwargs)
 
 
-def test_excited_transfer_is_longer_than_the_plain_one():
-    got = transfer_lengthening()
-    assert got["transfer_excited_s"] > got["transfer_s"] > 0
+def test_excited_transfer_is_no_shorter_than_the_plain_one():
+    got = transfer_lengthening()  # the excitation is fitted into it: 0 % where it fits
+    assert got["transfer_excited_s"] >= got["transfer_s"] > 0
+    assert got["transfer_lengthening_pct"] <= 10.0
     expected = 100 * (got["transfer_excited_s"] - got["transfer_s"]) / got["transfer_s"]
     assert got["transfer_lengthening_pct"] == pytest.approx(expected, abs=0.06)
 
