@@ -73,6 +73,7 @@ class JointTarget:
     straight: bool = False  # straight line in joint space (ruckig phase synchronisation)
     a: np.ndarray | None = None  # (6,) target acceleration [rad/s^2] (None: zero)
     path: JointPath | None = None  # follow this joint path to its end (q, v, a: its end)
+    limit_scale: float = 1.0  # plan with this share of v, a, j (e.g. a part held by friction)
 
     def __post_init__(self):  # private read-only copies: safe to share between contexts
         if self.a is None:
@@ -90,9 +91,10 @@ class JointTarget:
 
     @staticmethod
     def position(q, seq: int, v=None, excitation: ExcitationParams | None = None,
-                 straight: bool = False, a=None):
+                 straight: bool = False, a=None, limit_scale: float = 1.0):
         v = np.zeros(N) if v is None else v
-        return JointTarget(TargetMode.POSITION, q, v, seq, excitation, straight, a)
+        return JointTarget(TargetMode.POSITION, q, v, seq, excitation, straight, a, None,
+                           limit_scale)
 
     @staticmethod
     def along(path: JointPath, seq: int):
@@ -179,6 +181,8 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
     for name, x in (("q", target.q), ("v", target.v), ("a", target.a)):
         if np.shape(x) != (N,) or not np.all(np.isfinite(x)):
             return f"target {name} must be {N} finite floats"
+    if not (isinstance(target.limit_scale, float | int) and 0.0 < target.limit_scale <= 1.0):
+        return f"target limit_scale must be in (0, 1], got {target.limit_scale!r}"
     bad = np.nonzero(np.abs(target.a) > limits.a_max + tol)[0]
     if bad.size:
         j = bad[0]
@@ -287,7 +291,7 @@ class OtgPlanner:
         return self._plan(origin, target)[2]
 
     def _calc(self, origin, target, exc=None, minimum_duration=None, share=None):
-        v, a, j = self._hand_limits(exc)
+        v, a, j = (x * target.limit_scale for x in self._hand_limits(exc))
         if share is not None:  # the hand joints planned with share x their limits
             v[_HAND] *= share
             a[_HAND] *= share
@@ -332,6 +336,7 @@ class OtgPlanner:
                 inp.target_position = [target.q[j]]
                 inp.target_velocity = [target.v[j]]
                 inp.target_acceleration = [target.a[j]]
+                r = r * target.limit_scale
                 inp.max_velocity = [r * lim.v_max[j]]
                 inp.max_acceleration = [r * lim.a_max[j]]
                 inp.max_jerk = [r * lim.j_max[j]]
@@ -342,8 +347,9 @@ class OtgPlanner:
                     ok = False
                 return traj.duration if ok else np.inf
             # the target's own velocity and acceleration must fit into the share
-            lo = min(1.0, max(0.05, abs(target.v[j]) / lim.v_max[j] * 1.001,
-                              abs(target.a[j]) / lim.a_max[j] * 1.001))
+            sc = target.limit_scale
+            lo = min(1.0, max(0.05, abs(target.v[j]) / (sc * lim.v_max[j]) * 1.001,
+                              abs(target.a[j]) / (sc * lim.a_max[j]) * 1.001))
             hi = 1.0
             if duration(lo) <= T:
                 share[i] = lo
@@ -399,7 +405,8 @@ class OtgPlanner:
         exc = target.excitation
         key = (origin.tobytes() + target.q.tobytes() + target.v.tobytes() + target.a.tobytes()
                + target.mode.value.encode() + repr(exc).encode() + bytes([target.straight])
-               + (target.path.key if target.path is not None else b""))
+               + (target.path.key if target.path is not None else b"")
+               + repr(float(target.limit_scale)).encode())
         hit = self._cache.get(key)
         if hit is not None:
             self._cache.move_to_end(key)

@@ -67,6 +67,11 @@ class PrimitiveConfig:
     depart_speed: float = 0.5  # G's speed up at the top of the depart [m/s]
     retreat_speed: float = 0.5  # G's speed up at the top of the retreat [m/s]
     path_knot_spacing: float = 0.01  # IK knots of a blended line's joint path [m]
+    # (assumed) share of the RX60's v, a, j for the transfer of a part held by friction.
+    # Measured on the slow full known cycle (4 rods, seed 0): at 1.0 no rod was seated in
+    # 3 attempts (2 slipped off the inner grasp in the transfer, the first also on main;
+    # 1 misplaced 4.8 mm), at 0.7 and 0.5 the 2nd attempt was seated (0.6 / 2.0 mm).
+    transfer_limit_scale: float = 0.7
 
     def __post_init__(self):
         self.validate()
@@ -81,6 +86,8 @@ class PrimitiveConfig:
         for name in ("pregrasp_speed", "preplace_speed", "depart_speed", "retreat_speed"):
             if not getattr(self, name) >= 0:
                 raise PrimitiveConfigError(f"primitive {name} [m/s] must be >= 0")
+        if not 0.0 < self.transfer_limit_scale <= 1.0:
+            raise PrimitiveConfigError("primitive transfer_limit_scale [-] must be in (0, 1]")
         if not self.path_knot_spacing > 0:
             raise PrimitiveConfigError("primitive path_knot_spacing [m] must be > 0")
         if not 0.0 < self.blend_share <= 1.0:
@@ -103,6 +110,7 @@ class Primitive:
     gripper: GripperCommand = GripperCommand.NONE
     excitation: ExcitationParams | None = None
     straight: bool = False  # Cartesian straight line: pieces are straight joint moves
+    limit_scale: float = 1.0  # the OTG plans the joint moves with this share of the limits
 
     @property
     def q_end(self) -> np.ndarray | None:
@@ -111,7 +119,8 @@ class Primitive:
     def targets(self, seq0: int) -> list[JointTarget]:
         """OTG targets, sequence numbers seq0, seq0 + 1, ..."""
         return [JointTarget.along(w.path, seq0 + i) if w.path is not None else
-                JointTarget.position(w.q, seq0 + i, w.v, self.excitation, self.straight, w.a)
+                JointTarget.position(w.q, seq0 + i, w.v, self.excitation, self.straight, w.a,
+                                     self.limit_scale)
                 for i, w in enumerate(self.waypoints)]
 
 
@@ -329,7 +338,8 @@ def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,
     v_pre, a_pre = line_start_velocity(X_pre, X_WG_place, q_pre, cfg.preplace_speed, cfg,
                                        "place")
     name = "transfer_excited" if excitation is not None else "transfer"
-    return Primitive(name, [Waypoint(q_pre, v_pre, X_pre, a_pre)], excitation=excitation)
+    return Primitive(name, [Waypoint(q_pre, v_pre, X_pre, a_pre)], excitation=excitation,
+                     limit_scale=cfg.transfer_limit_scale)
 
 
 def place(X_WG_place: np.ndarray, q_now: np.ndarray,

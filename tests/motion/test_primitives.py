@@ -141,3 +141,24 @@ def test_advance_waits_for_the_matching_seq():
     while not s.reached:
         s = planner.step(s, targets[0])
     assert advance(targets, 0, s) == 1 and advance(targets, 1, s) == 1
+
+
+def test_transfer_limit_scale_slows_the_transfer_within_the_scaled_limits():
+    X_place = gripper_pose(FEEDER + [0, 0, 0.02], LAYOUT.feeder_yaw)
+    q0 = solve_ik_gripper(gripper_pose((BIN_X, BIN_Y, 0.15), 0.0), Q_HOME).q
+    runs = {}
+    for scale in (1.0, 0.7):
+        tr = transfer(X_place, q0, cfg=PrimitiveConfig(transfer_limit_scale=scale))
+        assert all(t.limit_scale == scale for t in tr.targets(0))
+        planner, s, rows = OtgPlanner(L), OtgState.hold(q0), []
+        target = tr.targets(0)[0]
+        while not (s.reached and s.seq_accepted == target.seq):
+            s = planner.step(s, target)
+            rows.append(np.r_[s.v, s.a])
+        runs[scale] = np.array(rows)
+    V = runs[0.7]
+    assert np.all(np.abs(V[:, :6]) <= 0.7 * L.v_max * (1 + 1e-6))
+    assert np.all(np.abs(V[:, 6:]) <= 0.7 * L.a_max * (1 + 1e-6))
+    assert len(runs[1.0]) < len(runs[0.7]) < len(runs[1.0]) / 0.7 * 1.05
+    with pytest.raises(PrimitiveConfigError, match="transfer_limit_scale"):
+        PrimitiveConfig(transfer_limit_scale=0.0)
