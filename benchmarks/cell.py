@@ -17,7 +17,8 @@ a shared machine):
   * ``transfer_lengthening_pct``: how much longer the excited transfer (estimation
     trajectory with the cell's excitation, ``diagrams.station.cell_excitation``, fitted
     into the plain transfer by the OTG) is than the plain one, on the typical
-    bin-to-feeder transfer of ``benchmarks.motion`` (the OTG at the RX60's limits), with
+    bin-to-feeder transfer of ``benchmarks.motion`` (the OTG at 0.7 of the RX60's limits,
+    ``PrimitiveConfig.transfer_limit_scale``), with
     the amplitudes that fitted.  The cell's measured transfer phases are reported per mode
     beside it (known and unknown mode go to different places, so they are not a
     like-for-like pair), and the median duration of every phase (``phase_s_median``).

@@ -14,7 +14,8 @@ shared machine):
     tracking_alternatives: PD alone, PD + gravity, InverseDynamicsController (with the
     rig's real-time factor, which includes the part's contact and the pneumatic gripper).
   * transfer_s: the typical bin-to-feeder transfer (above the bin after the depart, to
-    above the feeder) at the RX60's limits; transfer_excited_s with the cell's excitation
+    above the feeder) at ``PrimitiveConfig.transfer_limit_scale`` (0.7) of the RX60's limits;
+    transfer_excited_s with the cell's excitation
     (``excitation.estimation_excitation``: 1.5 / 2.0 / 2.5 Hz fitted into the plain
     transfer by the OTG), transfer_lengthening_pct, the amplitudes that fitted
     (excitation_amplitude_rad) and the data-matrix condition numbers of both.
