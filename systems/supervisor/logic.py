@@ -145,10 +145,13 @@ class CycleLogic:
         return replace(s, phases=phases, queue=tuple(steps), active=None)
 
     def _fail(self, s: SupervisorState, t: float, cause: str, q: np.ndarray) -> SupervisorState:
+        # stop where the arm is first (a blended line would carry it on down), then release
+        seq = s.seq + 1
+        stop = Step(Phase.ABORT, target=JointTarget.velocity(np.zeros(6), seq))
         release = Step(Phase.ABORT, gripper_close=self.cfg.grasp == "inner")
         X_WG = fk_gripper(q)
-        steps = [release]
-        seq = s.seq
+        steps = [stop, release]
+        s = replace(s, seq=seq)
         try:
             up, seq = self._targets(s, prim.retreat(X_WG, q, self.pcfg_lift), Phase.ABORT)
             steps += up
@@ -235,8 +238,9 @@ class CycleLogic:
             cycle = replace(s.cycle, failure=f"unreachable pose: {error}")
             s = replace(s, cycle=cycle, consecutive_failures=s.consecutive_failures + 1)
             return self._close_cycle(s, t, Phase.WAIT_PLAN)
+        # the jaws take their approach shape while the arm moves to the pre-grasp pose
         preshape = [] if s.gripper_close == (self.cfg.grasp == "inner") else [
-            Step(Phase.APPROACH, gripper_close=self.cfg.grasp == "inner")]
+            Step(Phase.APPROACH, gripper_close=self.cfg.grasp == "inner", wait=False)]
         steps1, seq = self._targets(s, pre, Phase.APPROACH)
         s2 = replace(s, seq=seq)
         steps2, _ = self._targets(s2, down, Phase.APPROACH)
@@ -449,5 +453,6 @@ class CycleLogic:
             s = replace(s, active=nxt, active_t0=inp.t, queue=rest)
             if nxt.target is not None:
                 return replace(s, target=nxt.target, seq=max(s.seq, nxt.target.seq))
-            return replace(s, gripper_close=bool(nxt.gripper_close))
+            s = replace(s, gripper_close=bool(nxt.gripper_close))
+            return s if nxt.wait else replace(s, active=None)
         return self._on_queue_empty(replace(s, active=None), inp)

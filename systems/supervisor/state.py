@@ -126,6 +126,7 @@ class Step:
     phase: Phase
     target: JointTarget | None = None  # wait for the OTG to reach it
     gripper_close: bool | None = None  # set the valve and wait for the jaws to settle
+    wait: bool = True  # False: set the valve and go on (the jaws move during what follows)
 
 
 @dataclass(frozen=True)
