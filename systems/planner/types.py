@@ -236,6 +236,12 @@ class PlanResult:
     debug: PlanDebug | None = None
     request_seq: int = 0  # LeafSystem: the request this result answers
 
+    def __deepcopy__(self, memo):
+        """A result is never changed once it is latched (the LeafSystem replaces it whole),
+        so Drake's state copies (one per 2 ms update step) share it instead of copying C,
+        the hypotheses and the poses."""
+        return self
+
     @property
     def best(self) -> GraspPose | None:
         return self.poses[0] if self.poses else None
@@ -259,6 +265,9 @@ class BestPose:
     evaluation_s: float  # hypothesis evaluation [s]
     message: str = ""
     cpu_s: float = 0.0  # CPU time of the planning thread [s]
+
+    def __deepcopy__(self, memo):  # immutable (frozen, its pose frozen): copies share it
+        return self
 
     @staticmethod
     def from_result(result: PlanResult) -> BestPose:
