@@ -23,6 +23,7 @@ import cv2
 import numpy as np
 from pydrake.math import RigidTransform
 
+from models.bins import bin_interior_bounds
 from models.specs import GRIPPER
 from systems.planner import CameraIntrinsics, GraspMode, PlannerParams, plan
 from systems.planner.figures import figure2, figure3
@@ -103,13 +104,16 @@ def main(argv: list[str] | None = None) -> int:
     elif "X_WC" in camera:
         X_WC = _matrix(camera["X_WC"])
     roi = tuple(args.roi) if args.roi else None
+    container = None  # the bin walls' check: with --bin-roi
     if args.bin_roi:
         if X_WC is None:
             ap.error("--bin-roi needs a camera pose")
         roi = bin_roi(X_WC, intrinsics)
+        lo, hi = bin_interior_bounds()
+        container = (tuple(lo), tuple(hi))
     mode = GraspMode.INNER if args.inner else GraspMode.OUTER
     params = PlannerParams(mode=mode, roi=roi, max_poses=args.max_poses, line_fit=args.line_fit,
-                           random_seed=args.seed, keep_debug=True)
+                           random_seed=args.seed, keep_debug=True, container=container)
     result = plan(depth, intrinsics, X_WC, GRIPPER, params)
 
     args.out.mkdir(parents=True, exist_ok=True)

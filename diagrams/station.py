@@ -30,6 +30,7 @@ from diagrams.kinect import KinectChain, KinectConfig, add_kinect
 from diagrams.pile import Pile, PileConfig, generate_pile, part_body
 from diagrams.robot_plant import RobotModel
 from diagrams.sleep import PartSleeper, SleepConfig
+from models.bins import bin_interior_bounds
 from models.specs import GRIPPER
 from systems.faults import FaultConfig
 from systems.faults.insert import insert_faults
@@ -181,6 +182,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     params = PlannerParams(mode=GraspMode.INNER if inner else GraspMode.OUTER,
                            epsilon_p=GRIPPER.epsilon_p_inner if inner else GRIPPER.epsilon_p,
                            roi=bin_roi(kinect.X_WC_value, intrinsics),
+                           container=tuple(tuple(c) for c in bin_interior_bounds()),
                            random_seed=options.random_seed)
     if options.planner == "antipodal":
         from systems.planner.antipodal_system import AntipodalParams, AntipodalPlanner

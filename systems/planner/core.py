@@ -29,7 +29,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
 
 from models.specs import GRIPPER, GripperSpec
-from systems.planner.evaluate import Scene, evaluate
+from systems.planner.evaluate import Container, Scene, evaluate
 from systems.planner.kernel import kernel_radii, make_kernel
 from systems.planner.types import (
     CameraIntrinsics,
@@ -94,6 +94,9 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     u0, v0, u1, v1 = _roi_bounds(params, w, h)
     if u1 <= u0 or v1 <= v0:
         return PlanResult(PlanStatus.INVALID_INPUT, message="roi lies outside the image")
+    if params.container is not None and X_WC is None:
+        return PlanResult(PlanStatus.INVALID_INPUT, message=(
+            "params.container (the bin interior in W) needs the camera pose X_WC"))
     radii = kernel_radii(gripper, params.mode)
     roi_raw = D[v0:v1:2, u0:u1:2]  # every 2nd pixel: only bounds the working crop
     roi_raw = roi_raw[(roi_raw > 0) & (roi_raw < _INF)]  # finite and > 0 (NaN compares false)
@@ -106,8 +109,10 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     growth = max(z_hi / z_lo - 1.0, 0.0)
     off_u = max(abs(u0 - intrinsics.cx), abs(u1 - intrinsics.cx))
     off_v = max(abs(v0 - intrinsics.cy), abs(v1 - intrinsics.cy))
-    margin_u = math.ceil(radii.support * intrinsics.fx / z_lo + off_u * growth) + 2
-    margin_v = math.ceil(radii.support * intrinsics.fy / z_lo + off_v * growth) + 2
+    # Twice the support: the grasp centre may move by up to a window half-width from its
+    # hypothesis, and the palm's footprint reaches the support radius beyond it.
+    margin_u = math.ceil(2.0 * radii.support * intrinsics.fx / z_lo + off_u * growth) + 2
+    margin_v = math.ceil(2.0 * radii.support * intrinsics.fy / z_lo + off_v * growth) + 2
     wu0, wv0 = max(u0 - margin_u, 0), max(v0 - margin_v, 0)
     wu1, wv1 = min(u1 + margin_u, w), min(v1 + margin_v, h)
     Dw = D[wv0:wv1, wu0:wu1]
@@ -120,6 +125,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     filled = np.full(Dw.shape, z_far, np.float32)
     cv2.copyTo(Dw, valid_u8, filled)
     filled = cv2.medianBlur(filled, 3)  # removes single-pixel spikes before M_d and C
+    z_near = float(cv2.minMaxLoc(filled, valid_u8)[0])  # nearest valid surface of the crop
     ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
     M_d = float(cv2.minMaxLoc(filled[rv0:rv1, ru0:ru1],
                               np.ascontiguousarray(valid_u8[rv0:rv1, ru0:ru1]))[0])  # global min
@@ -164,7 +170,11 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     rows, cols = rows[order], cols[order]
     t_corr, c_corr = time.perf_counter(), time.thread_time()
 
-    scene = Scene(filled, valid, crop, gripper, params, radii, M_d, z_far)
+    container = None
+    if params.container is not None:
+        container = Container(X_WC.rotation().matrix(), X_WC.translation().copy(),
+                              np.asarray(params.container[0]), np.asarray(params.container[1]))
+    scene = Scene(filled, valid, crop, gripper, params, radii, M_d, z_far, z_near, container)
     rng = np.random.default_rng(params.random_seed)
     debug = None
     if params.keep_debug:

@@ -5,6 +5,14 @@ the hypothesis is back-projected with its own depth, (X, Y) = ((u - cx) Z / fx,
 (v - cy) Z / fy), and expressed in the gripper frame at angle phi.  Because the gripper
 approaches along C_z, a pixel lies under a footprint if its (X, Y) does, whatever its depth
 (no perspective error for off-axis hypotheses).  Invalid pixels are ignored (not surfaces).
+
+The palm check covers the whole rotated palm footprint at the final grasp centre (its own
+window of the working crop, which reaches beyond the hypothesis' evaluation window), and a
+palm footprint with too few valid pixels is rejected (NO_DATA) rather than trusted.  With a
+known container (``params.container``) the palm's and the jaws' rectangles are also
+checked exactly against its interior: the bin's rim is a thin, partly invalid line in the
+depth image and its inner faces are seen at a grazing angle, so the depth check alone can
+miss the walls.
 """
 
 from __future__ import annotations
@@ -27,6 +35,37 @@ from systems.planner.types import (
 )
 
 
+@dataclass(frozen=True)
+class Container:
+    """A container's interior (axis-aligned box [lo, hi] in W) seen from the camera: points of
+    the gripper may go below its wall tops (hi[2]) only inside the interior."""
+
+    R_WC: np.ndarray  # (3, 3)
+    p_WC: np.ndarray  # (3,)
+    lo: np.ndarray  # (3,) interior's low corner in W [m]
+    hi: np.ndarray  # (3,) interior's high corner in W, hi[2] = wall tops [m]
+
+    def max_travel(self, xy_C: np.ndarray, z0: float, d_cap: float, clearance: float) -> float:
+        """Largest travel d [m] such that the gripper points at camera (x, y) = ``xy_C``
+        (N, 2) and depth z0 + d stay inside the interior or ``clearance`` above the wall
+        tops; +inf if none is outside (tested at d = 0 and d = ``d_cap``)."""
+        R, p = self.R_WC, self.p_WC
+        base = xy_C @ R[:, :2].T + (R[:, 2] * z0 + p)  # (N, 3) at d = 0
+        slope = R[:, 2]  # d p_W / d d
+
+        def outside(points):
+            return (np.any(points[:, :2] < self.lo[:2], axis=1)
+                    | np.any(points[:, :2] > self.hi[:2], axis=1))
+
+        out = outside(base) | outside(base + slope * d_cap)
+        if not out.any():
+            return math.inf
+        z_top = self.hi[2] + clearance
+        if slope[2] >= 0.0:  # travelling does not lower the gripper (camera not looking down)
+            return math.inf if float(base[out, 2].min()) >= z_top else -math.inf
+        return float((base[out, 2] - z_top).min()) / -float(slope[2])
+
+
 @dataclass
 class Scene:
     """Per-frame data shared by all hypotheses."""
@@ -39,6 +78,8 @@ class Scene:
     radii: KernelRadii
     M_d: float  # global minimum depth [m]
     z_far: float  # maximum valid depth [m]
+    z_near: float = 0.0  # minimum valid depth of the working crop [m] (0: use M_d)
+    container: Container | None = None
 
 
 @dataclass
@@ -135,6 +176,43 @@ def _footprint_min(depth: np.ndarray, valid: np.ndarray, footprint: np.ndarray,
     if np.count_nonzero(inside) < max(1, min_fraction * n):
         return None
     return float(depth[inside].min())
+
+
+def _rectangle(half_x: float, half_y: float, offset_x: float = 0.0) -> np.ndarray:
+    """Corners (4, 2) of the rectangle |x - offset_x| <= half_x, |y| <= half_y [m]."""
+    return np.array([[offset_x - half_x, -half_y], [offset_x + half_x, -half_y],
+                     [offset_x + half_x, half_y], [offset_x - half_x, half_y]])
+
+
+def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_lim: float):
+    """(minimum valid depth under the palm footprint or None, valid fraction) over the whole
+    rotated palm rectangle centred at camera (xc, yc) [m]: every crop pixel that can lie
+    under it at a depth up to ``z_lim`` is tested with its own depth."""
+    g, intr = scene.gripper, scene.intrinsics
+    hx, hy = g.palm_size[0] / 2.0, g.palm_size[1] / 2.0
+    corners = _rectangle(hx, hy)
+    cx_m = xc + cphi * corners[:, 0] - sphi * corners[:, 1]
+    cy_m = yc + sphi * corners[:, 0] + cphi * corners[:, 1]
+    z_near = scene.z_near if scene.z_near > 0 else scene.M_d
+    inv = np.array([1.0 / z_near, 1.0 / max(z_lim, z_near)])
+    us = np.outer(cx_m, inv).ravel() * intr.fx + intr.cx
+    vs = np.outer(cy_m, inv).ravel() * intr.fy + intr.cy
+    h_img, w_img = scene.depth.shape
+    u0, u1 = max(math.floor(us.min()), 0), min(math.ceil(us.max()) + 1, w_img)
+    v0, v1 = max(math.floor(vs.min()), 0), min(math.ceil(vs.max()) + 1, h_img)
+    if u1 <= u0 or v1 <= v0:
+        return None, 0.0
+    D = scene.depth[v0:v1, u0:u1]
+    valid = scene.valid[v0:v1, u0:u1]
+    dX = (np.arange(u0, u1, dtype=np.float32)[None, :] - intr.cx) * D / intr.fx - xc
+    dY = (np.arange(v0, v1, dtype=np.float32)[:, None] - intr.cy) * D / intr.fy - yc
+    palm = (np.abs(cphi * dX + sphi * dY) <= hx) & (np.abs(-sphi * dX + cphi * dY) <= hy)
+    n = np.count_nonzero(palm)
+    palm &= valid
+    n_valid = np.count_nonzero(palm)
+    if n == 0 or n_valid == 0:
+        return None, 0.0
+    return float(D[palm].min()), n_valid / n
 
 
 def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
@@ -314,14 +392,31 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         return Evaluation(patch=patch_dbg, verdict=Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
     d = min(d, d_a)
 
-    # Palm: its bottom is jaw_z above the tips; keep palm_clearance above every obstacle.
-    palm = valid & (np.abs(xg) <= g.palm_size[0] / 2.0) & (np.abs(yg) <= g.palm_size[1] / 2.0)
-    if palm.any():
-        d_palm = float(D[palm].min()) - p.palm_clearance - z_ref + jaw_z
-        if d_palm < d:
-            if d_palm <= p.epsilon_p:
-                return Evaluation(patch=patch_dbg, verdict=Verdict.PALM_COLLISION, phi=phi, d_a=d_a)
-            d = d_palm
+    # Palm: its bottom is jaw_z above the tips; keep palm_clearance above every obstacle
+    # under its whole footprint (which may reach beyond this hypothesis' window).
+    palm_min, palm_valid = _palm_min(scene, xc, yc, cphi, sphi,
+                                     z_ref + d - jaw_z + p.palm_clearance)
+    if palm_min is None or palm_valid < p.min_valid_fraction:
+        return Evaluation(patch=patch_dbg, verdict=Verdict.NO_DATA, phi=phi, d_a=d_a)
+    d_palm = palm_min - p.palm_clearance - z_ref + jaw_z
+    if d_palm < d:
+        if d_palm <= p.epsilon_p:
+            return Evaluation(patch=patch_dbg, verdict=Verdict.PALM_COLLISION, phi=phi, d_a=d_a)
+        d = d_palm
+    if scene.container is not None:  # the bin's walls: palm and jaw rectangles, exactly
+        open_half = (g.opening_max if outer else g.opening_min) / 2.0 + jaw_x / 2.0
+        rects = [(_rectangle(g.palm_size[0] / 2.0, g.palm_size[1] / 2.0), -jaw_z),
+                 (np.vstack([_rectangle(jaw_x / 2.0, g.jaw_size[1] / 2.0, open_half),
+                             _rectangle(jaw_x / 2.0, g.jaw_size[1] / 2.0, -open_half)]), 0.0)]
+        for corners, dz in rects:
+            xy = np.column_stack([xc + cphi * corners[:, 0] - sphi * corners[:, 1],
+                                  yc + sphi * corners[:, 0] + cphi * corners[:, 1]])
+            d_wall = scene.container.max_travel(xy, z_ref + dz, d, p.palm_clearance)
+            if d_wall < d:
+                if d_wall <= p.epsilon_p:
+                    return Evaluation(patch=patch_dbg, verdict=Verdict.WALL_COLLISION,
+                                      phi=phi, d_a=d_a)
+                d = d_wall
     u_ref = xc * intr.fx / z_ref + intr.cx
     v_ref = yc * intr.fy / z_ref + intr.cy
     return Evaluation(patch=patch_dbg, verdict=Verdict.ACCEPTED, phi=phi, d_a=d_a,

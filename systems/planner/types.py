@@ -61,6 +61,8 @@ class Verdict(enum.Enum):
     PALM_COLLISION = "palm_collision"  # palm footprint hits something at every depth > eps
     OUTSIDE_ROI = "outside_roi"  # the refined grasp centre left the region of interest
     OPEN_HOLE = "open_hole"  # inner grasp: the low region is not enclosed by a wall (a gap)
+    WALL_COLLISION = "wall_collision"  # palm or jaws would go below the container's wall tops
+    # outside its interior at every depth > eps (params.container)
 
 
 @dataclass(frozen=True)
@@ -124,6 +126,12 @@ class PlannerParams:
     edge_jump: float = 0.008  # (assumed) depth jump between pixels that separates parts [m]
     min_valid_fraction: float = 0.3  # (assumed) valid pixels needed in a footprint [-]
     roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
+    # The container's interior, an axis-aligned box (lo_W, hi_W) in the world frame [m] (e.g.
+    # models.bins.bin_interior_bounds()), hi_W[2] = its wall tops; needs the camera pose.
+    # The palm and the jaws may go below the wall tops only inside the interior: their
+    # rectangles are checked against it exactly (the depth image shows a thin, partly
+    # invalid rim and steep inner faces, which the palm's depth check cannot be trusted on).
+    container: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
     keep_debug: bool = False  # keep C, kernel and patches in the result
     random_seed: int = 0  # seeds RANSAC
 
@@ -155,6 +163,20 @@ class PlannerParams:
             if roi[2] <= roi[0] or roi[3] <= roi[1]:
                 raise PlannerInputError(f"roi must have u1 > u0 and v1 > v0, got {roi!r}")
             self.roi = tuple(int(x) for x in roi)
+        if self.container is not None:
+            try:
+                lo, hi = (np.asarray(c, dtype=float) for c in self.container)
+            except (TypeError, ValueError) as error:
+                raise PlannerInputError(f"container must be two 3-vectors (lo_W, hi_W) [m], "
+                                        f"got {self.container!r}") from error
+            if lo.shape != (3,) or hi.shape != (3,) or not (np.all(np.isfinite(lo))
+                                                           and np.all(np.isfinite(hi))):
+                raise PlannerInputError(f"container must be two finite 3-vectors (lo_W, hi_W) "
+                                        f"[m], got {self.container!r}")
+            if np.any(hi <= lo):
+                raise PlannerInputError(f"container needs hi_W > lo_W on every axis [m], "
+                                        f"got lo={lo.tolist()}, hi={hi.tolist()}")
+            self.container = (tuple(lo.tolist()), tuple(hi.tolist()))
 
 
 @dataclass(frozen=True)
