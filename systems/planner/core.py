@@ -76,7 +76,7 @@ def _pose(ev, intrinsics, X_WC, score) -> GraspPose:
         X_WG_grasp = X_WG @ RigidTransform([0.0, 0.0, ev.approach_depth])
     return GraspPose(u=ev.u, v=ev.v, phi=ev.phi, z=float(ev.p_CG[2]), d_a=ev.d_a,
                      approach_depth=ev.approach_depth, score=score, width=ev.width,
-                     p_CG=ev.p_CG, X_WG=X_WG, X_WG_grasp=X_WG_grasp)
+                     p_CG=ev.p_CG, X_WG=X_WG, X_WG_grasp=X_WG_grasp, clearance=ev.clearance)
 
 
 def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None,
@@ -126,6 +126,17 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     cv2.copyTo(Dw, valid_u8, filled)
     filled = cv2.medianBlur(filled, 3)  # removes single-pixel spikes before M_d and C
     z_near = float(cv2.minMaxLoc(filled, valid_u8)[0])  # nearest valid surface of the crop
+    if params.mode is GraspMode.INNER:
+        # Inner grasps: an invalid pixel takes the nearest surface within _FILL_PX px (an
+        # unknown pixel in a bore's ring is wall, not hole).  Otherwise a shadowed or
+        # invalid rim point opens the basin (the bore is not proposed, or is rejected as an
+        # open hole) and the jaws' footprints ignore what may be wall.
+        box = _rect(2 * _FILL_PX + 1)
+        near = cv2.erode(filled, box)
+        known = cv2.dilate(valid_u8, box).view(bool)
+        filled = np.where(valid, filled, np.where(known, near, filled)).astype(np.float32)
+        valid = known
+        valid_u8 = valid.view(np.uint8)
     ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
     M_d = float(cv2.minMaxLoc(filled[rv0:rv1, ru0:ru1],
                               np.ascontiguousarray(valid_u8[rv0:rv1, ru0:ru1]))[0])  # global min
@@ -221,6 +232,12 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
 
 
 _SCALE_BIN = 0.01  # relative bin of M_d for the kernel cache
+_FILL_PX = 3  # (assumed) inner grasps: invalid pixels within this many px of data are filled
+
+
+@functools.lru_cache(maxsize=4)
+def _rect(size: int) -> np.ndarray:
+    return cv2.getStructuringElement(cv2.MORPH_RECT, (size, size))
 _INF = np.float32(np.inf)
 
 

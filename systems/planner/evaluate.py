@@ -93,6 +93,7 @@ class Evaluation:
     u: float = float("nan")  # refined centre [px]
     v: float = float("nan")
     patch: PatchDebug | None = None
+    clearance: float = float("nan")  # inner grasps: closed jaws to the hole's wall [m]
 
 
 def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
@@ -114,6 +115,18 @@ def _component_and_box(mask: np.ndarray, r: int, c: int):
     img = mask.astype(np.uint8)
     _, _, _, box = cv2.floodFill(img, None, (c, r), 2, 0, 0, 8)
     return img == 2, box
+
+
+def _inscribed_centre(mask: np.ndarray) -> tuple[float, float]:
+    """(column, row) of the centre of the largest circle inscribed in ``mask`` [px]: the
+    centroid of the pixels whose Euclidean distance to the nearest pixel outside lies within
+    30 % (at least 1 px) of its maximum R (for a round hole a disc of radius 0.3 R about the
+    centre, so the centroid is sub-pixel accurate; for any hole it stays near the point
+    farthest from its walls)."""
+    dist = cv2.distanceTransform(mask.view(np.uint8), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    top = float(dist.max())
+    rows, cols = np.nonzero(dist >= top - max(1.0, 0.3 * top))
+    return float(cols.mean()), float(rows.mean())
 
 
 def _depth_edges(D: np.ndarray, jump: float) -> np.ndarray:
@@ -269,6 +282,20 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     touches = bx == 0 or by == 0 or bx + bw == comp.shape[1] or by + bh == comp.shape[0]
     if not outer and touches:
         return Evaluation(Verdict.OPEN_HOLE)  # a gap between parts, not a bore
+    if not outer:  # centre on the hole in both axes: its largest inscribed circle
+        # The hole's outline is the rim's edge (depth z_s) near the optical axis but the
+        # wall at the threshold's depth on the far side: outline the hole just below the
+        # rim so that both sides are seen at about the rim's depth.
+        rim_hole = _component_and_box(D > z_s + p.depth_tolerance, vi - v0, ui - u0)
+        hole = comp
+        if rim_hole is not None:
+            rx, ry, rw, rh = rim_hole[1]
+            if rx > 0 and ry > 0 and rx + rw < comp.shape[1] and ry + rh < comp.shape[0]:
+                hole = rim_hole[0]
+        cu, cv = _inscribed_centre(hole)
+        xc = (u0 + cu - intr.cx) * z_s / intr.fx  # the outline is the rim's edge (depth z_s)
+        yc = (v0 + cv - intr.cy) * z_s / intr.fy
+        dX, dY = X - xc, Y - yc
 
     # Orientation: skeleton of the kernel-sized patch, line fit, Phi = its normal.
     hp_u = math.ceil(k.support * intr.fx / z0)
@@ -331,8 +358,9 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         xc, yc = xc + cphi * delta, yc + sphi * delta
         xg = xg - delta
 
-    # Along the line (G_y): centre on the structure if it lies wholly inside the window.
-    if not touches:
+    # Along the line (G_y): centre on the structure if it lies wholly inside the window
+    # (inner grasps: centred on the inscribed circle already).
+    if outer and not touches:
         delta = 0.5 * (float(yg[comp].min()) + float(yg[comp].max()))
         xc, yc = xc - sphi * delta, yc + cphi * delta
         yg = yg - delta
@@ -343,7 +371,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     a, b = float(xg[sel].min()), float(xg[sel].max())
     if outer and b - a + px > g.opening_max:
         return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_WIDE, phi=phi)
-    shift(0.5 * (a + b))  # provisional centring on the structure (along G_x)
+    if outer:
+        shift(0.5 * (a + b))  # provisional centring on the structure (along G_x)
 
     if outer:
         lo, hi = g.opening_max / 2.0, g.opening_max / 2.0 + jaw_x  # open jaws
@@ -384,7 +413,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         width = b - a - px
         if width < g.opening_min + 2.0 * jaw_x:
             return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a)
-    shift(0.5 * (a + b))  # centre between the contacts: both jaws touch together
+    if outer:  # centre between the contacts: both jaws touch together (inner grasps: the
+        shift(0.5 * (a + b))  # inscribed circle's centre, free of the contacts' pixel steps)
     d_a = approach()
     if d_a is None:
         return Evaluation(patch=patch_dbg, verdict=Verdict.NO_DATA, phi=phi)
@@ -417,8 +447,15 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
                     return Evaluation(patch=patch_dbg, verdict=Verdict.WALL_COLLISION,
                                       phi=phi, d_a=d_a)
                 d = d_wall
+    clearance = float("nan")
+    if not outer:  # closed jaws' rectangle to the nearest wall pixel (edge: half a pixel out)
+        wall = valid & (D < z_ref + d - p.depth_tolerance)
+        if wall.any():
+            ex = np.maximum(np.abs(xg[wall]) - (g.opening_min / 2.0 + jaw_x), 0.0)
+            ey = np.maximum(np.abs(yg[wall]) - g.jaw_size[1] / 2.0, 0.0)
+            clearance = float(np.sqrt(ex * ex + ey * ey).min()) - 0.5 * px
     u_ref = xc * intr.fx / z_ref + intr.cx
     v_ref = yc * intr.fy / z_ref + intr.cy
     return Evaluation(patch=patch_dbg, verdict=Verdict.ACCEPTED, phi=phi, d_a=d_a,
                       approach_depth=d, width=width, p_CG=np.array([xc, yc, z_ref]),
-                      u=u_ref, v=v_ref)
+                      u=u_ref, v=v_ref, clearance=clearance)

@@ -194,12 +194,15 @@ class GraspPose:
     p_CG: np.ndarray  # reference point in the camera frame [m]
     X_WG: RigidTransform | None  # at the reference point; None without a camera pose
     X_WG_grasp: RigidTransform | None  # moved by approach_depth along G_z
+    clearance: float = float("nan")  # inner grasps: closed jaws to the hole's wall [m]
 
     def as_dict(self) -> dict:
         out = {"u": float(self.u), "v": float(self.v), "phi": float(self.phi),
                "z": float(self.z), "d_a": float(self.d_a),
                "approach_depth": float(self.approach_depth), "score": float(self.score),
                "width": float(self.width), "p_CG": [float(x) for x in self.p_CG]}
+        if np.isfinite(self.clearance):
+            out["clearance"] = float(self.clearance)
         if self.X_WG is not None:
             out["X_WG"] = self.X_WG.GetAsMatrix4().tolist()
             out["X_WG_grasp"] = self.X_WG_grasp.GetAsMatrix4().tolist()

@@ -94,3 +94,65 @@ def test_container_needs_the_camera_pose_and_a_proper_box(intrinsics):
         PlannerParams(container=((0.0, 0.0), (1.0, 1.0)))
     with pytest.raises(PlannerInputError, match="hi_W > lo_W"):
         PlannerParams(container=((0.0, 0.0, 0.0), (1.0, -1.0, 1.0)))
+
+
+def _bore_margin(pose, x, y, r_bore) -> float:
+    """Bore radius minus the farthest closed-jaw corner's distance from the bore axis [m]."""
+    hx = GRIPPER.opening_min / 2 + GRIPPER.jaw_size[0]
+    hy = GRIPPER.jaw_size[1] / 2
+    c, s = math.cos(pose.phi), math.sin(pose.phi)
+    far = 0.0
+    for sx in (-1.0, 1.0):
+        for sy in (-1.0, 1.0):
+            px = pose.p_CG[0] + c * sx * hx - s * sy * hy
+            py = pose.p_CG[1] + s * sx * hx + c * sy * hy
+            far = max(far, math.hypot(px - x, py - y))
+    return r_bore - far
+
+
+@pytest.mark.parametrize("x, y", [(0.0, 0.0), (0.10, 0.07), (-0.09, 0.08)])
+def test_inner_grasp_centres_the_bore_in_both_axes(intrinsics, x, y):
+    # The rod's big end: 36 mm bore, 56 mm ring, 20 mm thick, on the floor.  The closed
+    # jaws (29 x 14 mm) clear the bore by only 1.9 mm at their corners, so the centre must
+    # be right across the jaw axis too, also off the optical axis (the hole's outline is
+    # the rim's edge, at the rim's depth, not the floor's).
+    from models.specs import PISTON_ROD
+    from systems.planner import GraspMode
+    from systems.planner.synthetic import Ring
+
+    r_bore = PISTON_ROD.big_end_bore / 2
+    ring = Ring(x, y, PISTON_ROD.big_end_od / 2, r_bore, Z_FLOOR - PISTON_ROD.ring_thickness,
+                Z_FLOOR)
+    params = PlannerParams(mode=GraspMode.INNER, epsilon_p=GRIPPER.epsilon_p_inner)
+    result = plan(render([ring], intrinsics, Z_FLOOR), intrinsics, params=params)
+    assert result.status is PlanStatus.FOUND
+    pose = result.best
+    assert math.hypot(pose.p_CG[0] - x, pose.p_CG[1] - y) < 0.0006
+    ideal = r_bore - math.hypot(GRIPPER.opening_min / 2 + GRIPPER.jaw_size[0],
+                                GRIPPER.jaw_size[1] / 2)  # 1.9 mm
+    assert _bore_margin(pose, x, y, r_bore) > 0.6 * ideal
+    # The reported clearance: the jaws' rectangle to the nearest wall pixel.
+    assert 0.0 < pose.clearance < ideal + 0.001
+
+
+def test_inner_grasp_treats_invalid_rim_pixels_as_wall(intrinsics):
+    # A 2 px band of invalid pixels along part of the bore's edge (as the Kinect gives at
+    # depth jumps): unknown pixels there must not widen the hole (or open the ring).
+    from models.specs import PISTON_ROD
+    from systems.planner import GraspMode
+    from systems.planner.synthetic import Ring, rays
+
+    r_bore = PISTON_ROD.big_end_bore / 2
+    top = Z_FLOOR - PISTON_ROD.ring_thickness
+    ring = Ring(0.0, 0.0, PISTON_ROD.big_end_od / 2, r_bore, top, Z_FLOOR)
+    depth = render([ring], intrinsics, Z_FLOOR)
+    a, b = rays(intrinsics)
+    r_top = np.hypot(a * top, b * top)
+    band = (r_top >= r_bore) & (r_top < r_bore + 2 * top / intrinsics.fx) & (b * top > 0.004)
+    depth[band] = np.nan
+    params = PlannerParams(mode=GraspMode.INNER, epsilon_p=GRIPPER.epsilon_p_inner)
+    result = plan(depth, intrinsics, params=params)
+    assert result.status is PlanStatus.FOUND
+    pose = result.best
+    assert math.hypot(pose.p_CG[0], pose.p_CG[1]) < 0.0008
+    assert _bore_margin(pose, 0.0, 0.0, r_bore) > 0.0
