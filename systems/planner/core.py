@@ -232,7 +232,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
 
 
 _SCALE_BIN = 0.01  # relative bin of M_d for the kernel cache
-_FILL_PX = 3  # (assumed) inner grasps: invalid pixels within this many px of data are filled
+_FILL_PX = 1  # (assumed) inner grasps: invalid pixels within this many px of data are filled
 
 
 @functools.lru_cache(maxsize=4)

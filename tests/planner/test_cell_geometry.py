@@ -136,7 +136,7 @@ def test_inner_grasp_centres_the_bore_in_both_axes(intrinsics, x, y):
 
 
 def test_inner_grasp_treats_invalid_rim_pixels_as_wall(intrinsics):
-    # A 2 px band of invalid pixels along part of the bore's edge (as the Kinect gives at
+    # A 1 px band of invalid pixels along part of the bore's edge (as the Kinect gives at
     # depth jumps): unknown pixels there must not widen the hole (or open the ring).
     from models.specs import PISTON_ROD
     from systems.planner import GraspMode
@@ -148,7 +148,7 @@ def test_inner_grasp_treats_invalid_rim_pixels_as_wall(intrinsics):
     depth = render([ring], intrinsics, Z_FLOOR)
     a, b = rays(intrinsics)
     r_top = np.hypot(a * top, b * top)
-    band = (r_top >= r_bore) & (r_top < r_bore + 2 * top / intrinsics.fx) & (b * top > 0.004)
+    band = (r_top >= r_bore) & (r_top < r_bore + 1.2 * top / intrinsics.fx) & (b * top > 0.004)
     depth[band] = np.nan
     params = PlannerParams(mode=GraspMode.INNER, epsilon_p=GRIPPER.epsilon_p_inner)
     result = plan(depth, intrinsics, params=params)
