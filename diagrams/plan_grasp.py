@@ -9,7 +9,8 @@ Intrinsics come from the flags, or from ``--camera`` (a camera.json of ``diagram
 fx, fy, cx, cy, width, height, X_WC as a 4x4 list), or from a camera.json beside DEPTH.
 ``--camera-pose``: JSON (a 4x4 list, or an object with key X_WC) or .npy with X_WC; then
 each pose gets ``X_WG``.  ``--bin-roi``: restrict hypotheses to the cell's bin interior
-(needs a camera pose).  Writes DIR/poses.json, DIR/fig2.png and DIR/fig3.png.
+and check the palm and the jaws against its walls (``PlannerParams.container``; needs a
+camera pose).  Writes DIR/poses.json, DIR/fig2.png and DIR/fig3.png.
 """
 
 from __future__ import annotations
@@ -76,7 +77,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--camera-pose", type=Path, help="X_WC: JSON 4x4 list / {X_WC} or .npy")
     ap.add_argument("--inner", action="store_true", help="inner grasps (minima of C)")
     ap.add_argument("--roi", type=int, nargs=4, metavar=("U0", "V0", "U1", "V1"))
-    ap.add_argument("--bin-roi", action="store_true", help="roi = the cell's bin interior")
+    ap.add_argument("--bin-roi", action="store_true",
+                    help="roi = the cell's bin interior, and the walls' check")
     ap.add_argument("--max-poses", type=int, default=5)
     ap.add_argument("--line-fit", choices=("ransac", "lstsq"), default="ransac")
     ap.add_argument("--seed", type=int, default=0, help="random_seed (RANSAC)")
