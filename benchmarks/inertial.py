@@ -29,10 +29,10 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet
+from pydrake.geometry import Box
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant
@@ -42,14 +42,13 @@ from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
     MatrixGain,
+    Saturation,
     TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-import models
 from diagrams.plant_config import BIN_CONTACT, cell_plant_config, proximity_properties
-from diagrams.robot_plant import RX60_URL, RobotModel
-from models.gripper.generate import gripper_sdf
+from diagrams.robot_plant import add_robot
 from models.parts import PART_LIBRARY
 from models.specs import GRIPPER
 from systems.inertial.consistency import EstimateStatus
@@ -62,7 +61,7 @@ from systems.inertial.estimator_system import (
 from systems.inertial.estimators import EstimatorMethod
 from systems.inertial.pose import GraspType, ObjectModel, angle_about_approach
 from systems.inertial.pose_system import InertialPose
-from systems.inertial.reference import _own_gripper_phi_S, rod_solid_points
+from systems.inertial.reference import rod_solid_points
 from systems.inertial.skld import inertial_features
 from systems.inertial.skld_system import SkldConfig, SkldSwitch
 from systems.motion.arm_control import prepare_arm_pd
@@ -88,9 +87,15 @@ class BenchConfig:
     p_W_pick_xy: tuple = (0.42, 0.05)  # bore centre [m]
     place_offset: tuple = (-0.10, 0.20, 0.20)  # transfer displacement of G [m]
     # still and empty: offset calibration [s] (after the arm's start-up transient)
+    # The gripper calibrates above the rod (as the cell does at its approach stops): with
+    # the jaws already in the bore, the closed jaws (29 x 14 mm) touch the 36 mm bore's
+    # facets when the bore is off the G axis by ~1 mm and the contact force corrupts the
+    # offsets (seed 0: 2 of 10 estimates never consistent, mass 12 % off).
     t_calibrate: tuple = (0.08, 0.18)
-    t_grip: float = 0.18  # jaws open inside the bore [s]
-    t_transfer: float = 0.33  # transfer (estimation trajectory) starts [s]
+    approach_height: float = 0.02  # G above the pick pose while calibrating [m]
+    t_descend: tuple = (0.18, 0.33)  # straight descent into the bore (min jerk) [s]
+    t_grip: float = 0.33  # jaws open inside the bore [s]
+    t_transfer: float = 0.48  # transfer (estimation trajectory) starts [s]
     # the estimators start once the depart has lifted the rod off the pedestal: before
     # that the pedestal's contact forces pass through the rod into the F/T sensor, and the
     # rod may still re-seat in its bore (0.2 s measured better than 0.1 s on seed 1:
@@ -123,18 +128,14 @@ def draw_trials(cfg: BenchConfig) -> list[Trial]:
             for _ in range(cfg.n_trials)]
 
 
-def _gripper_spec(cfg: BenchConfig):
-    jx, _, jz = GRIPPER.jaw_size
-    return replace(GRIPPER, jaw_size=(jx, cfg.jaw_tip_width, jz))
-
-
 def _min_jerk(x):
     x = np.clip(x, 0.0, 1.0)
     return 10 * x**3 - 15 * x**4 + 6 * x**5
 
 
 def _transfer_trajectory(cfg: BenchConfig, X_WG_pick: np.ndarray) -> PiecewisePolynomial:
-    """Joint trajectory: hold at the pick pose, then lift + traverse with excitation."""
+    """Joint trajectory: hold above the pick pose, descend into the bore, hold, then lift +
+    traverse with excitation."""
     q_pick = solve_ik_or_raise(X_WG_pick)
     dt = 0.004
     T_end = cfg.t_transfer + cfg.window + 0.1
@@ -144,6 +145,8 @@ def _transfer_trajectory(cfg: BenchConfig, X_WG_pick: np.ndarray) -> PiecewisePo
     for t in ts:
         tau = t - cfg.t_transfer
         X = X_WG_pick.copy()
+        t0, t1 = cfg.t_descend
+        X[2, 3] += cfg.approach_height * (1.0 - _min_jerk((t - t0) / (t1 - t0)))
         if tau > 0.0:
             s = _min_jerk(tau / cfg.transfer_time)
             s_lift = _min_jerk(tau / (0.5 * cfg.transfer_time))
@@ -189,20 +192,9 @@ def build_rig(cfg: BenchConfig, trial: Trial):
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
     parser = Parser(plant)
-    models.add_package(parser.package_map())
-    (rx60,) = parser.AddModels(url=RX60_URL)
-    gspec = _gripper_spec(cfg)
-    (gripper,) = parser.AddModelsFromString(gripper_sdf(gspec), "sdf")
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", rx60))
-    plant.WeldFrames(plant.GetFrameByName("flange", rx60),
-                     plant.GetFrameByName("sensor_mount", gripper))
-    robot = RobotModel(rx60=rx60, gripper=gripper,
-                       flange=plant.GetFrameByName("flange", rx60),
-                       sensor_frame=plant.GetFrameByName("S", gripper),
-                       gripper_frame=plant.GetFrameByName("G", gripper),
-                       ft_weld=plant.GetJointByName("ft_weld", gripper),
-                       jaw_joints=tuple(plant.GetJointByName(n, gripper)
-                                        for n in ("jaw_left_joint", "jaw_right_joint")))
+    robot = add_robot(plant, parser)  # the cell's RX60, F/T sensor and gripper model
+    rx60, gripper = robot.rx60, robot.gripper
+    gspec = GRIPPER
     rod_spec = PART_LIBRARY["piston_rod"]
     (rod_inst,) = parser.AddModels(str(rod_spec.sdf))
     rod = plant.GetBodyByName("piston_rod", rod_inst)
@@ -221,10 +213,6 @@ def build_rig(cfg: BenchConfig, trial: Trial):
     # pair and the part float along the jaw axis under inertial loads
     plant.AddCouplerConstraint(robot.jaw_joints[0], robot.jaw_joints[1], 1.0, 0.0)
     plant.Finalize()
-    geoms = GeometrySet([g for m in (rx60, gripper) for b in plant.GetBodyIndices(m)
-                         for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))])
-    scene_graph.collision_filter_manager().Apply(
-        CollisionFilterDeclaration().ExcludeWithin(geoms))
 
     # pick pose: G on the bore axis (with the trial's offset), approach = world -z
     R_WG = rot_z(trial.pick_yaw) @ np.diag([1.0, -1.0, -1.0])
@@ -252,8 +240,11 @@ def build_rig(cfg: BenchConfig, trial: Trial):
     builder.Connect(demux.get_output_port(0), enc.q_true_input)
     kin = builder.AddSystem(SensorFrameKinematics(plant, robot.sensor_frame, rx60))
     builder.Connect(enc.q_v_a_output, kin.q_v_a_input)
-    opening = builder.AddSystem(MatrixGain(np.array([[1.0, 1.0, 0.0, 0.0]])))
-    builder.Connect(plant.get_state_output_port(gripper), opening.get_input_port())
+    opening_raw = builder.AddSystem(MatrixGain(np.array([[1.0, 1.0, 0.0, 0.0]])))
+    builder.Connect(plant.get_state_output_port(gripper), opening_raw.get_input_port())
+    # as in the cell (diagrams.inertial_chain): the measured opening clipped to the stroke
+    opening = builder.AddSystem(Saturation([gspec.opening_min], [gspec.opening_max]))
+    builder.Connect(opening_raw.get_output_port(), opening.get_input_port())
 
     mp = PART_LIBRARY["piston_rod"]
     model = ObjectModel.from_inertia(mp.p_OBcm, mp.I_BBcm_O, rod_solid_points(spacing=0.003),
@@ -262,9 +253,7 @@ def build_rig(cfg: BenchConfig, trial: Trial):
                                      hole_diameters=[0.036, 0.014])
     est, sw, pose = {}, {}, {}
     for m in METHODS:
-        e = builder.AddSystem(InertialParameterEstimator(
-            EstimatorConfig(method=m), gripper_phi=lambda o, g=gspec: _own_gripper_phi_S(
-                float(np.clip(o, g.opening_min, g.opening_max)), g)))
+        e = builder.AddSystem(InertialParameterEstimator(EstimatorConfig(method=m)))
         builder.Connect(ft.wrench_output, e.wrench_input)
         builder.Connect(imu.gyro_output, e.gyro_input)
         builder.Connect(imu.accel_output, e.accel_input)
@@ -308,29 +297,61 @@ def _truth(h, context):
     return phi, X_WG.inverse() @ X_WO
 
 
-def run_trial(cfg: BenchConfig, trial: Trial) -> dict:
+def run_trial(cfg: BenchConfig, trial: Trial, trace_dt: float | None = None) -> dict:
+    """Per method the evaluation at its switch (or at the end of the window).
+
+    With ``trace_dt`` [s] the simulation runs to the end of the window and each method's
+    row gets a ``trace``: every ``trace_dt`` from the estimation start, the time from the
+    transfer start, J_KL, the estimator's status, phi-hat and Sigma-phi, the true grasp
+    X_GO and the angle error [deg] (for choosing Sigma_fQ and the threshold on tuning
+    trials, ``benchmarks.inertial_tuning``)."""
     h = build_rig(cfg, trial)
     sim = Simulator(h["diagram"], h["context"])
     sim.Initialize()
     ctx = sim.get_context()
     results = {}
+    traces = {m: [] for m in METHODS}
     t_end = cfg.t_transfer + cfg.window
     t = cfg.t_transfer + cfg.estimate_delay
     sim.AdvanceTo(t)
     X_GO_start = _truth(h, ctx)[1]  # the grasp when the estimation starts
-    while t < t_end - 1e-9 and len(results) < len(METHODS):
-        t = min(t_end, t + 0.002)
+    step = 0.002
+    k_trace = None if trace_dt is None else max(1, int(round(trace_dt / step)))
+    k = 0
+    while t < t_end - 1e-9 and (len(results) < len(METHODS) or k_trace is not None):
+        t = min(t_end, t + step)
         sim.AdvanceTo(t)
+        k += 1
         for m in METHODS:
+            sctx = h["sw"][m].GetMyContextFromRoot(ctx)
+            if k_trace is not None and k % k_trace == 0:
+                traces[m].append(_trace_point(h, m, ctx, cfg.t_transfer))
             if m in results:
                 continue
-            sctx = h["sw"][m].GetMyContextFromRoot(ctx)
             switched = h["sw"][m].switch_output.Eval(sctx)[0] > 0.5
             if switched or t >= t_end - 1e-9:
                 results[m] = _evaluate(h, m, ctx, switched,
                                        h["sw"][m].switch_time_output.Eval(sctx)[0]
                                        - cfg.t_transfer, X_GO_start)
+    if k_trace is not None:
+        for m in METHODS:
+            results[m]["trace"] = traces[m]
     return {m.name: r for m, r in results.items()}
+
+
+def _trace_point(h, m, ctx, t_transfer) -> dict:
+    sw, e = h["sw"][m], h["est"][m]
+    sctx, ectx = sw.GetMyContextFromRoot(ctx), e.GetMyContextFromRoot(ctx)
+    res = h["pose"][m].pose_result_output.Eval(h["pose"][m].GetMyContextFromRoot(ctx))
+    X_GO_true = _truth(h, ctx)[1]
+    ang = None
+    if res.status.name in ("UNIQUE", "RESOLVED_BY_IMAGE", "AMBIGUOUS"):
+        ang = float(abs(np.degrees(angle_about_approach(res.X_GO, X_GO_true))))
+    return dict(t=float(ctx.get_time() - t_transfer), J=float(sw.J_output.Eval(sctx)[0]),
+                status=int(e.status_output.Eval(ectx)[0]),
+                phi=[float(v) for v in e.phi_output.Eval(ectx)],
+                Sigma_phi=[float(v) for v in e.Sigma_output.Eval(ectx)],
+                X_GO_true=X_GO_true.GetAsMatrix4().tolist(), angle_error_deg=ang)
 
 
 def _evaluate(h, m, ctx, switched, t_switch, X_GO_start):
@@ -422,6 +443,9 @@ def main(argv=None) -> None:
     ap.add_argument("--first", type=int, default=0, help="run trials [first, first+count)")
     ap.add_argument("--count", type=int, default=None)
     ap.add_argument("--rows-out", default=None, help="also write the per-trial rows (JSON)")
+    ap.add_argument("--trace-dt", type=float, default=None,
+                    help="record each estimator's J_KL, feature sigmas and angle error "
+                         "every this many s into the rows (for benchmarks.inertial_tuning)")
     ap.add_argument("--merge", nargs="+", default=None,
                     help="summarise rows files written by --rows-out instead of running")
     args = ap.parse_args(argv)
@@ -441,7 +465,10 @@ def main(argv=None) -> None:
         trials = draw_trials(cfg)
         count = len(trials) - args.first if args.count is None else args.count
         for trial in trials[args.first:args.first + count]:
-            for k, r in run_trial(cfg, trial).items():
+            for k, r in run_trial(cfg, trial, args.trace_dt).items():
+                r["trial"] = dict(seed=trial.seed, theta_deg=float(np.degrees(trial.theta)),
+                                  flip=trial.flip, depth_mm=1e3 * trial.depth,
+                                  offset_mm=[1e3 * v for v in trial.offset_G])
                 rows[k].append(r)
         wall = time.perf_counter() - t0
         if args.rows_out:
