@@ -3,25 +3,27 @@
 ``python -m benchmarks.inertial [--trials N] [--seed S] [--transfer-time T]`` prints one
 JSON object.  Per seeded trial: the rod lies on a pedestal (random yaw, flipped or not,
 bore-centre offset, jaw depth); the RX60 (plant PD actuators, real MultibodyPlant
-dynamics, hydroelastic contact) holds the gripper still and empty above it while the
-estimators calibrate the sensor offsets, the jaws open inside the big-end bore (the rod is
-held by contact and friction only), then an excited transfer (lift and traverse with
-sinusoids in J4..J6, ``systems.motion.excitation``) starts.  RIV, RLS and RTLS run side by
-side on the same F/T, IMU and encoder signals, each with its own SkldSwitch; at each
-estimator's switch (or at the end of the window if it never switches) its phi-hat goes
-through InertialPose and is compared with the rod's true pose in the gripper (from the
-plant).
+dynamics, hydroelastic contact) holds the gripper still and empty 20 mm above it while
+the estimators calibrate the sensor offsets (the cell calibrates at its approach stops),
+descends into the big-end bore, the jaws open inside it (the rod is held by contact and
+friction only), then an excited transfer (lift and traverse with sinusoids in J4..J6,
+``systems.motion.excitation``) starts.  RIV, RLS and RTLS run side by side on the same
+F/T, IMU and encoder signals, each with its own SkldSwitch; at each estimator's switch
+(or at the end of the window if it never switches) its phi-hat goes through
+InertialPose and is compared with the rod's true pose in the gripper (from the plant).
+
+The robot, F/T sensor and gripper are the cell's (``diagrams.robot_plant.add_robot``:
+``models/gripper``, 12 x 14 mm jaws, 60 N per jaw, pad friction 0.8, coupled jaws).
 
 Switch times are measured from the transfer start (they include ``estimate_delay``: the
 estimators start once the depart has lifted the rod off the pedestal).  A trial's grasp
 counts as ``held`` if the rod moved less than 2 deg and 2 mm in the gripper between the
-estimation start and the evaluation (the rod can re-seat in its faceted bore when it
-leaves the pedestal); ``held_only`` repeats the statistics over those trials.  Run
-halves in parallel with ``--first/--count/--rows-out`` and combine with ``--merge``.
-
-The gripper is the project's generated gripper (``models.gripper.generate``) except for the
-jaw tips' y extent (``jaw_tip_width``, 10 mm): the spec's 24 mm jaws closed (29 x 24 mm)
-do not fit in the 36 mm big-end bore (their corners lie on an 18.8 mm radius).
+estimation start and the evaluation; ``held_only`` repeats the statistics over those
+trials and ``slipped`` lists the others (grasp failures, not estimation errors; they
+stay in the top-level statistics).  ``goals_met`` checks the issue's goals (angle error
+mean <= 1 deg, a switch within 0.6 s in every held trial).  Run halves in parallel with
+``--first/--count/--rows-out`` and combine with ``--merge``; ``--trace-dt`` records the
+estimates for ``benchmarks.inertial_tuning`` (the SKLD reference, on seed 0 only).
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from pydrake.geometry import Box
@@ -79,10 +81,9 @@ METHODS = (EstimatorMethod.RIV, EstimatorMethod.RLS, EstimatorMethod.RTLS)
 @dataclass(frozen=True)
 class BenchConfig:
     n_trials: int = 50
-    # seeds the trial draws and every sensor's noise; seed 0 was used for tuning the
-    # SKLD threshold, so the reported benchmark uses seed 1
+    # seeds the trial draws and every sensor's noise; seed 0 is for tuning (the SKLD
+    # reference and threshold, benchmarks.inertial_tuning), the reported benchmark uses 1
     random_seed: int = 1
-    jaw_tip_width: float = 0.010  # y extent of the jaws [m] (see the module docstring)
     pedestal_top_z: float = 0.05  # [m]
     p_W_pick_xy: tuple = (0.42, 0.05)  # bore centre [m]
     place_offset: tuple = (-0.10, 0.20, 0.20)  # transfer displacement of G [m]
@@ -108,6 +109,7 @@ class BenchConfig:
         amplitude=(0.27, 0.155, 0.16), frequency=(1.5, 2.0, 2.5), phase=(0.0, 2.1, 4.2),
         ramp_time=0.1, min_duration=0.2))  # A (2 pi f)^2 ~ a_max, within j_max of J4..J6
     skld: SkldConfig = field(default_factory=SkldConfig)
+    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)  # method: per block
 
 
 @dataclass(frozen=True)
@@ -253,7 +255,7 @@ def build_rig(cfg: BenchConfig, trial: Trial):
                                      hole_diameters=[0.036, 0.014])
     est, sw, pose = {}, {}, {}
     for m in METHODS:
-        e = builder.AddSystem(InertialParameterEstimator(EstimatorConfig(method=m)))
+        e = builder.AddSystem(InertialParameterEstimator(replace(cfg.estimator, method=m)))
         builder.Connect(ft.wrench_output, e.wrench_input)
         builder.Connect(imu.gyro_output, e.gyro_input)
         builder.Connect(imu.accel_output, e.accel_input)
@@ -381,8 +383,12 @@ def _evaluate(h, m, ctx, switched, t_switch, X_GO_start):
     return out
 
 
-def _summary(rows: list[dict]) -> dict:
-    ang = np.array([r["angle_error_deg"] for r in rows if r["angle_error_deg"] is not None])
+def _angles(rows):
+    return np.array([r["angle_error_deg"] for r in rows if r["angle_error_deg"] is not None])
+
+
+def _summary(rows: list[dict], goal_switch_s: float = 0.6) -> dict:
+    ang = _angles(rows)
     sw = np.array([r["switch_time_s"] for r in rows if r["switched"]])
 
     def med(key, rs=rows):
@@ -390,30 +396,48 @@ def _summary(rows: list[dict]) -> dict:
 
     mom = np.array([r["moment_error_pct"] for r in rows])
     held = [r for r in rows if r.get("held", True)]
-    ang_h = np.array([r["angle_error_deg"] for r in held if r["angle_error_deg"] is not None])
+    slipped = [r for r in rows if not r.get("held", True)]
+    ang_h = _angles(held)
+    sw_h = np.array([r["switch_time_s"] for r in held if r["switched"]])
     return dict(
         angle_error_deg_mean=float(ang.mean()) if ang.size else None,
         angle_error_deg_max=float(ang.max()) if ang.size else None,
         angle_error_deg_median=float(np.median(ang)) if ang.size else None,
+        angle_error_deg_p90=float(np.percentile(ang, 90)) if ang.size else None,
         wrong_hypothesis_count=int(np.sum(ang > 90.0)),
         pose_available=int(ang.size),
         switch_time_s_median=float(np.median(sw)) if sw.size else None,
         switch_time_s_max=float(sw.max()) if sw.size else None,
         switched=int(sw.size),
+        switched_within_goal=int(np.sum(sw <= goal_switch_s + 1e-9)),
         mass_error_pct_median=med("mass_error_pct"),
         com_error_mm_median=med("com_error_mm"),
         com_error_mm_max=float(max(r["com_error_mm"] for r in rows)),
         principal_moment_error_pct_median=[float(x) for x in np.median(mom, axis=0)],
         trials=len(rows),
         grasp_held=len(held),  # rod moved < 2 deg and < 2 mm in the gripper while estimating
+        # the estimation statistics over the held grasps: a rod that turns in the jaws is
+        # a grasp failure, not an estimation error (those trials stay in the rows above)
         held_only=dict(
             angle_error_deg_mean=float(ang_h.mean()) if ang_h.size else None,
+            angle_error_deg_median=float(np.median(ang_h)) if ang_h.size else None,
             angle_error_deg_max=float(ang_h.max()) if ang_h.size else None,
             pose_available=int(ang_h.size),
             mass_error_pct_median=med("mass_error_pct", held),
             com_error_mm_median=med("com_error_mm", held),
-            switched=int(sum(r["switched"] for r in held)),
+            switched=int(sw_h.size),
+            switched_within_goal=int(np.sum(sw_h <= goal_switch_s + 1e-9)),
+            switch_time_s_median=float(np.median(sw_h)) if sw_h.size else None,
+            switch_time_s_max=float(sw_h.max()) if sw_h.size else None,
         ),
+        slipped=dict(
+            count=len(slipped),
+            slip_deg=[round(float(r["slip_deg"]), 2) for r in slipped],
+            slip_mm=[round(float(r["slip_mm"]), 2) for r in slipped],
+            angle_error_deg=[None if r["angle_error_deg"] is None
+                             else round(float(r["angle_error_deg"]), 2) for r in slipped],
+        ),
+        never_switched=int(len(rows) - sw.size),
         slip_deg_max=float(max(r.get("slip_deg", 0.0) for r in rows)),
     )
 
@@ -423,11 +447,23 @@ def _report(cfg: BenchConfig, rows: dict, wall: float, n_trials: int) -> dict:
     out = dict(blocks["RIV"])
     out.update(
         estimators=blocks,
-        plant="RX60 (models/rx60) + generated gripper with 10 mm jaw tips + piston rod held "
-              "by hydroelastic contact and friction; plant PD arm control",
+        plant="RX60 (models/rx60) + the cell's gripper (models/gripper, 12 x 14 mm jaws, "
+              "60 N per jaw, friction 0.8) + piston rod held in its big-end bore by "
+              "hydroelastic contact and friction; plant PD arm control",
         goals=dict(angle_error_deg_mean=1.0, switch_time_s=0.6, paper_angle_error_deg=2.7),
         n_trials=n_trials, random_seed=cfg.random_seed, transfer_time_s=cfg.transfer_time,
-        estimate_delay_s=cfg.estimate_delay, skld_threshold=cfg.skld.threshold,
+        estimate_delay_s=cfg.estimate_delay,
+        prefilter_cutoff_hz=cfg.estimator.prefilter_cutoff_hz, skld_threshold=cfg.skld.threshold,
+        skld_reference=dict(rel_sigma_mass=cfg.skld.rel_sigma_mass,
+                            rel_sigma_inertia=cfg.skld.rel_sigma_inertia,
+                            abs_sigma_inertia=cfg.skld.abs_sigma_inertia),
+        # the goals over the held grasps (slipped grasps are reported under "slipped")
+        goals_met={k: dict(
+            angle_error_deg_mean=(b["held_only"]["angle_error_deg_mean"] is not None
+                                  and b["held_only"]["angle_error_deg_mean"] <= 1.0),
+            switch_within_0p6_s_every_trial=(b["held_only"]["switched_within_goal"]
+                                             == b["grasp_held"]))
+            for k, b in blocks.items()},
         wall_time_s=round(wall, 1),
     )
     return out
@@ -440,6 +476,9 @@ def main(argv=None) -> None:
     ap.add_argument("--transfer-time", type=float, default=BenchConfig.transfer_time)
     ap.add_argument("--estimate-delay", type=float, default=BenchConfig.estimate_delay,
                     help="estimators start this long after the transfer start [s]")
+    ap.add_argument("--prefilter-cutoff", type=float,
+                    default=EstimatorConfig().prefilter_cutoff_hz,
+                    help="the estimators' both-sides low-pass cutoff [Hz]")
     ap.add_argument("--first", type=int, default=0, help="run trials [first, first+count)")
     ap.add_argument("--count", type=int, default=None)
     ap.add_argument("--rows-out", default=None, help="also write the per-trial rows (JSON)")
@@ -450,7 +489,8 @@ def main(argv=None) -> None:
                     help="summarise rows files written by --rows-out instead of running")
     args = ap.parse_args(argv)
     cfg = BenchConfig(n_trials=args.trials, random_seed=args.seed,
-                      transfer_time=args.transfer_time, estimate_delay=args.estimate_delay)
+                      transfer_time=args.transfer_time, estimate_delay=args.estimate_delay,
+                      estimator=EstimatorConfig(prefilter_cutoff_hz=args.prefilter_cutoff))
     t0 = time.perf_counter()
     rows = {m.name: [] for m in METHODS}
     wall = 0.0

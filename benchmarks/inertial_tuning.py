@@ -91,7 +91,8 @@ def j_at_targets(rows: list[dict], cfg: SkldConfig, angle_ok_deg: float = ANGLE_
     return np.array(out)
 
 
-def config_from_widths(widths, base: SkldConfig = SkldConfig()) -> dict:
+def config_from_widths(widths, base: SkldConfig | None = None) -> dict:
+    base = base or SkldConfig()
     f_Q = np.asarray(PART_LIBRARY["piston_rod"].f_Q)
     return dict(rel_sigma_mass=float(widths[0] / f_Q[0]),
                 rel_sigma_inertia=base.rel_sigma_inertia,

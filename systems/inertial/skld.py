@@ -1,12 +1,12 @@
 """Invariant features f = [m, I1, I2, I3], the scaled unscented transform (Julier 2002)
 and the symmetric Kullback-Leibler divergence J_KL of Eq. 7.
 
-``Sigma_fQ`` of the reference (documented choice): independent manufacturing
-tolerances, ``sigma_m = rel_sigma_mass * m`` and ``sigma_Ii = max(rel_sigma_inertia * Ii,
-abs_sigma_inertia)`` (SkldConfig defaults 2 %, 2 % and 1e-4 kg m^2: forged steel rods
-within a few per cent of their CAD values; the absolute floor because the rod's smallest
-moment, 8e-5 kg m^2 about its long axis, is below what a sub-second transfer resolves and
-does not decide the pose, which rests on the COM and the in-plane axes).
+``Sigma_fQ`` of the reference: ``sigma_m = rel_sigma_mass * m`` and ``sigma_Ii =
+max(rel_sigma_inertia * Ii, abs_sigma_inertia)``, independent.  The SkldConfig defaults
+are the widths the estimate has when its angle error has come down to 1 deg, measured on
+tuning trials (``benchmarks.inertial_tuning``; see SkldConfig): a manufacturing
+tolerance (a few per cent) is far wider than any estimate good enough to act on, and an
+estimate narrower than the reference is penalised as much as a wider one.
 Because Eq. 7 contains ``tr(Sigma_fo^-1 Sigma_fQ)``, J_KL is small only when the estimate's
 spread is comparable to the reference's: the switch latches the first time it falls below
 the threshold.

@@ -24,12 +24,25 @@ class SkldConfigError(ValueError):
 
 @dataclass(frozen=True)
 class SkldConfig:
-    # J_KL threshold and Sigma_fQ were chosen on tuning trials (benchmark seed 0, trials
-    # 0-1): J falls below 40 when the angle about the approach axis is within about 1 deg
-    threshold: float = 40.0  # switch when J_KL falls below [-]
-    rel_sigma_mass: float = 0.02  # Sigma_fQ: manufacturing tolerance of m [-]
-    rel_sigma_inertia: float = 0.02  # Sigma_fQ: tolerance of I1..I3 [-]
-    abs_sigma_inertia: float = 1e-4  # Sigma_fQ: floor of the moments' sigma [kg m^2]
+    # Sigma_fQ = the widths the estimate has when its angle error has come down to 1 deg
+    # (benchmarks.inertial_tuning on the rig's tuning seed 0, 10 trials, disjoint from the
+    # evaluation seed 1: median over the trials of the features' sigmas at the first
+    # consistent point from which the angle error stays <= 1 deg: m 1.87 g, I1..I3
+    # 2.9e-4, 2.6e-4, 2.9e-4 kg m^2).  J_KL (Eq. 7) is smallest when the estimate is as
+    # wide as the reference, so the switch fires when the estimate has that spread and
+    # its features agree with f_Q.  (The old manufacturing tolerances, 2 % = 7.8 g on the
+    # mass, were 4-16x wider than any estimate that good: tr(Sigma_o^-1 Sigma_Q) kept
+    # J_KL above the threshold in the cell.)
+    # threshold: J_KL of an estimate with exactly the reference widths whose four features
+    # each lie 2.5 of those sigmas off f_Q (0.5 * 4 * 2.5^2 * 2 = 25); at the tuning
+    # trials' 1-deg points J_KL was 3.3..17.3.  A 6-sigma mass error (36) or a 16x
+    # narrower mass (127) stays above it.
+    threshold: float = 25.0  # switch when J_KL falls below [-]
+    rel_sigma_mass: float = 0.0048  # Sigma_fQ: sigma of m relative to m_Q [-]
+    # the moments' relative part: the manufacturing tolerance (2 % of I3 = 1.8e-5 kg m^2),
+    # far below the floor, which sets all three moments' sigma
+    rel_sigma_inertia: float = 0.02  # Sigma_fQ: relative sigma of I1..I3 [-]
+    abs_sigma_inertia: float = 2.9e-4  # Sigma_fQ: floor of the moments' sigma [kg m^2]
     rate_hz: float = FT_SENSOR.rate_hz  # evaluation rate [Hz]
     unscented: UnscentedParams = field(default_factory=UnscentedParams)
 

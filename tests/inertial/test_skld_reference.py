@@ -1,0 +1,85 @@
+"""The SKLD reference Sigma_fQ and threshold: their principle (benchmarks.inertial_tuning).
+
+Sigma_fQ holds the widths the estimate has when its angle error has come down to ~1 deg
+(measured on tuning trials): an estimate with those widths and no error must switch, one
+with the widths the cell's estimate reaches (a 16x narrower mass) must not, and the
+tuning code must find the target point and the config from a trace.
+"""
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform
+
+from benchmarks.inertial_tuning import config_from_widths, replay, target_point, target_widths
+from systems.inertial.consistency import EstimateStatus
+from systems.inertial.reference import rod_f_Q
+from systems.inertial.skld import reference_covariance, symmetric_kl
+from systems.inertial.skld_system import SkldConfig
+from tests.inertial.helpers import rod_phi_S
+
+
+def _S_Q(cfg):
+    return reference_covariance(rod_f_Q(), cfg.rel_sigma_mass, cfg.rel_sigma_inertia,
+                                cfg.abs_sigma_inertia)
+
+
+def test_an_estimate_with_the_target_widths_and_no_error_switches():
+    cfg = SkldConfig()
+    S_Q = _S_Q(cfg)
+    assert symmetric_kl(rod_f_Q(), S_Q, rod_f_Q(), S_Q) == pytest.approx(0.0, abs=1e-9)
+    # widths within a factor 2 of the target and each feature one own sigma off: switches
+    sig = np.sqrt(np.diag(S_Q))
+    for k in (0.5, 2.0):
+        f_o = rod_f_Q() + k * sig
+        assert symmetric_kl(f_o, k**2 * S_Q, rod_f_Q(), S_Q) < cfg.threshold
+
+
+def test_a_16x_narrower_mass_does_not_switch():
+    cfg = SkldConfig()
+    S_Q = _S_Q(cfg)
+    S_o = S_Q.copy()
+    S_o[0, 0] /= 16.0**2
+    assert symmetric_kl(rod_f_Q(), S_o, rod_f_Q(), S_Q) > cfg.threshold
+
+
+def test_a_wide_estimate_does_not_switch():
+    cfg = SkldConfig()
+    S_Q = _S_Q(cfg)
+    assert symmetric_kl(rod_f_Q(), 100.0 * S_Q, rod_f_Q(), S_Q) > cfg.threshold
+
+
+def test_a_clearly_wrong_mass_does_not_switch():
+    cfg = SkldConfig()
+    S_Q = _S_Q(cfg)
+    f_o = rod_f_Q() + np.array([6.0 * np.sqrt(S_Q[0, 0]), 0.0, 0.0, 0.0])
+    assert symmetric_kl(f_o, S_Q, rod_f_Q(), S_Q) > cfg.threshold
+
+
+def _trace(widths_scale, angles, status=EstimateStatus.CONSISTENT):
+    """Trace points of an exact rod estimate with Sigma_phi shrinking over time."""
+    phi = rod_phi_S(RigidTransform([0.0, 0.01, 0.15]))
+    base = np.diag([2e-3**2] + [5e-5**2] * 3 + [1.5e-4**2] * 6)
+    return [dict(t=0.3 + 0.01 * i, status=int(status), phi=phi.tolist(),
+                 Sigma_phi=(s**2 * base).ravel().tolist(), angle_error_deg=a)
+            for i, (s, a) in enumerate(zip(widths_scale, angles))]
+
+
+def test_target_point_is_where_the_angle_error_stays_below_1_deg():
+    trace = _trace([4, 3, 2, 1.5, 1.2, 1.0], [3.0, 0.5, 1.5, 0.8, 0.6, 0.9])
+    assert target_point(trace)["t"] == pytest.approx(0.33)  # after the 1.5 deg point
+    assert target_point(_trace([1, 1], [2.0, 1.2])) is None
+
+
+def test_config_from_widths_and_replay_switch_at_the_target():
+    rows = [dict(held=True, trace=_trace([8, 4, 2, 1, 0.5, 0.25],
+                                         [5.0, 2.0, 0.7, 0.5, 0.4, 0.3]))]
+    rows.append(dict(held=False, trace=rows[0]["trace"]))  # slipped: not used
+    med, W, times = target_widths(rows)
+    assert W.shape == (1, 4) and times[0] == pytest.approx(0.32)
+    derived = config_from_widths(med)
+    assert derived["rel_sigma_mass"] == pytest.approx(med[0] / rod_f_Q()[0])
+    cfg = SkldConfig(threshold=SkldConfig().threshold, **derived)
+    got = replay(rows, cfg)
+    assert got["trials"] == 1 and got["switched"] == 1
+    # J is smallest at the target widths: the switch fires at or just before them
+    assert 0.31 - 1e-9 <= got["switch_time_s_median"] <= 0.32 + 1e-9
