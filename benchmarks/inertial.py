@@ -99,8 +99,9 @@ class BenchConfig:
     t_transfer: float = 0.48  # transfer (estimation trajectory) starts [s]
     # the estimators start once the depart has lifted the rod off the pedestal: before
     # that the pedestal's contact forces pass through the rod into the F/T sensor, and the
-    # rod may still re-seat in its bore (0.2 s measured better than 0.1 s on seed 1:
-    # 45 vs 38 of 50 grasps steady while estimating, switch median 0.55 vs 0.61 s)
+    # rod may still re-seat in its bore (0.1 s, tuning seed 0, 10 trials, the cell's
+    # gripper, offsets still calibrated in the bore: consistent ~0.03 s earlier, 8 instead
+    # of 9 estimates consistent at all, angle errors alike)
     estimate_delay: float = 0.2  # [s]
     transfer_time: float = 1.2  # duration of the excited transfer [s]
     window: float = 0.8  # simulated time after the transfer start [s]

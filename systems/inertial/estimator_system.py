@@ -56,7 +56,10 @@ class EstimatorConfigError(ValueError):
 class EstimatorConfig:
     method: EstimatorMethod = EstimatorMethod.RIV
     rate_hz: float = FT_SENSOR.rate_hz  # sample rate of the sensors [Hz]
-    prefilter_cutoff_hz: float = 10.0  # both-sides low-pass [Hz]
+    # both-sides low-pass [Hz]; 5 Hz on the rig's tuning seed 0 (10 trials): angle error
+    # mean 0.80 vs 0.73 deg, switch median 0.61 vs 0.56 s (the residuals' correlation
+    # time doubles and the estimate becomes observable later)
+    prefilter_cutoff_hz: float = 10.0
     prefilter_order: int = 4
     # prior variances of phi [kg^2, (kg m)^2 x3, (kg m^2)^2 x6]
     P0_diag: tuple = (1.0,) + (1e-2,) * 3 + (1e-4,) * 6
