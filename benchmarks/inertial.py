@@ -61,7 +61,12 @@ from systems.inertial.estimator_system import (
     InertialParameterEstimator,
 )
 from systems.inertial.estimators import EstimatorMethod
-from systems.inertial.pose import GraspType, ObjectModel, angle_about_approach
+from systems.inertial.pose import (
+    DisambiguationParams,
+    GraspType,
+    ObjectModel,
+    angle_about_approach,
+)
 from systems.inertial.pose_system import InertialPose
 from systems.inertial.reference import rod_solid_points
 from systems.inertial.skld import inertial_features
@@ -111,6 +116,12 @@ class BenchConfig:
         ramp_time=0.1, min_duration=0.2))  # A (2 pi f)^2 ~ a_max, within j_max of J4..J6
     skld: SkldConfig = field(default_factory=SkldConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)  # method: per block
+    bore_offset_max: float = 0.0015  # bore centre off the G axis, uniform in x, y [m]
+    # InertialPose: the hole's placement across the jaws is known to the rig's grasp
+    # tolerance, 1 sigma = bore_offset_max / sqrt(3) (uniform) (tuning seeds 0 and 2, 28
+    # held trials: angle error mean 1.12 deg with it, 1.59 without)
+    pose: DisambiguationParams = field(default_factory=lambda: DisambiguationParams(
+        hole_offset_sigma_y=0.0015 / np.sqrt(3.0)))
 
 
 @dataclass(frozen=True)
@@ -126,7 +137,8 @@ class Trial:
 def draw_trials(cfg: BenchConfig) -> list[Trial]:
     rng = np.random.default_rng(cfg.random_seed)
     return [Trial(int(rng.integers(2**31)), float(rng.uniform(-np.pi, np.pi)),
-                  bool(rng.integers(2)), tuple(rng.uniform(-0.0015, 0.0015, 2)),
+                  bool(rng.integers(2)),
+                  tuple(rng.uniform(-cfg.bore_offset_max, cfg.bore_offset_max, 2)),
                   float(rng.uniform(0.008, 0.016)), float(rng.uniform(-0.6, 0.6)))
             for _ in range(cfg.n_trials)]
 
@@ -268,7 +280,7 @@ def build_rig(cfg: BenchConfig, trial: Trial):
         builder.Connect(e.Sigma_output, s.Sigma_input)
         builder.Connect(e.status_output, s.status_input)
         p = builder.AddSystem(InertialPose(model, GraspType.INNER, gripper=gspec,
-                                           X_SG=RigidTransform(gspec.p_SG)))
+                                           X_SG=RigidTransform(gspec.p_SG), params=cfg.pose))
         builder.Connect(e.phi_output, p.phi_input)
         builder.Connect(e.Sigma_output, p.Sigma_input)
         builder.Connect(e.status_output, p.status_input)
@@ -454,7 +466,8 @@ def _report(cfg: BenchConfig, rows: dict, wall: float, n_trials: int) -> dict:
         goals=dict(angle_error_deg_mean=1.0, switch_time_s=0.6, paper_angle_error_deg=2.7),
         n_trials=n_trials, random_seed=cfg.random_seed, transfer_time_s=cfg.transfer_time,
         estimate_delay_s=cfg.estimate_delay,
-        prefilter_cutoff_hz=cfg.estimator.prefilter_cutoff_hz, skld_threshold=cfg.skld.threshold,
+        prefilter_cutoff_hz=cfg.estimator.prefilter_cutoff_hz,
+        hole_offset_sigma_y=cfg.pose.hole_offset_sigma_y, skld_threshold=cfg.skld.threshold,
         skld_reference=dict(rel_sigma_mass=cfg.skld.rel_sigma_mass,
                             rel_sigma_inertia=cfg.skld.rel_sigma_inertia,
                             abs_sigma_inertia=cfg.skld.abs_sigma_inertia),
@@ -480,6 +493,9 @@ def main(argv=None) -> None:
     ap.add_argument("--prefilter-cutoff", type=float,
                     default=EstimatorConfig().prefilter_cutoff_hz,
                     help="the estimators' both-sides low-pass cutoff [Hz]")
+    ap.add_argument("--hole-offset-sigma-y", type=float, default=None,
+                    help="InertialPose: the grasp's placement tolerance of the bore across "
+                         "the jaws, 1 sigma [m] (default: the rig's; <= 0: not used)")
     ap.add_argument("--first", type=int, default=0, help="run trials [first, first+count)")
     ap.add_argument("--count", type=int, default=None)
     ap.add_argument("--rows-out", default=None, help="also write the per-trial rows (JSON)")
@@ -491,7 +507,11 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     cfg = BenchConfig(n_trials=args.trials, random_seed=args.seed,
                       transfer_time=args.transfer_time, estimate_delay=args.estimate_delay,
-                      estimator=EstimatorConfig(prefilter_cutoff_hz=args.prefilter_cutoff))
+                      estimator=EstimatorConfig(prefilter_cutoff_hz=args.prefilter_cutoff),
+                      **({} if args.hole_offset_sigma_y is None else dict(
+                          pose=DisambiguationParams(hole_offset_sigma_y=(
+                              args.hole_offset_sigma_y if args.hole_offset_sigma_y > 0.0
+                              else None)))))
     t0 = time.perf_counter()
     rows = {m.name: [] for m in METHODS}
     wall = 0.0

@@ -9,7 +9,10 @@ inertia-based angle when they agree, weighted by the variances: the COM-based on
 the COM's x variance (``sigma_cx / |d [Rz u]_x / d theta|``), the inertia-based one by
 the scaled unscented transform of the principal-axis angle over Sigma-phi.  Near
 ``sin = 0`` (object axis along the jaw axis) the COM says little and the inertia angle
-dominates, and vice versa.
+dominates, and vice versa.  Optionally (``sigma_hole_y``, DisambiguationParams
+``hole_offset_sigma_y``) the hole's y_G is known to the grasp's placement tolerance: the
+candidates then minimise the hole's misfit in x and y together, which fixes the angle of
+an object lying along the jaw axis to about ``sigma_hole_y / |COM - hole|``.
 """
 
 from __future__ import annotations
@@ -35,13 +38,49 @@ def _axis_angle_G(phi, R_GS, ref_dir_G) -> float:
     return float(np.arctan2(e[1], e[0]))
 
 
+def _geometric_minima(p_GC, S_C, u, sigma_hole_y, n_grid=1440):
+    """Local minima [(theta, var)] of the hole-position misfit over theta (2 at most).
+
+    The hole centre ``p_GC - Rz(theta) u`` lies on the jaw axis (x_G = 0, the COM's x
+    variance) and within ``sigma_hole_y`` of the jaws' centre plane (y_G = 0, the
+    grasp's placement tolerance plus the COM's y variance)."""
+    th = np.linspace(-np.pi, np.pi, n_grid, endpoint=False)
+    c, s = np.cos(th), np.sin(th)
+    hx = p_GC[0] + (c * u[0] - s * u[1])  # the hole centre p_GC + Rz(theta) u
+    hy = p_GC[1] + (s * u[0] + c * u[1])
+    vx, vy = S_C[0, 0] + 1e-12, S_C[1, 1] + sigma_hole_y**2
+    J = hx**2 / vx + hy**2 / vy
+    i_min = [i for i in range(n_grid) if J[i] <= J[i - 1] and J[i] <= J[(i + 1) % n_grid]]
+    out = []
+    for i in sorted(i_min, key=lambda k: J[k])[:2]:
+        t = th[i]
+        for _ in range(4):  # Gauss-Newton on theta
+            c1, s1 = np.cos(t), np.sin(t)
+            rx = p_GC[0] + (c1 * u[0] - s1 * u[1])
+            ry = p_GC[1] + (s1 * u[0] + c1 * u[1])
+            dx = -(s1 * u[0] + c1 * u[1])  # d rx / d theta
+            dy = c1 * u[0] - s1 * u[1]  # d ry / d theta
+            h = dx * dx / vx + dy * dy / vy
+            t = t - (rx * dx / vx + ry * dy / vy) / max(h, 1e-18)
+        out.append((float(_wrap(t)), float(1.0 / max(h, 1e-18))))
+    return out
+
+
 def inner_angle_candidates(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTransform,
-                           p_OC, hole_O, ut: UnscentedParams | None = None):
+                           p_OC, hole_O, ut: UnscentedParams | None = None,
+                           sigma_hole_y: float | None = None):
     """Both COM-constraint solutions for the hole ``hole_O`` centred on the jaw axis.
 
     Returns [(X_GO candidate, fused angle sigma [rad])] (empty if the COM is farther
     from the jaw plane than the hole): each candidate is fused with the inertia angle
     of ``X_GO`` when the two agree within 3 sigma, else it stands alone.
+
+    With ``sigma_hole_y`` [m] (how far from the jaws' centre plane y_G = 0 the grasp
+    puts the hole, 1 sigma) the candidates are instead the minima of the hole-position
+    misfit in x and y together (:func:`_geometric_minima`): when the object's axis
+    lies along the jaw axis the x constraint alone says almost nothing about the angle
+    (and has no solution once the COM's x error exceeds the hole distance), while the
+    y coordinate then fixes it to ``sigma_hole_y / |u|``.
     """
     ut = ut or UnscentedParams()
     R = X_GO.rotation().matrix()
@@ -58,14 +97,22 @@ def inner_angle_candidates(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTran
     _, var_I = scaled_unscented_transform(
         lambda p: np.array([_wrap(_axis_angle_G(p, R_GS, x_dir) - theta_I)]), phi, S, ut)
     var_I = float(max(var_I[0, 0], 1e-12))
-    if r < 1e-6 or abs(p_GC[0]) > r:
-        return []
-    sigma_cx = float(np.sqrt(max((R_GS @ S[1:4, 1:4] @ R_GS.T)[0, 0], 0.0))) / m
+    S_C = (R_GS @ S[1:4, 1:4] @ R_GS.T) / m**2  # COM covariance in G (first order)
+    if sigma_hole_y is not None:
+        if r < 1e-6:
+            return []
+        geo = [(t, v + 1e-12) for t, v in _geometric_minima(p_GC, S_C, u, sigma_hole_y)]
+    else:
+        if r < 1e-6 or abs(p_GC[0]) > r:
+            return []
+        sigma_cx = float(np.sqrt(max(S_C[0, 0], 0.0)))
+        geo = []
+        for sgn in (1.0, -1.0):
+            theta_C = _wrap(-beta + sgn * np.arccos(-p_GC[0] / r))
+            slope = abs(r * np.sin(theta_C + beta))
+            geo.append((theta_C, (sigma_cx / max(slope, 1e-9)) ** 2 + 1e-12))
     out = []
-    for sgn in (1.0, -1.0):
-        theta_C = _wrap(-beta + sgn * np.arccos(-p_GC[0] / r))
-        slope = abs(r * np.sin(theta_C + beta))
-        var_C = (sigma_cx / max(slope, 1e-9)) ** 2 + 1e-12
+    for theta_C, var_C in geo:
         d = _wrap(theta_C - theta_I)
         if d * d < 9.0 * (var_I + var_C):
             theta = theta_I + d * var_I / (var_I + var_C)

@@ -116,6 +116,10 @@ class DisambiguationParams:
     contact_tolerance: float = 0.002  # a jaw "touches" within this gap [m]
     symmetry_tolerance: float = 0.002  # hypotheses closer than this are one class [m]
     ambiguity_margin: float = 0.002  # cost difference below which classes compete [m]
+    # inner grasps: how far from the jaws' centre plane (y_G = 0) the grasp puts the hole
+    # centre, 1 sigma [m] (the grasp planner's placement tolerance across the jaws); None:
+    # only the jaw-axis constraint x_G = 0 is used (systems.inertial.inner_refine)
+    hole_offset_sigma_y: float | None = None
 
 
 @dataclass(frozen=True)
@@ -204,7 +208,7 @@ def _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params):
     """The jaw-constraint candidate the gripper geometry accepts best."""
     hole = _hole_for_opening(model, geo, X_GO)
     cands = inner_angle_candidates(X_GO, phi, Sigma_phi, X_GS, model.X_OP.translation(),
-                                   hole)
+                                   hole, sigma_hole_y=params.hole_offset_sigma_y)
     if not cands:
         return X_GO, float("nan"), False
     costs = [geometric_cost((X @ model.points_O.T).T, model.point_volume, geo,
