@@ -1,0 +1,166 @@
+"""grasp_clue_points on synthetic depth images (a pinhole camera looking straight down at
+boxes on the bin floor, ray-cast analytically)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from pydrake.math import RigidTransform, RotationMatrix
+
+from models.specs import LAYOUT
+from systems.inertial.clue import ClueArgumentError, grasp_clue_points
+from systems.planner.types import CameraIntrinsics
+
+K = CameraIntrinsics.kinect()
+X_WC = RigidTransform(RotationMatrix.MakeXRotation(math.pi), LAYOUT.p_WC)
+FLOOR = LAYOUT.bin_floor_top_z
+
+
+def render(boxes, intr=K, X=X_WC, floor=FLOOR):
+    """Depth [m] of the floor plane and boxes (centre xy, yaw, size x, y, height)."""
+    u, v = np.meshgrid(np.arange(intr.width), np.arange(intr.height))
+    d_C = np.stack([(u - intr.cx) / intr.fx, (v - intr.cy) / intr.fy, np.ones_like(u, float)])
+    R, p = X.rotation().matrix(), X.translation()
+    d_W = np.einsum("ij,jhw->ihw", R, d_C)
+    depth = (floor - p[2]) / d_W[2]
+    for (cx, cy), yaw, (sx, sy, h) in boxes:
+        z = (floor + h - p[2]) / d_W[2]
+        x, y = p[0] + d_W[0] * z, p[1] + d_W[1] * z
+        c, s = math.cos(yaw), math.sin(yaw)
+        lx, ly = c * (x - cx) + s * (y - cy), -s * (x - cx) + c * (y - cy)
+        inside = (np.abs(lx) < sx / 2) & (np.abs(ly) < sy / 2)
+        depth = np.where(inside & (z < depth), z, depth)
+    return depth.astype(np.float32)
+
+
+BOX = ((0.40, 0.02), 0.3, (0.10, 0.03, 0.02))  # a rod-sized box
+
+
+def _X_WG(xy, yaw_jaws):
+    """G looking down (z_G = -z_W) at the box's top, jaw axis at yaw_jaws."""
+    R = RotationMatrix.MakeZRotation(yaw_jaws) @ RotationMatrix.MakeXRotation(math.pi)
+    return RigidTransform(R, [xy[0], xy[1], FLOOR + 0.02])
+
+
+def _footprint_in_G(box, X_WG, margin):
+    (cx, cy), yaw, (sx, sy, _) = box
+
+    def inside(pts_G):
+        p_W = np.column_stack([pts_G, np.zeros(len(pts_G))])
+        p_W = (X_WG.GetAsMatrix4() @ np.column_stack([p_W, np.ones(len(p_W))]).T)[:3].T
+        c, s = math.cos(yaw), math.sin(yaw)
+        lx = c * (p_W[:, 0] - cx) + s * (p_W[:, 1] - cy)
+        ly = -s * (p_W[:, 0] - cx) + c * (p_W[:, 1] - cy)
+        return (np.abs(lx) <= sx / 2 + margin) & (np.abs(ly) <= sy / 2 + margin)
+
+    return inside
+
+
+def test_box_pixels_lie_in_its_footprint_in_G():
+    depth = render([BOX])
+    X_WG = _X_WG((0.43, 0.03), 0.7)  # off the box centre, jaws turned
+    pts = grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000)
+    assert pts.shape[1] == 2 and len(pts) > 100
+    px = (LAYOUT.p_WC[2] - FLOOR) / K.fx  # one pixel on the floor [m]
+    assert np.all(_footprint_in_G(BOX, X_WG, 1.5 * px)(pts))
+    # they fill it: the extent along the box's long axis in G is its length
+    yaw_G = BOX[1] - 0.7  # the box's axis in G: G's x-y is the world's mirrored about x_G
+    axis = np.array([math.cos(-yaw_G), math.sin(-yaw_G)])
+    extent = pts @ axis
+    assert extent.max() - extent.min() == pytest.approx(0.10, abs=3 * px)
+    # G x-y coordinates: the box centre is where X_WG^-1 puts it
+    centre_G = X_WG.inverse() @ np.array([0.40, 0.02, FLOOR + 0.02])
+    np.testing.assert_allclose(pts.mean(axis=0), centre_G[:2], atol=2 * px)
+
+
+def test_accepts_RigidTransforms_or_4x4_and_Drake_images():
+    from pydrake.systems.sensors import ImageDepth32F
+
+    depth = render([BOX])
+    img = ImageDepth32F(K.width, K.height)
+    img.mutable_data[:, :, 0] = depth
+    X_WG = _X_WG((0.40, 0.02), 0.0)
+    a = grasp_clue_points(img, K, X_WC, X_WG)
+    b = grasp_clue_points(depth, K, X_WC.GetAsMatrix4(), X_WG.GetAsMatrix4())
+    np.testing.assert_array_equal(a, b)
+
+
+def test_invalid_pixels_are_no_data():
+    depth = render([BOX])
+    X_WG = _X_WG((0.40, 0.02), 0.0)
+    full = grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000)
+    spoilt = depth.copy()
+    rows, cols = np.nonzero(depth < depth.max() - 0.01)  # the box's pixels
+    n = len(rows)
+    spoilt[rows[: n // 3], cols[: n // 3]] = np.nan
+    spoilt[rows[n // 3: n // 2], cols[n // 3: n // 2]] = np.inf
+    spoilt[rows[n // 2: 2 * n // 3], cols[n // 2: 2 * n // 3]] = 0.0
+    spoilt[:40] = -np.inf  # and some floor
+    pts = grasp_clue_points(spoilt, K, X_WC, X_WG, max_points=100000)
+    assert len(pts) == len(full) - 2 * n // 3
+    px = (LAYOUT.p_WC[2] - FLOOR) / K.fx
+    assert np.all(_footprint_in_G(BOX, X_WG, 1.5 * px)(pts))
+    assert grasp_clue_points(np.full_like(depth, np.nan), K, X_WC, X_WG).shape == (0, 2)
+
+
+def test_empty_scene_gives_no_points():
+    pts = grasp_clue_points(render([]), K, X_WC, _X_WG((0.38, 0.0), 0.2))
+    assert pts.shape == (0, 2)
+
+
+def test_radius_height_floor_and_bin_walls():
+    far = ((0.30, -0.07), 0.0, (0.04, 0.04, 0.03))  # 0.13 m from the grasp point
+    low = ((0.45, -0.06), 0.0, (0.04, 0.04, 0.003))  # below min_height
+    depth = render([BOX, far, low])
+    X_WG = _X_WG((0.40, 0.02), 0.0)
+    n_near = len(grasp_clue_points(render([BOX]), K, X_WC, X_WG, radius=0.08,
+                                   max_points=100000))
+    assert len(grasp_clue_points(depth, K, X_WC, X_WG, radius=0.08,
+                                 max_points=100000)) == n_near
+    n_all = len(grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000))
+    assert n_all > n_near + 100  # the far box is within 0.15 m
+    # with a lower min_height the thin plate counts too
+    assert len(grasp_clue_points(depth, K, X_WC, X_WG, min_height=0.001,
+                                 max_points=100000)) > n_all + 100
+    # a box outside the bin counts only with an explicit floor and no interior bound
+    out = ((LAYOUT.bin_center_xy[0] + 0.16, 0.0), 0.0, (0.03, 0.03, 0.03))
+    depth = render([out])
+    X_WG = _X_WG(out[0], 0.0)
+    assert grasp_clue_points(depth, K, X_WC, X_WG).shape == (0, 2)
+    assert len(grasp_clue_points(depth, K, X_WC, X_WG, floor_z=FLOOR)) > 50
+
+
+def test_subsampling_is_deterministic_and_bounded():
+    depth = render([BOX])
+    X_WG = _X_WG((0.40, 0.02), 0.0)
+    a = grasp_clue_points(depth, K, X_WC, X_WG, max_points=50)
+    b = grasp_clue_points(depth.copy(), K, X_WC, X_WG, max_points=50)
+    assert a.shape == (50, 2)
+    np.testing.assert_array_equal(a, b)
+    full = grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000)
+    assert {tuple(p) for p in a} <= {tuple(p) for p in full}
+    # spread over the box, not its first rows
+    assert np.ptp(a, axis=0).max() > 0.5 * np.ptp(full, axis=0).max()
+
+
+def test_bad_arguments_name_themselves():
+    depth = render([BOX])
+    X_WG = _X_WG((0.40, 0.02), 0.0)
+    with pytest.raises(ClueArgumentError, match="depth"):
+        grasp_clue_points(depth[:-1], K, X_WC, X_WG)
+    with pytest.raises(ClueArgumentError, match="X_WC"):
+        grasp_clue_points(depth, K, np.eye(3), X_WG)
+    with pytest.raises(ClueArgumentError, match="X_WG"):
+        grasp_clue_points(depth, K, X_WC, 2.0 * np.eye(4))
+    with pytest.raises(ClueArgumentError, match="intrinsics"):
+        grasp_clue_points(depth, (1, 2, 3), X_WC, X_WG)
+    with pytest.raises(ClueArgumentError, match="radius"):
+        grasp_clue_points(depth, K, X_WC, X_WG, radius=0.0)
+    with pytest.raises(ClueArgumentError, match="min_height"):
+        grasp_clue_points(depth, K, X_WC, X_WG, min_height=-0.01)
+    with pytest.raises(ClueArgumentError, match="max_points"):
+        grasp_clue_points(depth, K, X_WC, X_WG, max_points=0)
+    with pytest.raises(ClueArgumentError, match="interior_xy"):
+        grasp_clue_points(depth, K, X_WC, X_WG, interior_xy=((0.5, 0.0), (0.4, 0.1)))
