@@ -4,7 +4,8 @@
 contact, bin, feeder, markers, Kinect mount, a settled pile) -> Kinect chain -> gripper
 pose planner -> CellSupervisor -> OtgController + PD/inverse-dynamics tracking, the
 pneumatic gripper and its driver, the inertial chain (F/T, IMU, encoder Kalman filter ->
-estimator -> pose hypotheses and SKLD switch, see ``diagrams.inertial_chain``), and an
+estimator -> pose hypotheses and SKLD switch, see ``diagrams.inertial_chain``; in known
+mode GraspClue feeds InertialPose the depth pixels around the planned grasp), and an
 optional MeshcatVisualizer.  Returns a ``Cell`` with the diagram and handles.
 """
 
@@ -42,6 +43,7 @@ from systems.planner.planner_system import PLANNERS, GripperPosePlanner
 from systems.planner.roi import bin_roi
 from systems.planner.types import CameraIntrinsics, GraspMode, PlannerParams
 from systems.supervisor.cell_supervisor import CellSupervisor
+from systems.supervisor.grasp_clue import GraspClue
 from systems.supervisor.state import SupervisorConfig
 from systems.supervisor.truth import PlantTruth
 
@@ -105,6 +107,7 @@ class Cell:
     options: CellOptions
     estimation: object | None = None
     sleeper: PartSleeper | None = None
+    grasp_clue: GraspClue | None = None  # known mode: the image clue for InertialPose
 
 
 def make_parts_rigid(plant: MultibodyPlant, scene_graph, instances) -> None:
@@ -217,12 +220,19 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     builder.Connect(plant.get_reaction_forces_output_port(), sup.forces_port)
     builder.Connect(plant.get_body_poses_output_port(), sup.poses_port)
 
-    estimation = None
+    estimation, grasp_clue = None, None
     if options.estimation and options.mode == "known":
         from diagrams.inertial_chain import add_inertial_chain
 
         estimation = add_inertial_chain(builder, plant, robot, sup, options.random_seed,
                                         faults=options.faults)
+        # the depth-image clue of the pose disambiguation: the image the grasp was planned
+        # on (the planner's own depth input, faults included), latched at the approach start
+        grasp_clue = builder.AddNamedSystem("grasp_clue", GraspClue(intrinsics))
+        builder.ConnectToSame(planner.get_depth_image_input_port(), grasp_clue.depth_input)
+        builder.Connect(kinect.X_WC, grasp_clue.X_WC_input)
+        builder.Connect(sup.grasp_plan_port, grasp_clue.plan_input)
+        builder.Connect(grasp_clue.clue_output, estimation.pose.clue_input)
 
     visualizer = None
     if meshcat is not None:
@@ -238,4 +248,4 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     sleeper = PartSleeper(plant, scene_graph, instances, robot.gripper_frame, static,
                           options.sleep)
     return Cell(diagram, plant, robot, pile, instances, kinect, planner, sup, arm.otg, arm,
-                visualizer, options, estimation, sleeper)
+                visualizer, options, estimation, sleeper, grasp_clue)

@@ -19,6 +19,7 @@ from systems.supervisor.logic import CycleLogic, SupervisorInputs, Targets
 from systems.supervisor.state import (
     EndReason,
     EstimateInfo,
+    GraspPlan,
     Phase,
     SupervisorConfig,
     SupervisorState,
@@ -101,6 +102,7 @@ class CellSupervisor(LeafSystem):
         - estimator_mode
         - status
         - done
+        - grasp_plan
 
     Inputs: ``q_desired`` (6, rad) of the OtgController; ``otg_status`` (OtgState);
     ``gripper_state`` (GripperState); ``kinect_sequence`` (1: completed acquisitions);
@@ -115,7 +117,9 @@ class CellSupervisor(LeafSystem):
     ``estimation_enable`` (1) and ``estimation_reset`` (1: a change resets the estimator);
     ``estimator_mode`` (1: 0 idle, 1 calibrate the F/T and IMU offsets with the empty
     gripper during the approach, 2 estimate during the transfer);
-    ``status`` (SupervisorState with the log); ``done`` (1: 1.0 when the run has ended).
+    ``status`` (SupervisorState with the log); ``done`` (1: 1.0 when the run has ended);
+    ``grasp_plan`` (GraspPlan: the planned X_WG at the grasp and a counter of approach
+    starts, for the depth-image clue of ``GraspClue``).
 
     Args:
         config: the cycle's parameters.
@@ -176,6 +180,8 @@ class CellSupervisor(LeafSystem):
         self.done_port = self._vec("done", lambda s: float(s.end is not EndReason.RUNNING), st)
         self.status_port = self.DeclareAbstractOutputPort(
             "status", lambda: AbstractValue.Make(init), self._calc_status, st)
+        self.grasp_plan_port = self.DeclareAbstractOutputPort(
+            "grasp_plan", lambda: AbstractValue.Make(GraspPlan()), self._calc_grasp_plan, st)
         self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
 
     def _vec(self, name, fn, tickets):
@@ -201,6 +207,13 @@ class CellSupervisor(LeafSystem):
             return None
         return with_estimated_pitch(result, self._logic.targets.p_OC)
 
+    def _pose_status(self, context) -> str:
+        return self.pose_port.Eval(context).status.name if self.pose_port.HasValue(context) \
+            else ""
+
+    def _calc_grasp_plan(self, context, output):
+        output.set_value(context.get_abstract_state(self._state).get_value().grasp_plan)
+
     def _update(self, context, state):
         s = context.get_abstract_state(self._state).get_value()
         if s.end is not EndReason.RUNNING:
@@ -218,5 +231,6 @@ class CellSupervisor(LeafSystem):
             kinect_seq=int(self.kinect_port.Eval(context)[0]),
             plan=self.plan_port.Eval(context), estimate=estimate, f_S=f_S,
             arm_in_view=lambda: arm_in_view(q), truth=self._truth,
-            X_GO=lambda: self._chosen_pose(context))
+            X_GO=lambda: self._chosen_pose(context),
+            pose_status=lambda: self._pose_status(context))
         state.get_mutable_abstract_state(self._state).set_value(self._logic.step(s, inputs))

@@ -30,6 +30,7 @@ from systems.supervisor.records import CycleRecord, PhaseRecord
 from systems.supervisor.state import (
     EndReason,
     EstimateInfo,
+    GraspPlan,
     Phase,
     Step,
     SupervisorConfig,
@@ -75,6 +76,8 @@ class SupervisorInputs:
     # InertialPose's chosen X_GO (4x4) or None: evaluated only when the supervisor places
     # (the hypotheses and their disambiguation cost milliseconds: not at 500 Hz)
     X_GO: Callable[[], np.ndarray | None] = lambda: None
+    # the status name of that pose (PoseStatus), for the log
+    pose_status: Callable[[], str] = lambda: ""
 
 
 @dataclass(frozen=True)
@@ -249,7 +252,9 @@ class CycleLogic:
                         planner_cpu_ms=1e3 * float(getattr(plan, "cpu_s", math.nan)),
                         d_a=float(pose.d_a),
                         grasp=self.cfg.grasp)
-        s = replace(s, cycle=cycle, f_ref=inp.f_S.copy())
+        X_WG_grasp = pose.X_WG_grasp.GetAsMatrix4() if pose.X_WG_grasp is not None else X_WG
+        s = replace(s, cycle=cycle, f_ref=inp.f_S.copy(),
+                    grasp_plan=GraspPlan(s.grasp_plan.seq + 1, X_WG_grasp))
         return self._enter(s, t, Phase.APPROACH, [*preshape, *steps1, *steps2])
 
     def _finish(self, s: SupervisorState, t: float, reason: EndReason) -> SupervisorState:
@@ -419,6 +424,7 @@ class CycleLogic:
 
     def _log_angle(self, s: SupervisorState, inp: SupervisorInputs, X_GO: np.ndarray):
         """The estimated and the true grasp angle about the approach axis (for the log)."""
+        s = replace(s, cycle=replace(s.cycle, pose_status=inp.pose_status()))
         if not s.grasped_part:
             return s
         X_true = inp.truth.X_GO(s.grasped_part)

@@ -45,6 +45,9 @@ class CycleRecord:
     angle_est_deg: float = math.nan  # estimated grasp angle about the approach axis
     angle_true_deg: float = math.nan  # the true one, from the simulation
     angle_error_deg: float = math.nan  # wrapped |est - true| (mod the part's symmetry)
+    # InertialPose's status of the pose placed with ("UNIQUE", "RESOLVED_BY_IMAGE": the
+    # depth-image clue decided, "AMBIGUOUS"; "" if none was used)
+    pose_status: str = ""
     # how far the part turned / moved in the jaws between the estimate and the release
     # (ground truth): placement errors that the estimate cannot explain
     grasp_drift_deg: float = math.nan

@@ -120,6 +120,14 @@ class EstimateInfo:
 
 
 @dataclass(frozen=True)
+class GraspPlan:
+    """The planned grasp of the current pick attempt (the supervisor's ``grasp_plan``)."""
+
+    seq: int = 0  # counts approach starts (0: none yet)
+    X_WG: np.ndarray | None = None  # the planned gripper pose at the grasp (4x4) [m]
+
+
+@dataclass(frozen=True)
 class Step:
     """One entry of the robot's queue: a joint target or a gripper command."""
 
@@ -149,6 +157,8 @@ class SupervisorState:
     plan: object | None = None  # the BestPose in use / pending
     plan_acquired_t: float = 0.0
     latency_overruns: int = 0  # plans slower than the latency budget
+    grasp_plan: GraspPlan = GraspPlan()  # the plan of the approach under way (kept after
+    # ``plan`` is cleared at its start)
     # estimation lane
     estimation_active: bool = False
     estimation_pending: bool = False  # the transfer started; estimation starts after a delay

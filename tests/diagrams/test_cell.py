@@ -20,6 +20,7 @@ EXPECTED_SYSTEMS = {
     "encoder_kalman_filter": "EncoderKalmanFilter",
     "inertial_parameter_estimator": "InertialParameterEstimator",
     "skld_switch": "SkldSwitch", "inertial_pose": "InertialPose",
+    "grasp_clue": "GraspClue",
 }
 
 
@@ -30,6 +31,11 @@ def test_diagram_contains_every_named_system():
         assert name in systems, f"no system named {name!r}"
         assert kind in systems[name] or kind == "MultibodyPlant", (name, systems[name])
     assert "MultibodyPlant" in systems["plant"]
+    # the depth-image clue feeds InertialPose (known mode)
+    assert cell.grasp_clue is not None
+    pose = cell.estimation.pose
+    assert cell.diagram.connection_map()[(pose, pose.clue_input.get_index())] == \
+        (cell.grasp_clue, cell.grasp_clue.clue_output.get_index())
     # the contact-modelled gripper: two prismatic jaws driven by the pneumatic model
     assert [j.name() for j in cell.robot.jaw_joints] == ["jaw_left_joint", "jaw_right_joint"]
 
