@@ -164,3 +164,58 @@ def test_bad_arguments_name_themselves():
         grasp_clue_points(depth, K, X_WC, X_WG, max_points=0)
     with pytest.raises(ClueArgumentError, match="interior_xy"):
         grasp_clue_points(depth, K, X_WC, X_WG, interior_xy=((0.5, 0.0), (0.4, 0.1)))
+
+
+def test_clue_of_a_rendered_rod_picks_its_true_pose():
+    """A piston rod lying on the bin floor, grasped in its big bore: the clue from the
+    depth image decides the end-to-end flip the gripper geometry is (here, by a forced
+    margin) deemed unable to tell."""
+    from models.specs import GRIPPER
+    from systems.inertial.pose import (
+        DisambiguationParams,
+        GraspGeometry,
+        GraspType,
+        ObjectModel,
+        PoseStatus,
+        estimate_grasp_pose,
+    )
+    from systems.inertial.reference import rod_mass_properties, rod_solid_points
+    from tests.inertial.helpers import rod_phi_S
+
+    rod = rod_mass_properties()
+    pts_O = rod_solid_points(spacing=0.002)
+    model = ObjectModel.from_inertia(rod.p_OC, rod.I_C_O, pts_O, point_volume=0.002**3)
+    X_SG = RigidTransform(GRIPPER.p_SG)
+    geo = GraspGeometry(0.036 - 2 * GRIPPER.jaw_size[0], GraspType.INNER,
+                        jaw_contact_width=0.010)
+    forced = DisambiguationParams(ambiguity_margin=10.0)
+    for yaw_rod, yaw_jaws in ((0.3, 0.0), (2.5, 1.0), (-1.2, -0.4)):
+        # the rod flat on the floor (bore axis up), the big bore at the bin centre
+        X_WO = RigidTransform(RotationMatrix.MakeZRotation(yaw_rod),
+                              [LAYOUT.bin_center_xy[0] - 0.03, LAYOUT.bin_center_xy[1], 0.0])
+        p_W = (X_WO @ pts_O.T).T
+        p_W[:, 2] += FLOOR - p_W[:, 2].min()
+        X_WG = _X_WG(X_WO.translation()[:2], yaw_jaws)
+        X_WG = RigidTransform(X_WG.rotation(), [*X_WO.translation()[:2], p_W[:, 2].max()])
+        # z-buffer the solid's points into the image over the floor
+        depth = render([])
+        p_C = (X_WC.inverse() @ p_W.T).T
+        u = np.round(K.fx * p_C[:, 0] / p_C[:, 2] + K.cx).astype(int)
+        v = np.round(K.fy * p_C[:, 1] / p_C[:, 2] + K.cy).astype(int)
+        np.minimum.at(depth, (v, u), p_C[:, 2].astype(np.float32))
+        clue = grasp_clue_points(depth, K, X_WC, X_WG)
+        assert 100 < len(clue) <= 400
+        # the true grasp: the rod's pose in G, its O origin in the bore axis
+        X_GO = X_WG.inverse() @ RigidTransform(X_WO.rotation(), [*X_WO.translation()[:2],
+                                                                  p_W[:, 2].mean()])
+        phi = rod_phi_S(X_SG @ X_GO)
+        assert estimate_grasp_pose(phi, model, geo, X_SG, params=forced).status \
+            == PoseStatus.AMBIGUOUS
+        res = estimate_grasp_pose(phi, model, geo, X_SG, clue_points_G=clue, params=forced)
+        assert res.status == PoseStatus.RESOLVED_BY_IMAGE
+        # the chosen rod points the way it lies: its big bore (O) where the pixels say
+        # (the hypotheses share the COM and differ by half turns about it)
+        bore_true = X_GO.translation()[:2]
+        assert np.linalg.norm(res.X_GO.translation()[:2] - bore_true) < 0.005, yaw_rod
+        wrong = estimate_grasp_pose(phi, model, geo, X_SG, clue_points_G=-clue, params=forced)
+        assert np.linalg.norm(wrong.X_GO.translation()[:2] - bore_true) > 0.02
