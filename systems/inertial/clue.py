@@ -61,7 +61,8 @@ def _default_interior() -> tuple[np.ndarray, np.ndarray]:
 
 def grasp_clue_points(depth, intrinsics: CameraIntrinsics, X_WC, X_WG, radius: float = 0.15,
                       min_height: float = 0.005, floor_z: float | None = None,
-                      max_points: int = 400, interior_xy=None) -> np.ndarray:
+                      max_points: int = 400, interior_xy=None, segment: bool = True,
+                      edge_jump: float = 0.008, seed_radius: float = 0.03) -> np.ndarray:
     """(K, 2) x-y coordinates in G [m] of the object pixels near the grasp.
 
     Args:
@@ -76,6 +77,11 @@ def grasp_clue_points(depth, intrinsics: CameraIntrinsics, X_WC, X_WG, radius: f
         max_points: subsample (evenly, in image order: deterministic) to at most this many.
         interior_xy: ((x0, y0), (x1, y1)) in W [m]: keep only points inside (the bin walls
             are not objects); None: the bin interior when ``floor_z`` is None, else no bound.
+        segment: keep only the grasped part's pixels: the object pixels split into regions
+            at depth jumps above ``edge_jump`` [m] between neighbouring pixels, and the
+            region with the most pixels within ``seed_radius`` [m] of the grasp point (in
+            G x-y: the rim around the jaws) is kept.  Neighbouring parts in a pile would
+            otherwise pull the chamfer towards the hypothesis that covers them.
     """
     if not isinstance(intrinsics, CameraIntrinsics):
         raise ClueArgumentError(f"intrinsics must be a CameraIntrinsics, got "
@@ -116,10 +122,50 @@ def grasp_clue_points(depth, intrinsics: CameraIntrinsics, X_WC, X_WG, radius: f
     if interior_xy is not None:
         keep &= np.all((p_W[:2] > lo[:, None]) & (p_W[:2] < hi[:, None]), axis=0)
     R_GW = T_WG[:3, :3].T
-    p_G = R_GW @ (p_W[:, keep] - T_WG[:3, 3:4])
-    near = np.hypot(p_G[0], p_G[1]) <= radius
-    pts = p_G[:2, near].T
+    p_G = R_GW @ (p_W - T_WG[:3, 3:4])
+    r = np.hypot(p_G[0], p_G[1])
+    keep &= r <= radius
+    if segment and np.any(keep):
+        keep &= _grasped_region(D, v, u, keep, r <= seed_radius, edge_jump)
+    pts = p_G[:2, keep].T
     if len(pts) > max_points:
         idx = np.linspace(0, len(pts) - 1, max_points).round().astype(int)
         pts = pts[idx]
     return np.ascontiguousarray(pts, dtype=float)
+
+
+def _grasped_region(D, v, u, keep, seed, edge_jump: float) -> np.ndarray:
+    """Which of the pixels (v, u) belong to the region of ``keep`` pixels, split at depth
+    jumps > edge_jump, that holds the most ``seed`` pixels (all False if none does)."""
+    from scipy import ndimage
+
+    if not isinstance(edge_jump, int | float) or not np.isfinite(edge_jump) or edge_jump <= 0:
+        raise ClueArgumentError(f"edge_jump must be a finite number > 0 [m], got {edge_jump!r}")
+    mask = np.zeros(D.shape, dtype=bool)
+    mask[v[keep], u[keep]] = True
+    Z = np.where(mask, D, np.nan)
+    # a pixel at a jump to a neighbour (or next to no data / the floor) is an edge pixel
+    edge = np.zeros_like(mask)
+    with np.errstate(invalid="ignore"):
+        dv = np.abs(np.diff(Z, axis=0)) > edge_jump
+        du = np.abs(np.diff(Z, axis=1)) > edge_jump
+    edge[:-1] |= dv
+    edge[1:] |= dv
+    edge[:, :-1] |= du
+    edge[:, 1:] |= du
+    labels, n = ndimage.label(mask & ~edge)
+    if n == 0:
+        return np.zeros(len(v), dtype=bool)
+    seeded = labels[v[keep & seed], u[keep & seed]]
+    seeded = seeded[seeded > 0]
+    if len(seeded) == 0:
+        return np.zeros(len(v), dtype=bool)
+    best = np.bincount(seeded).argmax()
+    region = labels == best
+    # give the region back its own edge pixels (those next to it without a jump to it)
+    grown = ndimage.binary_dilation(region) & mask
+    with np.errstate(invalid="ignore"):
+        near = np.abs(Z - ndimage.grey_dilation(np.where(region, D, -np.inf), size=3)) \
+            <= edge_jump
+    region |= grown & near & edge
+    return region[v, u]

@@ -111,25 +111,49 @@ def test_empty_scene_gives_no_points():
 
 
 def test_radius_height_floor_and_bin_walls():
+    """(segment=False: every object pixel near the grasp, not only the grasped part)"""
     far = ((0.30, -0.07), 0.0, (0.04, 0.04, 0.03))  # 0.13 m from the grasp point
     low = ((0.45, -0.06), 0.0, (0.04, 0.04, 0.003))  # below min_height
     depth = render([BOX, far, low])
     X_WG = _X_WG((0.40, 0.02), 0.0)
     n_near = len(grasp_clue_points(render([BOX]), K, X_WC, X_WG, radius=0.08,
-                                   max_points=100000))
+                                   max_points=100000, segment=False))
     assert len(grasp_clue_points(depth, K, X_WC, X_WG, radius=0.08,
-                                 max_points=100000)) == n_near
-    n_all = len(grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000))
+                                 max_points=100000, segment=False)) == n_near
+    n_all = len(grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000, segment=False))
     assert n_all > n_near + 100  # the far box is within 0.15 m
     # with a lower min_height the thin plate counts too
     assert len(grasp_clue_points(depth, K, X_WC, X_WG, min_height=0.001,
-                                 max_points=100000)) > n_all + 100
+                                 max_points=100000, segment=False)) > n_all + 100
     # a box outside the bin counts only with an explicit floor and no interior bound
     out = ((LAYOUT.bin_center_xy[0] + 0.16, 0.0), 0.0, (0.03, 0.03, 0.03))
     depth = render([out])
     X_WG = _X_WG(out[0], 0.0)
     assert grasp_clue_points(depth, K, X_WC, X_WG).shape == (0, 2)
     assert len(grasp_clue_points(depth, K, X_WC, X_WG, floor_z=FLOOR)) > 50
+
+
+def test_segmentation_keeps_the_grasped_part_only():
+    """A neighbour (apart, or touching but on top: a depth jump) is left out; a part
+    at the same height touching the grasped one is one region (cannot be told apart)."""
+    X_WG = _X_WG((0.40, 0.02), 0.0)
+    alone = grasp_clue_points(render([BOX]), K, X_WC, X_WG, max_points=100000)
+    apart = ((0.36, -0.06), 0.0, (0.05, 0.03, 0.02))
+    on_top = ((0.44, 0.03), 1.2, (0.08, 0.02, 0.035))  # crosses the box, 15 mm higher
+    depth = render([BOX, apart, on_top])
+    every = grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000, segment=False)
+    seg = grasp_clue_points(depth, K, X_WC, X_WG, max_points=100000)
+    assert len(every) > len(alone) + 300
+    px = (LAYOUT.p_WC[2] - FLOOR) / K.fx
+    assert np.all(_footprint_in_G(BOX, X_WG, 1.5 * px)(seg))
+    assert len(seg) > 0.8 * len(alone) - 0.0  # the box minus what the top part hides
+    # seeded by the pixels around the grasp point: a grasp on the top part keeps that one
+    X_top = _X_WG(on_top[0], 1.2)
+    seg_top = grasp_clue_points(depth, K, X_WC, X_top, max_points=100000)
+    assert np.all(_footprint_in_G(on_top, X_top, 1.5 * px)(seg_top))
+    # nothing near the grasp point: no region is seeded
+    X_far = _X_WG((0.30, 0.08), 0.0)
+    assert grasp_clue_points(render([BOX]), K, X_WC, X_far).shape == (0, 2)
 
 
 def test_subsampling_is_deterministic_and_bounded():
@@ -162,6 +186,8 @@ def test_bad_arguments_name_themselves():
         grasp_clue_points(depth, K, X_WC, X_WG, min_height=-0.01)
     with pytest.raises(ClueArgumentError, match="max_points"):
         grasp_clue_points(depth, K, X_WC, X_WG, max_points=0)
+    with pytest.raises(ClueArgumentError, match="edge_jump"):
+        grasp_clue_points(depth, K, X_WC, X_WG, edge_jump=-1.0)
     with pytest.raises(ClueArgumentError, match="interior_xy"):
         grasp_clue_points(depth, K, X_WC, X_WG, interior_xy=((0.5, 0.0), (0.4, 0.1)))
 
@@ -193,7 +219,8 @@ def test_clue_of_a_rendered_rod_picks_its_true_pose():
         # the rod flat on the floor (bore axis up), the big bore at the bin centre
         X_WO = RigidTransform(RotationMatrix.MakeZRotation(yaw_rod),
                               [LAYOUT.bin_center_xy[0] - 0.03, LAYOUT.bin_center_xy[1], 0.0])
-        p_W = (X_WO @ pts_O.T).T
+        dense = rod_solid_points(spacing=0.001)  # denser than the pixels: no see-through
+        p_W = (X_WO @ dense.T).T
         p_W[:, 2] += FLOOR - p_W[:, 2].min()
         X_WG = _X_WG(X_WO.translation()[:2], yaw_jaws)
         X_WG = RigidTransform(X_WG.rotation(), [*X_WO.translation()[:2], p_W[:, 2].max()])
