@@ -9,7 +9,8 @@ gripper's x-y plane, lie where the true hypothesis puts the object's model point
 ``grasp_clue_points`` back-projects the valid depth pixels (pinhole model, Drake camera
 frame C: x right, y down, z the view axis), keeps those whose surface is at least
 ``min_height`` above the floor under the parts (the bin floor) and whose G x-y position is
-within ``radius`` of the grasp point, and returns their G x-y coordinates.
+within ``radius`` of the grasp point and (by default) belong to the grasped part's region
+(split from its neighbours at depth jumps), and returns their G x-y coordinates.
 """
 
 from __future__ import annotations
