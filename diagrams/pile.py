@@ -31,7 +31,13 @@ from models.bins.placement import BinFitError, check_part_fits_bin, drop_poses
 from models.parts import PART_LIBRARY, PartSpec, load_user_parts
 
 CACHE_DIR = Path(__file__).resolve().parents[1] / "out" / ".pile_cache"
-CACHE_VERSION = 2  # bump when the settling procedure changes
+CACHE_VERSION = 3  # bump when the settling procedure changes
+ROOT = Path(__file__).resolve().parents[1]
+# the source that shapes a settled pile besides the parts' own files: a change to any of
+# them (e.g. the bins' collision geometry) invalidates the cache
+PILE_SOURCES = ("diagrams/pile.py", "diagrams/plant_config.py", "models/bins/__init__.py",
+                "models/bins/placement.py", "models/bins/generate.py", "models/bins/bin.sdf",
+                "models/specs.py")
 # The paper's four pile types (Fig. 8) and the part categories each draws from.
 PILE_CATEGORIES = {
     "piston_rods": ("piston_rod",),  # (a) identical metal parts
@@ -233,6 +239,15 @@ def _file_hash(path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def _drake_version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("drake")
+    except Exception:  # noqa: BLE001 (not installed as a distribution: no version known)
+        return ""
+
+
 def _cache_key(config: PileConfig, specs: list[PartSpec]) -> str:
     blob = json.dumps(
         {
@@ -241,6 +256,8 @@ def _cache_key(config: PileConfig, specs: list[PartSpec]) -> str:
             "parts": [[s.name, _file_hash(s.sdf)] for s in specs],
             "plant": repr(cell_plant_config(config.time_step)),
             "bins": repr(bin_interior_bounds()),
+            "sources": [_file_hash(ROOT / f) for f in PILE_SOURCES if (ROOT / f).is_file()],
+            "drake": _drake_version(),
         },
         sort_keys=True,
     )
