@@ -11,6 +11,8 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable
 
@@ -43,9 +45,17 @@ def _kill_pool(pool: cf.ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
 
 
+def _raise_system_exit(signum, frame):
+    raise SystemExit(128 + signum)
+
+
 def run_local(tasks: list[Task], workers: int, on_result: Callable[[dict], None]) -> None:
     """Run ``tasks`` on ``workers`` spawned processes (at most ``workers`` in flight)."""
     ctx = multiprocessing.get_context("spawn")
+    if threading.current_thread() is threading.main_thread():
+        # SIGTERM (kill, a batch scheduler) ends the campaign like Ctrl-C: the workers are
+        # stopped, the trials recorded so far are kept and ``--resume`` continues
+        signal.signal(signal.SIGTERM, _raise_system_exit)
     queue = list(tasks)
     crashes: dict[int, int] = {}
     while queue:
@@ -82,6 +92,9 @@ def run_local(tasks: list[Task], workers: int, on_result: Callable[[dict], None]
                                                 "(twice) while this trial ran", now - t0))
                     else:
                         queue.insert(0, task)
+        except BaseException:  # Ctrl-C, SIGTERM (see below), an error in on_result
+            _kill_pool(pool)  # no trial may run on in an orphaned worker
+            raise
         finally:
             if broken:
                 _kill_pool(pool)
