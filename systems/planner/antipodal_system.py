@@ -38,7 +38,7 @@ import numpy as np
 from pydrake.math import RigidTransform
 
 from models.specs import GRIPPER, GripperSpec
-from systems.planner.core import as_depth_array
+from systems.planner.core import checked_depth
 from systems.planner.planner_system import RequestDrivenPlanner
 from systems.planner.types import (
     CameraIntrinsics,
@@ -137,13 +137,9 @@ def plan_antipodal(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform, sc
     from systems.planner.antipodal import depth_to_cloud, valid_grasps
 
     t0, c0 = time.perf_counter(), time.thread_time()
-    D, msg = as_depth_array(depth)
-    if D is None:
-        return PlanResult(PlanStatus.INVALID_INPUT, message=msg)
-    h, w = D.shape
-    if (w, h) != (intrinsics.width, intrinsics.height):
-        return PlanResult(PlanStatus.INVALID_INPUT, message=(
-            f"depth is {w}x{h} px but the intrinsics say {intrinsics.width}x{intrinsics.height}"))
+    D, invalid = checked_depth(depth, intrinsics)
+    if invalid is not None:
+        return invalid
     lo, hi = bin_interior_bounds()
     lo = lo + np.array([0.0, 0.0, params.floor_margin])
     try:

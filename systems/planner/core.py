@@ -79,18 +79,28 @@ def _pose(ev, intrinsics, X_WC, score) -> GraspPose:
                      p_CG=ev.p_CG, X_WG=X_WG, X_WG_grasp=X_WG_grasp, clearance=ev.clearance)
 
 
+def checked_depth(depth, intrinsics: CameraIntrinsics):
+    """(the depth image as an H x W float array, None), or (None, an INVALID_INPUT result
+    saying what is wrong with it)."""
+    D, msg = as_depth_array(depth)
+    if D is None:
+        return None, PlanResult(PlanStatus.INVALID_INPUT, message=msg)
+    h, w = D.shape
+    if (w, h) != (intrinsics.width, intrinsics.height):
+        return None, PlanResult(PlanStatus.INVALID_INPUT, message=(
+            f"depth is {w}x{h} px but the intrinsics say {intrinsics.width}x{intrinsics.height}"))
+    return D, None
+
+
 def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None,
          gripper: GripperSpec = GRIPPER, params: PlannerParams | None = None) -> PlanResult:
     """Algorithm 1 on one depth image [m]; see the module docstring."""
     t_start, c_start = time.perf_counter(), time.thread_time()
     params = params or PlannerParams()
-    D, msg = as_depth_array(depth)
-    if D is None:
-        return PlanResult(PlanStatus.INVALID_INPUT, message=msg)
+    D, invalid = checked_depth(depth, intrinsics)
+    if invalid is not None:
+        return invalid
     h, w = D.shape
-    if (w, h) != (intrinsics.width, intrinsics.height):
-        return PlanResult(PlanStatus.INVALID_INPUT, message=(
-            f"depth is {w}x{h} px but the intrinsics say {intrinsics.width}x{intrinsics.height}"))
     u0, v0, u1, v1 = _roi_bounds(params, w, h)
     if u1 <= u0 or v1 <= v0:
         return PlanResult(PlanStatus.INVALID_INPUT, message="roi lies outside the image")
