@@ -1,14 +1,18 @@
 # The paper's bin-picking experiment (Sec. IV-B): a bin of piston rods (Fig. 8a), picked
 # with inner grasps, grasp pose estimated from inertial parameters, placed in the feeder.
 name: default
-random_seed: 0          # seeds every random source (pile, sensor noise, ...)
+# seed 1 with 6 rods shows the whole cycle: 5 attempts, 2 rods seated in the feeder, 3
+# placed but not seated (taken to the reject shelf); with 8 rods (seed 0) the first rod
+# slips in the transfer and no valid pose remains.  Statistics over many seeds:
+# `python -m diagrams.campaign --experiment bin-picking` (results/session2/).
+random_seed: 1          # seeds every random source (pile, sensor noise, ...)
 mode: known             # known object: inertial pose estimation and feeder placement
 grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
 known_part: piston_rod  # reference features f_Q from its geometry ("CAD data")
-cycles: 3               # pick-and-place cycles [-]
+cycles: 2               # rods seated in the feeder before the run ends [-]
 pile:
   pile_type: piston_rods  # (a) identical metal parts
-  n_parts: 8              # parts dropped into the bin [-]
+  n_parts: 6              # parts dropped into the bin [-]
   drop_height: 0.02       # gap below each dropped part [m]
   settle_time_budget: 8.0 # simulated settling time allowed [s]
   speed_threshold: 0.001  # settled when every part is slower [m/s]
