@@ -14,7 +14,8 @@ from pydrake.systems.analysis import Simulator
 
 from diagrams.pile import PileConfig, part_body
 from diagrams.station import Cell, CellOptions, build_cell
-from models.bins import bin_interior_bounds, drop_bin_interior_bounds, inside_box
+from models.bins import INSIDE_MARGIN, bin_interior_bounds, drop_bin_interior_bounds, inside_box
+from models.fixtures.feeder import X_WO_feeder
 from systems.faults.runner import apply_runner_faults
 from systems.supervisor.state import EndReason, SupervisorState
 
@@ -72,8 +73,6 @@ def account_for_parts(cell: Cell, plant_context, shelved: set[str],
                       rejected: set[str] = frozenset()) -> dict:
     """Where every part is: bin, feeder (seated, taken by the machine), rejected (placed
     but not seated, taken off the feeder), drop bin, gripper, or lost (with where)."""
-    from models.fixtures.feeder import X_WO_feeder
-
     out = {"bin": [], "feeder": sorted(shelved), "rejected": sorted(rejected),
            "drop_bin": [], "gripper": [], "lost": []}
     p_feeder = X_WO_feeder().translation()
@@ -84,9 +83,9 @@ def account_for_parts(cell: Cell, plant_context, shelved: set[str],
         p = cell.plant.EvalBodyPoseInWorld(plant_context, part_body(cell.plant, m)).translation()
         if not np.all(np.isfinite(p)):
             out["lost"].append({"part": name, "where": "non-finite pose"})
-        elif inside_box(p, bin_interior_bounds(), margin=0.01):
+        elif inside_box(p, bin_interior_bounds(), margin=INSIDE_MARGIN):
             out["bin"].append(name)
-        elif inside_box(p, drop_bin_interior_bounds(), margin=0.01):
+        elif inside_box(p, drop_bin_interior_bounds(), margin=INSIDE_MARGIN):
             out["drop_bin"].append(name)
         elif np.linalg.norm(p - p_feeder) < 0.03:
             out["feeder"].append(name)
@@ -120,8 +119,6 @@ def _unload_feeder(cell: Cell, plant_context, state: SupervisorState, shelved: s
             shelved.add(rec.part)
         else:
             p_now = cell.plant.EvalBodyPoseInWorld(plant_context, body).translation()
-            from models.fixtures.feeder import X_WO_feeder
-
             if np.linalg.norm(p_now - X_WO_feeder().translation()) > FEEDER_REACH:
                 continue  # not on the feeder (fell off, or never got there): leave it
             p = REJECT_SHELF + np.array([0.0, 0.0, 0.05 * len(rejected)])

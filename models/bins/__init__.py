@@ -50,6 +50,11 @@ def drop_bin_interior_bounds(layout: CellLayout = LAYOUT) -> tuple[np.ndarray, n
     return _interior(drop_bin_geometry(layout))
 
 
+# a part's frame origin this far outside a bin's interior still counts as in the bin (a long
+# part's origin may lie at its end, next to a wall) [m]
+INSIDE_MARGIN = 0.01
+
+
 def inside_box(p_W: np.ndarray, bounds: tuple[np.ndarray, np.ndarray], margin: float = 0.0):
     """True where the points ``p_W`` (3,) or (N, 3) lie inside ``bounds`` grown by
     ``margin`` [m]."""

@@ -19,6 +19,7 @@ from typing import Protocol
 
 import numpy as np
 
+from models.bins import INSIDE_MARGIN, drop_bin_interior_bounds, inside_box
 from models.specs import LAYOUT
 from systems.motion import primitives as prim
 from systems.motion.gripper_driver import GripperState
@@ -45,7 +46,6 @@ SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_
 EMPTY = (GripperState.OPEN, GripperState.CLOSED_EMPTY)
 JKL_LOG_PERIOD = 0.01  # [s]
 LIFT_LINE_TOL = 0.005  # deviation of G allowed while lifting straight up [m]
-DROP_BIN_MARGIN = 0.01  # as diagrams.cell_run.account_for_parts [m]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6).
 ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.TRANSFER, Phase.PLACE, Phase.RELEASE,
@@ -361,11 +361,9 @@ class CycleLogic:
             c = replace(c, placement_error_mm=mm, placement_angle_error_deg=abs(yaw),
                         success=ok, failure="" if ok else (c.failure or "misplaced"))
         else:
-            # the part's frame origin within the interior grown by the margin the final
-            # accounting uses (a long part's origin may lie at its end, next to a wall)
+            # x-y of the part's origin in the interior, with the final accounting's margin
             lo, hi = self.targets_drop_bounds()
-            m = DROP_BIN_MARGIN
-            inside = bool(np.all(X_WO[:2, 3] > lo[:2] - m) and np.all(X_WO[:2, 3] < hi[:2] + m))
+            inside = inside_box(X_WO[:2, 3], (lo[:2], hi[:2]), margin=INSIDE_MARGIN)
             c = replace(c, success=inside and not c.failure, destination="drop_bin",
                         failure=c.failure if inside else "missed_drop_bin")
         successes = s.successes + (1 if c.success else 0)
@@ -373,8 +371,6 @@ class CycleLogic:
         return replace(s, cycle=c, successes=successes, consecutive_failures=fails)
 
     def targets_drop_bounds(self):
-        from models.bins import drop_bin_interior_bounds
-
         return drop_bin_interior_bounds(LAYOUT)
 
     # ---------------------------------------------------------------- estimation
