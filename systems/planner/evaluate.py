@@ -228,6 +228,42 @@ def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_li
     return float(D[palm].min()), n_valid / n
 
 
+def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid: np.ndarray,
+               g: GripperSpec, p: PlannerParams, z_ref: float, px: float) -> float:
+    """Inner grasps: the jaw angle, of ``p.inner_phi_candidates`` angles phi0 + i pi / n
+    (phi0 = the skeleton's normal), that passes the checks ``evaluate`` makes next (closed
+    jaws' footprint free to d_a > epsilon_p, hole at least as wide as the closed jaws along
+    G_x, wall within reach on both sides) with the largest d_a; if none passes, the one with
+    the largest d_a (phi0 on ties).  A bore is round, so its skeleton says little about
+    Phi, while the closed jaws (29 x 14 mm in the rod's 36 mm bore: ~1 px clearance at the
+    Kinect's ~2 mm/px) fit only where their corners stay off the wall: a tilted rod's bore
+    is an ellipse whose inner wall rises under the footprint unless G_x lies along its
+    major axis.  ``dX, dY``: the window pixels' metric offsets from the hole's centre."""
+    lo = g.opening_min / 2.0
+    jaw_x, hy = g.jaw_size[0], g.jaw_size[1] / 2.0
+    hi, reach = lo + jaw_x, g.opening_max / 2.0 + jaw_x
+    near = dX * dX + dY * dY <= reach * reach + hy * hy  # every pixel the checks look at
+    x, y, z, ok = dX[near], dY[near], D[near], valid[near]
+    n = p.inner_phi_candidates
+    angles = phi0 + np.arange(n) * (math.pi / n)
+    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    xg = c * x + s * y
+    ax = np.abs(xg)
+    strip = np.abs(c * y - s * x) <= hy
+    fp = strip & (ax >= lo) & (ax <= hi)
+    inside = fp & ok
+    n_fp, n_in = np.count_nonzero(fp, axis=1), np.count_nonzero(inside, axis=1)
+    d_a = np.where(inside, z, np.inf).min(axis=1, initial=np.inf) - z_ref
+    d_a[(n_in == 0) | (n_in < p.min_valid_fraction * n_fp)] = -np.inf  # as _footprint_min
+    d = np.minimum(d_a, g.jaw_size[2] - p.palm_clearance)
+    above = ok & (z < (z_ref - p.depth_tolerance) + d[:, None]) & strip & (ax <= reach)
+    b = np.where(above & (xg > lo), xg, np.inf).min(axis=1, initial=np.inf)
+    a = np.where(above & (xg < -lo), xg, -np.inf).max(axis=1, initial=-np.inf)
+    passes = (d_a > p.epsilon_p) & (b - a - px >= g.opening_min + 2.0 * jaw_x)
+    best = int(np.argmax(np.where(passes, d_a, -np.inf) if passes.any() else d_a))
+    return _wrap_phi(float(angles[best]))
+
+
 def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
              want_patch: bool) -> Evaluation:
     g, p, k, intr = scene.gripper, scene.params, scene.radii, scene.intrinsics
@@ -339,6 +375,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
                                       min(hp_u, hp_v), direction)
     theta = math.atan2(direction[1] / intr.fy, direction[0] / intr.fx)  # metric direction
     phi = _wrap_phi(theta + math.pi / 2.0)
+    if not outer and p.inner_phi_candidates > 1:
+        phi = _inner_phi(phi, dX, dY, D, valid, g, p, z_ref, z_ref * 2.0 / (intr.fx + intr.fy))
     patch_dbg = None
     if want_patch:
         patch_dbg = PatchDebug((u0 + pu0, v0 + pv0), D[pv0:pv0 + patch.shape[0],
@@ -412,7 +450,7 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         a, b = float(xg[left].max()), float(xg[right].min())
         width = b - a - px
         if width < g.opening_min + 2.0 * jaw_x:
-            return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a)
+            return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a, width=width)
     if outer:  # centre between the contacts: both jaws touch together (inner grasps: the
         shift(0.5 * (a + b))  # inscribed circle's centre, free of the contacts' pixel steps)
     d_a = approach()

@@ -118,6 +118,9 @@ class PlannerParams:
     correlation_downsample: int = 2  # (assumed) C computed at 1/k resolution, evaluation at full
     line_fit: str = "ransac"  # "ransac" (paper) or "lstsq" (deterministic total least squares)
     refine_phi: bool = True  # refine the skeleton line by the structure's principal axis
+    # Inner grasps: jaw angles tried (pi / n apart, from the skeleton's normal); the one
+    # whose closed jaws reach deepest into the hole is taken (1 = the skeleton's normal)
+    inner_phi_candidates: int = 12
     skeleton_downsample: int = 1  # (assumed) skeleton at 1/q resolution (2: paper-like 20-30 px)
     ransac_iterations: int = 48  # (assumed)
     ransac_inlier_px: float = 1.0  # (assumed) inlier distance to the line [skeleton px]
@@ -147,7 +150,7 @@ class PlannerParams:
             if not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
                 raise PlannerInputError(f"{name} must be a finite number >= 0 [m], got {value!r}")
         for name in ("max_hypotheses", "max_poses", "correlation_downsample",
-                     "skeleton_downsample", "ransac_iterations"):
+                     "skeleton_downsample", "ransac_iterations", "inner_phi_candidates"):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise PlannerInputError(f"{name} must be an int >= 1, got {value!r}")
