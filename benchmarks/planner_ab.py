@@ -56,15 +56,27 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.planner_ab")
     ap.add_argument("--ref", default="main", help="git revision of the reference planner")
     ap.add_argument("--repeats", type=int, default=1, help="passes over the frames")
+    ap.add_argument("--mode", choices=("outer", "inner"), default="outer",
+                    help="grasp mode (inner: the rod frames only, the cell's epsilon_p_inner)")
+    ap.add_argument("--container", action="store_true",
+                    help="the bin's interior as params.container, as the cell plans")
     args = ap.parse_args(argv)
     cv2.setNumThreads(1)
-    files = sorted(OUT.glob("frames_*.npz"))
+    files = sorted(OUT.glob("frames_piston_rods_*.npz" if args.mode == "inner"
+                            else "frames_*.npz"))
     if not files:
         print(f"error: no cached frames in {OUT}: run python -m benchmarks.planner first",
               file=sys.stderr)
         return 2
     import systems.planner as new
+    from models.bins import bin_interior_bounds
     from systems.planner.roi import bin_roi
+
+    extra = {}
+    if args.mode == "inner":
+        extra["epsilon_p"] = GRIPPER.epsilon_p_inner
+    if args.container:
+        extra["container"] = tuple(tuple(c) for c in bin_interior_bounds())
 
     with tempfile.TemporaryDirectory() as tmp:
         ref = load_reference(args.ref, Path(tmp))
@@ -81,7 +93,7 @@ def main(argv=None) -> int:
             intr = {n: m.CameraIntrinsics(*map(float, k[:4]), int(k[4]), int(k[5]))
                     for n, m in mods.items()}
             roi = bin_roi(X_WC, intr["new"])
-            params = {n: m.PlannerParams(mode=m.GraspMode.OUTER, roi=roi)
+            params = {n: m.PlannerParams(mode=m.GraspMode(args.mode), roi=roi, **extra)
                       for n, m in mods.items()}
             for n, m in mods.items():  # warm-up: kernel caches
                 m.plan(data["depth"][0], intr[n], X_WC, GRIPPER, params[n])
@@ -108,7 +120,7 @@ def main(argv=None) -> int:
                             a.best.X_WG.GetAsMatrix4() - b.best.X_WG.GetAsMatrix4()).max()))
     med = {n: 1e3 * float(np.median(t)) for n, t in times.items()}
     print(json.dumps({
-        "ref": args.ref, "frames": compared,
+        "ref": args.ref, "mode": args.mode, "container": args.container, "frames": compared,
         "median_ms": med, "p90_ms": {n: 1e3 * float(np.percentile(t, 90))
                                      for n, t in times.items()},
         "correlation_ms": {n: 1e3 * float(np.median(t)) for n, t in corr.items()},

@@ -144,7 +144,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         box = _rect(2 * _FILL_PX + 1)
         near = cv2.erode(filled, box)
         known = cv2.dilate(valid_u8, box).view(bool)
-        filled = np.where(valid, filled, np.where(known, near, filled)).astype(np.float32)
+        np.copyto(filled, near, where=known & ~valid)
         valid = known
         valid_u8 = valid.view(np.uint8)
     ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
@@ -180,9 +180,10 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         valid_small = cv2.resize(valid_small.astype(np.float32), (sc1 - sc0, sr1 - sr0),
                                  interpolation=cv2.INTER_AREA) > 0.5
     mask &= valid_small
-    if params.mode is GraspMode.INNER:  # only enclosed holes (bores), not gaps between parts
-        enclosed = enclosed_depth(small[qr0:qr1, qc0:qc1]) > params.min_score
-        mask[qr0 - sr0:qr1 - sr0, qc0 - sc0:qc1 - sc0] &= enclosed
+    basin = None
+    if params.mode is GraspMode.INNER:  # only enclosed holes (bores), not gaps between parts:
+        # tested per hypothesis in the loop below (is_enclosed: one flood fill each)
+        basin = np.ascontiguousarray(small[qr0:qr1, qc0:qc1])
     disc = _disc(r_nms)
     is_max = (S >= cv2.dilate(S, disc)) & (S > params.min_score)
     is_max &= mask.view(bool)
@@ -208,6 +209,9 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
             break
         if any((rr - a) ** 2 + (cc - b) ** 2 <= r2 for a, b in taken):
             continue  # inside a deleted local area of C
+        if basin is not None and not is_enclosed(basin, rr + sr0 - qr0, cc + sc0 - qc0,
+                                                 params.min_score):
+            continue  # not an extremum of an enclosed hole: no hypothesis
         taken.append((rr, cc))
         du, dv = _subpixel(S, rr, cc)
         u = (cc + sc0 + du + 0.5) * k - 0.5  # crop pixel coordinates
@@ -294,6 +298,21 @@ def enclosed_depth(depth: np.ndarray) -> np.ndarray:
             break
         marker = new
     return marker - H
+
+
+def is_enclosed(depth: np.ndarray, r: int, c: int, depth_min: float) -> bool:
+    """``enclosed_depth(depth)[r, c] > depth_min`` for one pixel, by one flood fill: the pixel
+    lies more than depth_min below the rim of an enclosed basin iff the 4-connected region
+    of pixels at most depth_min nearer than it (every path out of the basin that stays
+    below its rim) does not reach the border of ``depth`` (C-contiguous float32)."""
+    h, w = depth.shape
+    mask = np.zeros((h + 2, w + 2), np.uint8)
+    flags = 4 | cv2.FLOODFILL_FIXED_RANGE | cv2.FLOODFILL_MASK_ONLY | (1 << 8)
+    x, y, bw, bh = cv2.floodFill(depth, mask, (c, r), 0, depth_min, _FAR, flags)[3]
+    return x > 0 and y > 0 and x + bw < w and y + bh < h
+
+
+_FAR = 1e9  # [m] no bound on how much farther a pixel of the flood-filled basin may be
 
 
 @functools.lru_cache(maxsize=64)

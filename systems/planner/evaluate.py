@@ -231,18 +231,24 @@ def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_li
 def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid: np.ndarray,
                g: GripperSpec, p: PlannerParams, z_ref: float, px: float) -> float:
     """Inner grasps: the jaw angle, of ``p.inner_phi_candidates`` angles phi0 + i pi / n
-    (phi0 = the skeleton's normal), that passes the checks ``evaluate`` makes next (closed
-    jaws' footprint free to d_a > epsilon_p, hole at least as wide as the closed jaws along
-    G_x, wall within reach on both sides) with the largest d_a; if none passes, the one with
-    the largest d_a (phi0 on ties).  A bore is round, so its skeleton says little about
-    Phi, while the closed jaws (29 x 14 mm in the rod's 36 mm bore: ~1 px clearance at the
-    Kinect's ~2 mm/px) fit only where their corners stay off the wall: a tilted rod's bore
-    is an ellipse whose inner wall rises under the footprint unless G_x lies along its
-    major axis.  ``dX, dY``: the window pixels' metric offsets from the hole's centre."""
+    (phi0 = the skeleton's normal), that passes the checks ``evaluate`` makes next on the
+    closed jaws (footprint free to d_a > epsilon_p; the hole at least as wide as the jaws
+    along G_x, with its half-pixel edge margin) with the largest d_a; if none passes, the
+    one with the largest d_a (phi0 on ties).  A bore is round, so its skeleton says little
+    about Phi, while the closed jaws (29 x 14 mm in the rod's 36 mm bore: ~1 px clearance
+    at the Kinect's ~2 mm/px) fit only where their corners stay off the wall: a tilted
+    rod's bore is an ellipse whose inner wall rises under the footprint unless G_x lies
+    along its major axis.  ``dX, dY``: the window pixels' metric offsets from the hole's
+    centre.
+
+    Only pixels within px of the footprint's rectangle decide: the footprint's pixels are
+    deeper than z_ref + d_a, so the wall pixels ``evaluate`` measures the width between lie
+    beyond |G_x| = hi, and the width passes unless the nearest ones on the two sides lie
+    less than px beyond the jaws together (the reach check is left to ``evaluate``)."""
     lo = g.opening_min / 2.0
     jaw_x, hy = g.jaw_size[0], g.jaw_size[1] / 2.0
-    hi, reach = lo + jaw_x, g.opening_max / 2.0 + jaw_x
-    near = dX * dX + dY * dY <= reach * reach + hy * hy  # every pixel the checks look at
+    hi = lo + jaw_x
+    near = dX * dX + dY * dY <= (hi + px) ** 2 + hy * hy
     x, y, z, ok = dX[near], dY[near], D[near], valid[near]
     n = p.inner_phi_candidates
     angles = phi0 + np.arange(n) * (math.pi / n)
@@ -256,9 +262,9 @@ def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid
     d_a = np.where(inside, z, np.inf).min(axis=1, initial=np.inf) - z_ref
     d_a[(n_in == 0) | (n_in < p.min_valid_fraction * n_fp)] = -np.inf  # as _footprint_min
     d = np.minimum(d_a, g.jaw_size[2] - p.palm_clearance)
-    above = ok & (z < (z_ref - p.depth_tolerance) + d[:, None]) & strip & (ax <= reach)
-    b = np.where(above & (xg > lo), xg, np.inf).min(axis=1, initial=np.inf)
-    a = np.where(above & (xg < -lo), xg, -np.inf).max(axis=1, initial=-np.inf)
+    wall = ok & strip & (z < (z_ref - p.depth_tolerance) + d[:, None]) & (ax > hi)
+    b = np.where(wall & (xg > 0), xg, hi + px).min(axis=1)  # nearest wall, capped at hi + px
+    a = np.where(wall & (xg < 0), xg, -hi - px).max(axis=1)
     passes = (d_a > p.epsilon_p) & (b - a - px >= g.opening_min + 2.0 * jaw_x)
     best = int(np.argmax(np.where(passes, d_a, -np.inf) if passes.any() else d_a))
     return _wrap_phi(float(angles[best]))
