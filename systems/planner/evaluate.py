@@ -17,6 +17,7 @@ miss the walls.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -147,21 +148,24 @@ def _quantile(values: np.ndarray, q: float) -> float:
     return float(np.partition(values, i)[i])
 
 
-def _refine_direction(rows: np.ndarray, cols: np.ndarray, cu: int, cv: int, radius: int,
+def _refine_direction(patch: np.ndarray, cu: int, cv: int, radius: int,
                       direction: np.ndarray) -> np.ndarray:
     """Principal axis of the structure inside the disc of ``radius`` around (cu, cv), if it
     is elongated (eigenvalue ratio > 2) and within 20 deg of the skeleton line: removes the
     pixel quantisation of short skeleton segments.  A centred strip clipped by a disc keeps
-    its axes as principal axes, so this is unbiased for straight parts.  ``rows, cols``:
-    the structure's pixels (``np.nonzero`` of the patch)."""
-    du, dv = cols - cu, rows - cv
-    keep = du * du + dv * dv <= radius * radius
-    if np.count_nonzero(keep) < 6:
+    its axes as principal axes, so this is unbiased for straight parts.  ``patch``: the
+    structure (bool image); its pixels in the disc give the central second moments."""
+    h, w = patch.shape
+    r0, r1, c0, c1 = max(cv - radius, 0), min(cv + radius + 1, h), max(cu - radius, 0), \
+        min(cu + radius + 1, w)
+    if r1 <= r0 or c1 <= c0:
         return direction
-    x, y = du[keep].astype(float), dv[keep].astype(float)
-    x -= x.mean()
-    y -= y.mean()
-    sxx, syy, sxy = float(x @ x), float(y @ y), float(x @ y)
+    disc = _disc_mask(radius)[r0 - cv + radius:r1 - cv + radius, c0 - cu + radius:c1 - cu + radius]
+    inside = cv2.bitwise_and(patch[r0:r1, c0:c1].view(np.uint8), disc)
+    m = cv2.moments(inside, binaryImage=True)
+    if m["m00"] < 6:
+        return direction
+    sxx, syy, sxy = m["mu20"], m["mu02"], m["mu11"]
     half_diff = 0.5 * (sxx - syy)
     root = math.hypot(half_diff, sxy)
     mean = 0.5 * (sxx + syy)
@@ -172,6 +176,15 @@ def _refine_direction(rows: np.ndarray, cols: np.ndarray, cu: int, cv: int, radi
     if abs(float(axis @ direction)) < math.cos(math.radians(20.0)):
         return direction
     return axis
+
+
+@functools.lru_cache(maxsize=16)
+def _disc_mask(radius: int) -> np.ndarray:
+    """uint8 (2 radius + 1)^2 image, 1 where dx^2 + dy^2 <= radius^2 (integer offsets)."""
+    d = np.arange(-radius, radius + 1)
+    disc = (d[:, None] ** 2 + d[None, :] ** 2 <= radius * radius).astype(np.uint8)
+    disc.setflags(write=False)
+    return disc
 
 
 def _wrap_phi(phi: float) -> float:
@@ -377,8 +390,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     else:
         point, direction = fit_line_lstsq(pts)
     if p.refine_phi:
-        direction = _refine_direction(rows, cols, ui - u0 - pu0, vi - v0 - pv0,
-                                      min(hp_u, hp_v), direction)
+        direction = _refine_direction(patch, ui - u0 - pu0, vi - v0 - pv0, min(hp_u, hp_v),
+                                      direction)
     theta = math.atan2(direction[1] / intr.fy, direction[0] / intr.fx)  # metric direction
     phi = _wrap_phi(theta + math.pi / 2.0)
     if not outer and p.inner_phi_candidates > 1:

@@ -46,16 +46,18 @@ def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
     same image as running whole iterations until one deletes nothing.
     """
     img = np.zeros((binary.shape[0] + 2, binary.shape[1] + 2), dtype=np.uint8)
-    img[1:-1, 1:-1] = binary.astype(bool)
+    img[1:-1, 1:-1] = binary  # bool -> 0/1
     count = cv2.countNonZero(img)
+    codes, deleted, thinned = np.empty_like(img), np.empty_like(img), np.empty_like(img)
     idle = 0  # consecutive sub-iterations without a deletion
     for _ in range(max_iterations):
         for lut in _LUTS:
-            codes = cv2.filter2D(img, -1, _CODE_KERNEL, borderType=cv2.BORDER_CONSTANT)
-            thinned = cv2.subtract(img, cv2.LUT(codes, lut))
+            cv2.filter2D(img, -1, _CODE_KERNEL, dst=codes, borderType=cv2.BORDER_CONSTANT)
+            cv2.LUT(codes, lut, dst=deleted)
+            cv2.subtract(img, deleted, dst=thinned)
             n = cv2.countNonZero(thinned)
             if n < count:
-                img, count, idle = thinned, n, 0
+                img, thinned, count, idle = thinned, img, n, 0
             else:
                 idle += 1
                 if idle == 2:
@@ -91,19 +93,16 @@ def fit_line_ransac(points: np.ndarray, rng: np.random.Generator, iterations: in
         return fit_line_lstsq(points)
     p_i = points[ij[:, 0]]
     d = points[ij[:, 1]] - p_i
-    norm = np.hypot(d[:, 0], d[:, 1])
     # Distance of every point to every sample line (times its length) as one product:
-    # (p - p_i) x d = [p, 1] . [d_y, -d_x, -(p_i x d)].  Pixel coordinates are multiples
-    # of 1/2, so every term is exact in float64 and the test equals the one on differences.
-    line = np.empty((len(ij), 3))
-    line[:, 0], line[:, 1] = d[:, 1], -d[:, 0]
-    line[:, 2] = p_i[:, 1] * d[:, 0] - p_i[:, 0] * d[:, 1]
-    homogeneous = np.ones((n, 3))
-    homogeneous[:, :2] = points
-    distance = line @ homogeneous.T  # (samples, points)
+    # (p - p_i) x d = p . (d_y, -d_x) - (p_i x d).  Pixel coordinates are multiples of 1/2,
+    # so every term is exact in float64 and the test equals the one on differences.
+    normal = np.empty((2, len(ij)))
+    normal[0], normal[1] = d[:, 1], -d[:, 0]
+    distance = points @ normal  # (points, samples)
+    distance += p_i[:, 1] * d[:, 0] - p_i[:, 0] * d[:, 1]
     np.abs(distance, out=distance)
-    inliers = distance <= (inlier_distance * norm)[:, None]
-    chosen = points[inliers[int(np.argmax(np.count_nonzero(inliers, axis=1)))]]
+    inliers = distance <= inlier_distance * np.hypot(d[:, 0], d[:, 1])
+    chosen = points[inliers[:, int(inliers.view(np.uint8).sum(axis=0, dtype=np.intp).argmax())]]
     if len(chosen) < 2:
         return fit_line_lstsq(points)
     return fit_line_lstsq(chosen)
