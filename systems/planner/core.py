@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 import time
 
 import cv2
@@ -197,7 +198,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         container = Container(X_WC.rotation().matrix(), X_WC.translation().copy(),
                               np.asarray(params.container[0]), np.asarray(params.container[1]))
     scene = Scene(filled, valid, crop, gripper, params, radii, M_d, z_far, z_near, container)
-    rng = np.random.default_rng(params.random_seed)
+    rng = _seeded_rng(params.random_seed)
     debug = None
     if params.keep_debug:
         debug = PlanDebug(C, (wu0 + sc0 * k, wv0 + sr0 * k), k, kernel, M_d, (u0, v0, u1, v1))
@@ -247,6 +248,24 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
 
 _SCALE_BIN = 0.01  # relative bin of M_d for the kernel cache
 _FILL_PX = 1  # (assumed) inner grasps: invalid pixels within this many px of data are filled
+
+
+_RNG = threading.local()
+
+
+def _seeded_rng(seed: int) -> np.random.Generator:
+    """A generator in the state ``np.random.default_rng(seed)`` starts in: this thread's
+    generator reset to that state (creating one costs more than the rest of a plan's
+    bookkeeping together; resetting restores the identical stream)."""
+    states = getattr(_RNG, "states", None)
+    if states is None:
+        states = _RNG.states = {}
+        _RNG.generator = np.random.default_rng(seed)
+    state = states.get(seed)
+    if state is None:
+        state = states[seed] = np.random.default_rng(seed).bit_generator.state
+    _RNG.generator.bit_generator.state = state
+    return _RNG.generator
 
 
 @functools.lru_cache(maxsize=4)

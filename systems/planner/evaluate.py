@@ -82,6 +82,13 @@ class Scene:
     z_near: float = 0.0  # minimum valid depth of the working crop [m] (0: use M_d)
     container: Container | None = None
 
+    def __post_init__(self) -> None:
+        # (u - cx) and (v - cy) of every column and row [px], float32 as the back-projection
+        # (u - cx) Z / fx computes them: sliced by every window instead of recomputed.
+        h, w = self.depth.shape
+        self.u_offset = np.arange(w, dtype=np.float32)[None, :] - self.intrinsics.cx
+        self.v_offset = np.arange(h, dtype=np.float32)[:, None] - self.intrinsics.cy
+
 
 @dataclass
 class Evaluation:
@@ -230,8 +237,8 @@ def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_li
         return None, 0.0
     D = scene.depth[v0:v1, u0:u1]
     valid = scene.valid[v0:v1, u0:u1]
-    dX = (np.arange(u0, u1, dtype=np.float32)[None, :] - intr.cx) * D / intr.fx - xc
-    dY = (np.arange(v0, v1, dtype=np.float32)[:, None] - intr.cy) * D / intr.fy - yc
+    dX = scene.u_offset[:, u0:u1] * D / intr.fx - xc
+    dY = scene.v_offset[v0:v1] * D / intr.fy - yc
     palm = (np.abs(cphi * dX + sphi * dY) <= hx) & (np.abs(-sphi * dX + cphi * dY) <= hy)
     n = np.count_nonzero(palm)
     palm &= valid
@@ -303,10 +310,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     v0, v1 = max(vi - hv, 0), min(vi + hv + 1, h_img)
     D = scene.depth[v0:v1, u0:u1]
     valid = scene.valid[v0:v1, u0:u1]
-    uu = np.arange(u0, u1, dtype=np.float32)[None, :]
-    vv = np.arange(v0, v1, dtype=np.float32)[:, None]
-    X = (uu - intr.cx) * D / intr.fx
-    Y = (vv - intr.cy) * D / intr.fy
+    X = scene.u_offset[:, u0:u1] * D / intr.fx
+    Y = scene.v_offset[v0:v1] * D / intr.fy
     xc, yc = (u - intr.cx) * z0 / intr.fx, (v - intr.cy) * z0 / intr.fy
     dX, dY = X - xc, Y - yc  # relative to the hypothesis (xc, yc: moved by the centring)
     r = np.hypot(dX, dY)
@@ -379,8 +384,9 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     else:  # a degenerate skeleton (blob-like part): fit the region itself
         pts = np.empty((len(rows), 2))
         pts[:, 0], pts[:, 1] = cols, rows
-    skel = np.zeros_like(patch)
+    skel = None
     if want_patch:
+        skel = np.zeros_like(patch)
         iu = np.clip(np.round(pts[:, 0]).astype(int), 0, patch.shape[1] - 1)
         iv = np.clip(np.round(pts[:, 1]).astype(int), 0, patch.shape[0] - 1)
         skel[iv, iu] = True

@@ -71,7 +71,8 @@ def fit_line_lstsq(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Closed form: the principal axis of the 2x2 scatter matrix."""
     centre = np.ones(len(points)) @ points / len(points)  # the mean (pixel sums are exact)
     d = points - centre
-    sxx, syy, sxy = float(d[:, 0] @ d[:, 0]), float(d[:, 1] @ d[:, 1]), float(d[:, 0] @ d[:, 1])
+    m = d.T @ d
+    sxx, syy, sxy = float(m[0, 0]), float(m[1, 1]), float(m[0, 1])
     theta = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
     return centre, np.array([math.cos(theta), math.sin(theta)])
 
