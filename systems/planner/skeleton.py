@@ -32,30 +32,32 @@ def _zhang_suen_tables() -> tuple[np.ndarray, np.ndarray]:
 
 
 _DELETE_FIRST, _DELETE_SECOND = _zhang_suen_tables()
-_LUTS = tuple(t.astype(np.uint8) for t in (_DELETE_FIRST, _DELETE_SECOND))
+_KEEP = tuple((~t).astype(np.uint8) for t in (_DELETE_FIRST, _DELETE_SECOND))  # 1 = keep
 
 
 def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
     """Zhang-Suen thinning of a 2-D binary image; returns a bool array of the same shape.
 
-    All per-iteration work is OpenCV: the neighbour code (at most 255) fits uint8 exactly.
-    A deletion table entry that fires on a background pixel is harmless (saturating
-    subtraction keeps it 0), so the image itself is not needed to mask the table; changes
-    are detected from the foreground count.  Thinning has converged once two consecutive
+    Per sub-iteration: the neighbour code (at most 255, exact in uint8) by one
+    ``cv2.filter2D``, the table of pixels to keep looked up by ``cv2.LUT`` and ANDed with the
+    image (an entry that fires on a background pixel is harmless: 0 AND anything is 0), so
+    the image itself is not needed to mask the table; changes are detected from the
+    foreground count.  (numpy's AND and count on these small uint8 images cost half of
+    OpenCV's subtract and countNonZero.)  Thinning has converged once two consecutive
     sub-iterations deleted nothing (the next one sees the image its twin saw), which is the
     same image as running whole iterations until one deletes nothing.
     """
     img = np.zeros((binary.shape[0] + 2, binary.shape[1] + 2), dtype=np.uint8)
     img[1:-1, 1:-1] = binary  # bool -> 0/1
-    count = cv2.countNonZero(img)
-    codes, deleted, thinned = np.empty_like(img), np.empty_like(img), np.empty_like(img)
+    count = np.count_nonzero(img)
+    codes, keep, thinned = np.empty_like(img), np.empty_like(img), np.empty_like(img)
     idle = 0  # consecutive sub-iterations without a deletion
     for _ in range(max_iterations):
-        for lut in _LUTS:
+        for table in _KEEP:
             cv2.filter2D(img, -1, _CODE_KERNEL, dst=codes, borderType=cv2.BORDER_CONSTANT)
-            cv2.LUT(codes, lut, dst=deleted)
-            cv2.subtract(img, deleted, dst=thinned)
-            n = cv2.countNonZero(thinned)
+            cv2.LUT(codes, table, dst=keep)
+            np.bitwise_and(img, keep, out=thinned)
+            n = np.count_nonzero(thinned)
             if n < count:
                 img, thinned, count, idle = thinned, img, n, 0
             else:
