@@ -4,7 +4,8 @@ Prints one JSON object: the median CPU time of ``plan()`` (outer grasps, the bin
 as region of interest) of this work tree ("new") and of ``systems/planner`` at git revision
 ``--ref`` ("ref", default ``main``), on the same cached Kinect-chain frames of
 ``python -m benchmarks.planner`` (run that first), in one process, frame by frame
-alternating which version runs first, so that both see the same machine load.  It also
+alternating which version runs first, so that both see the same machine load
+(``--best-of N``: each frame N times per version, the least CPU time counts).  It also
 checks that both compute the same thing: status, hypothesis verdicts and pose per frame
 (largest differences reported).
 
@@ -56,6 +57,9 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.planner_ab")
     ap.add_argument("--ref", default="main", help="git revision of the reference planner")
     ap.add_argument("--repeats", type=int, default=1, help="passes over the frames")
+    ap.add_argument("--best-of", type=int, default=1,
+                    help="runs per frame and version, the least CPU time counts (a loaded "
+                         "machine's interruptions only add time)")
     ap.add_argument("--mode", choices=("outer", "inner"), default="outer",
                     help="grasp mode (inner: the rod frames only, the cell's epsilon_p_inner)")
     ap.add_argument("--container", action="store_true",
@@ -102,10 +106,15 @@ def main(argv=None) -> int:
                     out = {}
                     order = ("new", "ref") if flip % 2 == 0 else ("ref", "new")
                     flip += 1
+                    best = {n: None for n in order}
+                    for _ in range(args.best_of):  # the least CPU time of N runs per frame
+                        for n in order:
+                            out[n] = mods[n].plan(depth, intr[n], X_WC, GRIPPER, params[n])
+                            if best[n] is None or out[n].cpu_s < best[n][0]:
+                                best[n] = (out[n].cpu_s, out[n].correlation_cpu_s)
                     for n in order:
-                        out[n] = mods[n].plan(depth, intr[n], X_WC, GRIPPER, params[n])
-                        times[n].append(out[n].cpu_s)
-                        corr[n].append(out[n].correlation_cpu_s)
+                        times[n].append(best[n][0])
+                        corr[n].append(best[n][1])
                     compared += 1
                     a, b = out["new"], out["ref"]
                     verdicts = ([h.verdict.value for h in a.hypotheses],
@@ -120,7 +129,7 @@ def main(argv=None) -> int:
                             a.best.X_WG.GetAsMatrix4() - b.best.X_WG.GetAsMatrix4()).max()))
     med = {n: 1e3 * float(np.median(t)) for n, t in times.items()}
     print(json.dumps({
-        "ref": args.ref, "mode": args.mode, "container": args.container, "frames": compared,
+        "ref": args.ref, "best_of": args.best_of, "mode": args.mode, "container": args.container, "frames": compared,
         "median_ms": med, "p90_ms": {n: 1e3 * float(np.percentile(t, 90))
                                      for n, t in times.items()},
         "correlation_ms": {n: 1e3 * float(np.median(t)) for n, t in corr.items()},
