@@ -251,43 +251,52 @@ def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_li
 def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid: np.ndarray,
                g: GripperSpec, p: PlannerParams, z_ref: float, px: float) -> float:
     """Inner grasps: the jaw angle, of ``p.inner_phi_candidates`` angles phi0 + i pi / n
-    (phi0 = the skeleton's normal), that passes the checks ``evaluate`` makes next on the
-    closed jaws (footprint free to d_a > epsilon_p; the hole at least as wide as the jaws
-    along G_x, with its half-pixel edge margin) with the largest d_a; if none passes, the
-    one with the largest d_a (phi0 on ties).  A bore is round, so its skeleton says little
-    about Phi, while the closed jaws (29 x 14 mm in the rod's 36 mm bore: ~1 px clearance
-    at the Kinect's ~2 mm/px) fit only where their corners stay off the wall: a tilted
-    rod's bore is an ellipse whose inner wall rises under the footprint unless G_x lies
-    along its major axis.  ``dX, dY``: the window pixels' metric offsets from the hole's
-    centre.
+    (phi0 = the skeleton's normal).  Of the angles that pass the checks ``evaluate`` makes
+    next on the closed jaws (footprint free to d_a > epsilon_p; the hole at least as wide
+    as the jaws along G_x, with its half-pixel edge margin) and reach as deep as the
+    deepest of them (within depth_tolerance), the one whose jaws keep the most clearance
+    to the wall pixels (then the deepest, then the first); if none passes, the deepest.  A bore is round, so its skeleton says little about Phi, while the closed
+    jaws (29 x 14 mm in the rod's 36 mm bore: ~1 px clearance at the Kinect's ~2 mm/px)
+    fit only where their corners stay off the wall: a tilted rod's bore is an ellipse
+    whose inner wall rises under the footprint unless G_x lies along its major axis.
+    ``dX, dY``: the window pixels' metric offsets from the hole's centre.
 
-    Only pixels within px of the footprint's rectangle decide: the footprint's pixels are
-    deeper than z_ref + d_a, so the wall pixels ``evaluate`` measures the width between lie
-    beyond |G_x| = hi, and the width passes unless the nearest ones on the two sides lie
-    less than px beyond the jaws together (the reach check is left to ``evaluate``)."""
+    Only pixels near the footprint decide: its own pixels are deeper than z_ref + d_a, so
+    the wall pixels ``evaluate`` measures the width between lie beyond |G_x| = hi, and the
+    width passes unless the nearest ones on the two sides lie less than px beyond the jaws
+    together; the clearance is counted up to px (pixels beyond the disc are farther from
+    the jaws' rectangle than that).  The reach check is left to ``evaluate``."""
     lo = g.opening_min / 2.0
     jaw_x, hy = g.jaw_size[0], g.jaw_size[1] / 2.0
     hi = lo + jaw_x
-    near = dX * dX + dY * dY <= (hi + px) ** 2 + hy * hy
+    radius = math.hypot(hi, hy) + px
+    near = dX * dX + dY * dY <= radius * radius
     x, y, z, ok = dX[near], dY[near], D[near], valid[near]
     n = p.inner_phi_candidates
     angles = phi0 + np.arange(n) * (math.pi / n)
     c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
     xg = c * x + s * y
-    ax = np.abs(xg)
-    strip = np.abs(c * y - s * x) <= hy
+    ax, ay = np.abs(xg), np.abs(c * y - s * x)
+    strip = ay <= hy
     fp = strip & (ax >= lo) & (ax <= hi)
     inside = fp & ok
     n_fp, n_in = np.count_nonzero(fp, axis=1), np.count_nonzero(inside, axis=1)
     d_a = np.where(inside, z, np.inf).min(axis=1, initial=np.inf) - z_ref
     d_a[(n_in == 0) | (n_in < p.min_valid_fraction * n_fp)] = -np.inf  # as _footprint_min
     d = np.minimum(d_a, g.jaw_size[2] - p.palm_clearance)
-    wall = ok & strip & (z < (z_ref - p.depth_tolerance) + d[:, None]) & (ax > hi)
-    b = np.where(wall & (xg > 0), xg, hi + px).min(axis=1)  # nearest wall, capped at hi + px
-    a = np.where(wall & (xg < 0), xg, -hi - px).max(axis=1)
+    wall = ok & (z < (z_ref - p.depth_tolerance) + d[:, None])
+    side = wall & strip & (ax > hi)
+    b = np.where(side & (xg > 0), xg, hi + px).min(axis=1)  # nearest wall, capped at hi + px
+    a = np.where(side & (xg < 0), xg, -hi - px).max(axis=1)
     passes = (d_a > p.epsilon_p) & (b - a - px >= g.opening_min + 2.0 * jaw_x)
-    best = int(np.argmax(np.where(passes, d_a, -np.inf) if passes.any() else d_a))
-    return _wrap_phi(float(angles[best]))
+    if not passes.any():
+        return _wrap_phi(float(angles[int(np.argmax(d_a))]))
+    deepest = np.where(passes, d_a, -np.inf)
+    near_best = deepest >= deepest.max() - p.depth_tolerance  # as deep, within the noise
+    ex, ey = np.maximum(ax - hi, 0.0), np.maximum(ay - hy, 0.0)
+    clear = np.where(wall, np.hypot(ex, ey), px).min(axis=1, initial=px)
+    order = np.lexsort((-np.arange(n), d_a, np.where(near_best, clear, -np.inf)))
+    return _wrap_phi(float(angles[int(order[-1])]))
 
 
 def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
