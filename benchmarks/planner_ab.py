@@ -129,7 +129,8 @@ def main(argv=None) -> int:
                             a.best.X_WG.GetAsMatrix4() - b.best.X_WG.GetAsMatrix4()).max()))
     med = {n: 1e3 * float(np.median(t)) for n, t in times.items()}
     print(json.dumps({
-        "ref": args.ref, "best_of": args.best_of, "mode": args.mode, "container": args.container, "frames": compared,
+        "ref": args.ref, "best_of": args.best_of, "mode": args.mode,
+        "container": args.container, "frames": compared,
         "median_ms": med, "p90_ms": {n: 1e3 * float(np.percentile(t, 90))
                                      for n, t in times.items()},
         "correlation_ms": {n: 1e3 * float(np.median(t)) for n, t in corr.items()},

@@ -255,10 +255,11 @@ def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid
     next on the closed jaws (footprint free to d_a > epsilon_p; the hole at least as wide
     as the jaws along G_x, with its half-pixel edge margin) and reach as deep as the
     deepest of them (within depth_tolerance), the one whose jaws keep the most clearance
-    to the wall pixels (then the deepest, then the first); if none passes, the deepest.  A bore is round, so its skeleton says little about Phi, while the closed
-    jaws (29 x 14 mm in the rod's 36 mm bore: ~1 px clearance at the Kinect's ~2 mm/px)
-    fit only where their corners stay off the wall: a tilted rod's bore is an ellipse
-    whose inner wall rises under the footprint unless G_x lies along its major axis.
+    to the wall pixels (then the deepest, then the first); if none passes, the deepest.
+    A bore is round, so its skeleton says little about Phi, while the closed jaws
+    (29 x 14 mm in the rod's 36 mm bore: ~1 px clearance at the Kinect's ~2 mm/px) fit
+    only where their corners stay off the wall: a tilted rod's bore is an ellipse whose
+    inner wall rises under the footprint unless G_x lies along its major axis.
     ``dX, dY``: the window pixels' metric offsets from the hole's centre.
 
     Only pixels near the footprint decide: its own pixels are deeper than z_ref + d_a, so
@@ -484,7 +485,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         a, b = float(xg[left].max()), float(xg[right].min())
         width = b - a - px
         if width < g.opening_min + 2.0 * jaw_x:
-            return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a, width=width)
+            return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a,
+                              width=width)
     if outer:  # centre between the contacts: both jaws touch together (inner grasps: the
         shift(0.5 * (a + b))  # inscribed circle's centre, free of the contacts' pixel steps)
     d_a = approach()
