@@ -9,7 +9,8 @@ instead (labelled so).  Timing runs on one core: ``cv2.setNumThreads(1)`` and on
 thread; the machine is shared, so the numbers are provisional.
 
 Latency: the whole Algorithm 1 (``plan``) with the bin's interior as region of interest,
-outer grasps on every pile type and inner grasps on the piston rods (paper Sec. IV-B),
+outer grasps on every pile type and inner grasps on the piston rods (paper Sec. IV-B; with
+the cell's inner-grasp parameters: epsilon_p_inner and the bin's interior as container),
 split like the paper into correlation + extremum search and evaluation.  Baseline: the
 antipodal sampler of the ``manipulation`` package (``systems.planner.antipodal``), time to
 its first valid grasp on the same frames and the same gripper geometry; ratio = speedup.
@@ -26,6 +27,7 @@ import argparse  # noqa: E402
 import json  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
+from collections import Counter  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
@@ -125,8 +127,8 @@ def synthetic_frames(pile_type: str, seed: int, n_parts: int, n_frames: int):
     return ([kinect_noise(clean, rng) for _ in range(n_frames)], intrinsics, kinect_X_WC())
 
 
-def time_planner(frames, intrinsics, X_WC, mode: GraspMode, roi) -> list[dict]:
-    params = PlannerParams(mode=mode, roi=roi)
+def time_planner(frames, intrinsics, X_WC, mode: GraspMode, roi, **extra) -> list[dict]:
+    params = PlannerParams(mode=mode, roi=roi, **extra)
     plan(frames[0], intrinsics, X_WC, GRIPPER, params)  # warm-up (imports, kernel cache)
     rows = []
     for depth in frames:
@@ -136,6 +138,7 @@ def time_planner(frames, intrinsics, X_WC, mode: GraspMode, roi) -> list[dict]:
                      "evaluation": r.evaluation_cpu_s, "wall": r.total_s,
                      "found": r.best is not None,
                      "hypotheses": len(r.hypotheses),
+                     "verdicts": [h.verdict.value for h in r.hypotheses],
                      "X_WG": r.best.X_WG.GetAsMatrix4().tolist() if r.best else None,
                      "d_a": r.best.d_a if r.best else None})
     return rows
@@ -150,7 +153,17 @@ def summarize(rows: list[dict]) -> dict:
             "evaluation_ms": float(np.median(ms("evaluation"))),
             "wall_median_ms": float(np.median(ms("wall"))),
             "found_rate": float(np.mean([r["found"] for r in rows])),
-            "hypotheses_median": float(np.median([r["hypotheses"] for r in rows]))}
+            "hypotheses_median": float(np.median([r["hypotheses"] for r in rows])),
+            "verdicts": dict(Counter(v for r in rows for v in r["verdicts"]).most_common())}
+
+
+def cell_inner_params() -> dict:
+    """The parameters the cell plans inner grasps with (diagrams.station): epsilon_p_inner
+    and the bin's interior as the container."""
+    from models.bins import bin_interior_bounds
+
+    return {"epsilon_p": GRIPPER.epsilon_p_inner,
+            "container": tuple(tuple(c) for c in bin_interior_bounds())}
 
 
 def time_antipodal(frames, intrinsics, X_WC, seed: int, max_samples: int, max_time_s: float):
@@ -197,7 +210,8 @@ def main(argv=None) -> int:
     out = {"frame_source": source, "threads": "cv2.setNumThreads(1), OMP/OPENBLAS 1 thread",
            "timing": "*_ms = CPU time of the planning thread (time.thread_time: one dedicated "
                      "core); wall_* = wall clock on the shared machine",
-           "machine": f"{os.cpu_count()} cores, shared with other jobs: provisional timings",
+           "machine": f"{os.cpu_count()} cores, shared with other jobs: provisional timings; "
+                      f"load average at the start {_load()}",
            "paper": {"total_ms": 18.0, "correlation_ms": 10.0, "evaluation_ms": 8.0,
                      "cpu": "3.6 GHz PC"},
            "roi": "bin interior (models.bins.bin_interior_bounds) projected into the image",
@@ -233,7 +247,8 @@ def main(argv=None) -> int:
         entry = {"outer": summarize(rows)}
         all_rows += rows
         if pile_type == "piston_rods":
-            inner = time_planner(frames, intrinsics, X_WC, GraspMode.INNER, roi)
+            inner = time_planner(frames, intrinsics, X_WC, GraspMode.INNER, roi,
+                                 **cell_inner_params())
             entry["inner"] = summarize(inner)
             inner_rows += inner
         full = time_planner(frames[:10], intrinsics, X_WC, GraspMode.OUTER, None)
@@ -251,7 +266,16 @@ def main(argv=None) -> int:
         print(f"{pile_type}: {json.dumps(entry)}", file=sys.stderr)
     out.update(summarize(all_rows))
     out["inner_piston_rods"] = summarize(inner_rows) if inner_rows else None
+    if inner_rows:
+        out["inner_piston_rods"]["params"] = (
+            "as the cell plans inner grasps (diagrams.station): epsilon_p = "
+            "GRIPPER.epsilon_p_inner, container = the bin's interior")
     out.update(_antipodal_summary(ap_rows, ap_planner_rows))
+    out["speedup_pooled"] = out.get("speedup")
+    out["speedup_per_pile_type"] = {t: e["antipodal"]["speedup"]
+                                    for t, e in out["per_pile_type"].items()
+                                    if e.get("antipodal")}
+    out["machine"] += f", at the end {_load()}"
     from systems.planner.antipodal import GEOMETRY_NOTES
 
     out["notes"] = GEOMETRY_NOTES + (
@@ -270,6 +294,14 @@ def main(argv=None) -> int:
          "antipodal": [r["X_WG"] for r in ap_rows]}))
     print(json.dumps(out, indent=1))
     return 0
+
+
+def _load() -> str:
+    """The 1/5/15-minute load averages (timings are provisional above ~1 per core)."""
+    try:
+        return "/".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "unknown"
 
 
 def _shows_parts(depth: np.ndarray, roi) -> bool:
