@@ -183,8 +183,12 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     mask &= valid_small
     basin = None
     if params.mode is GraspMode.INNER:  # only enclosed holes (bores), not gaps between parts:
-        # tested per hypothesis in the loop below (is_enclosed: one flood fill each)
-        basin = np.ascontiguousarray(small[qr0:qr1, qc0:qc1])
+        # tested per hypothesis in the loop below (is_enclosed: one flood fill each).
+        # A basin enclosed within the window (the kernel's support around the hypothesis;
+        # the roi's border counts as open) is enclosed within the roi; a wider one would
+        # be rejected as an open hole by the evaluation, whose window is that size.
+        basin = small[qr0:qr1, qc0:qc1]
+        r_basin = math.ceil(radii.support * intrinsics.fx / (M_d * k))
     disc = _disc(r_nms)
     is_max = (S >= cv2.dilate(S, disc)) & (S > params.min_score)
     is_max &= mask.view(bool)
@@ -210,9 +214,13 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
             break
         if any((rr - a) ** 2 + (cc - b) ** 2 <= r2 for a, b in taken):
             continue  # inside a deleted local area of C
-        if basin is not None and not is_enclosed(basin, rr + sr0 - qr0, cc + sc0 - qc0,
-                                                 params.min_score):
-            continue  # not an extremum of an enclosed hole: no hypothesis
+        if basin is not None:  # inner: enclosed within the hypothesis' evaluation window
+            br, bc = rr + sr0 - qr0, cc + sc0 - qc0
+            b0, b1 = max(br - r_basin, 0), br + r_basin + 1
+            c0, c1 = max(bc - r_basin, 0), bc + r_basin + 1
+            if not is_enclosed(np.ascontiguousarray(basin[b0:b1, c0:c1]), br - b0, bc - c0,
+                               params.min_score):
+                continue  # not an extremum of an enclosed hole: no hypothesis
         taken.append((rr, cc))
         du, dv = _subpixel(S, rr, cc)
         u = (cc + sc0 + du + 0.5) * k - 0.5  # crop pixel coordinates

@@ -275,7 +275,8 @@ def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid
     x, y, z, ok = dX[near], dY[near], D[near], valid[near]
     n = p.inner_phi_candidates
     angles = phi0 + np.arange(n) * (math.pi / n)
-    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    c = np.cos(angles).astype(np.float32)[:, None]  # float32 like the pixels: a selection
+    s = np.sin(angles).astype(np.float32)[:, None]  # only, evaluate() recomputes the checks
     xg = c * x + s * y
     ax, ay = np.abs(xg), np.abs(c * y - s * x)
     strip = ay <= hy
@@ -284,18 +285,21 @@ def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid
     n_fp, n_in = np.count_nonzero(fp, axis=1), np.count_nonzero(inside, axis=1)
     d_a = np.where(inside, z, np.inf).min(axis=1, initial=np.inf) - z_ref
     d_a[(n_in == 0) | (n_in < p.min_valid_fraction * n_fp)] = -np.inf  # as _footprint_min
-    d = np.minimum(d_a, g.jaw_size[2] - p.palm_clearance)
-    wall = ok & (z < (z_ref - p.depth_tolerance) + d[:, None])
-    side = wall & strip & (ax > hi)
-    b = np.where(side & (xg > 0), xg, hi + px).min(axis=1)  # nearest wall, capped at hi + px
-    a = np.where(side & (xg < 0), xg, -hi - px).max(axis=1)
-    passes = (d_a > p.epsilon_p) & (b - a - px >= g.opening_min + 2.0 * jaw_x)
+    d = np.minimum(d_a, g.jaw_size[2] - p.palm_clearance) + (z_ref - p.depth_tolerance)
+    wall = (z < d.astype(np.float32)[:, None]) & ok
+    np.subtract(ax, hi, out=ax)  # |x_G| - hi: > 0 beyond the jaws' outer faces
+    side = wall & strip & (ax > 0.0)
+    right = np.where(side & (xg > 0), ax, px).min(axis=1)  # gap to the nearest wall pixel
+    left = np.where(side & (xg < 0), ax, px).min(axis=1)  # on each side, capped at px
+    # The hole's width b - a - px along G_x at least the jaws' 2 hi: the gaps sum to px.
+    passes = (d_a > p.epsilon_p) & (right + left >= px)
     if not passes.any():
         return _wrap_phi(float(angles[int(np.argmax(d_a))]))
     deepest = np.where(passes, d_a, -np.inf)
     near_best = deepest >= deepest.max() - p.depth_tolerance  # as deep, within the noise
-    ex, ey = np.maximum(ax - hi, 0.0), np.maximum(ay - hy, 0.0)
-    clear = np.where(wall, np.hypot(ex, ey), px).min(axis=1, initial=px)
+    np.subtract(ay, hy, out=ay)
+    clear = np.where(wall, np.hypot(np.maximum(ax, 0.0), np.maximum(ay, 0.0)), px).min(
+        axis=1, initial=px)
     order = np.lexsort((-np.arange(n), d_a, np.where(near_best, clear, -np.inf)))
     return _wrap_phi(float(angles[int(order[-1])]))
 
