@@ -109,14 +109,14 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         return PlanResult(PlanStatus.INVALID_INPUT, message=(
             "params.container (the bin interior in W) needs the camera pose X_WC"))
     radii = kernel_radii(gripper, params.mode)
-    roi_raw = D[v0:v1:2, u0:u1:2]  # every 2nd pixel: only bounds the working crop
-    roi_raw = roi_raw[(roi_raw > 0) & (roi_raw < _INF)]  # finite and > 0 (NaN compares false)
-    if roi_raw.size == 0:
+    roi_raw = np.ascontiguousarray(D[v0:v1:2, u0:u1:2])  # every 2nd pixel: only bounds
+    roi_valid = _valid_255(roi_raw)  # the working crop
+    if not cv2.countNonZero(roi_valid):
         return PlanResult(PlanStatus.INVALID_INPUT, message="no valid depth pixel in the roi",
                           total_s=time.perf_counter() - t_start)
     # Working crop: the roi plus every pixel a footprint or the kernel can reach (bounded
     # with the raw depth range, before despiking); all later steps run on this crop.
-    z_lo, z_hi = float(roi_raw.min()), float(roi_raw.max())
+    z_lo, z_hi = (float(z) for z in cv2.minMaxLoc(roi_raw, roi_valid)[:2])
     growth = max(z_hi / z_lo - 1.0, 0.0)
     off_u = max(abs(u0 - intrinsics.cx), abs(u1 - intrinsics.cx))
     off_v = max(abs(v0 - intrinsics.cy), abs(v1 - intrinsics.cy))
@@ -127,8 +127,9 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     wu0, wv0 = max(u0 - margin_u, 0), max(v0 - margin_v, 0)
     wu1, wv1 = min(u1 + margin_u, w), min(v1 + margin_v, h)
     Dw = D[wv0:wv1, wu0:wu1]
-    valid = (Dw > 0) & (Dw < _INF)  # NaN compares false: finite and > 0
-    valid_u8 = valid.view(np.uint8)
+    valid_255 = _valid_255(Dw)
+    valid_u8 = np.bitwise_and(valid_255, 1)  # 0/1
+    valid = valid_u8.view(bool)
     if not cv2.countNonZero(valid_u8):
         return PlanResult(PlanStatus.INVALID_INPUT, message="no valid depth pixel in the roi",
                           total_s=time.perf_counter() - t_start)
@@ -177,7 +178,11 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     mask = np.zeros(S.shape, dtype=np.uint8)
     mask[qr0 - sr0:qr1 - sr0, qc0 - sc0:qc1 - sc0] = 1
     valid_small = valid_u8[sr0 * k:sr1 * k, sc0 * k:sc1 * k]
-    if k > 1:
+    if k == 2:  # more than half of each 2 x 2 block valid: the block mean of 0/255 is
+        # rounded (255 n + 2) / 4, >= 191 for n >= 3 of 4 valid, <= 128 for n <= 2
+        valid_small = cv2.resize(valid_255[sr0 * k:sr1 * k, sc0 * k:sc1 * k],
+                                 (sc1 - sc0, sr1 - sr0), interpolation=cv2.INTER_AREA) > 160
+    elif k > 1:
         valid_small = cv2.resize(valid_small.astype(np.float32), (sc1 - sc0, sr1 - sr0),
                                  interpolation=cv2.INTER_AREA) > 0.5
     mask &= valid_small
@@ -258,6 +263,16 @@ _SCALE_BIN = 0.01  # relative bin of M_d for the kernel cache
 _FILL_PX = 1  # (assumed) inner grasps: invalid pixels within this many px of data are filled
 
 
+_TINY = float(np.finfo(np.float32).tiny)
+_FLT_MAX = float(np.finfo(np.float32).max)
+
+
+def _valid_255(depth: np.ndarray) -> np.ndarray:
+    """255 where a depth pixel is a surface (finite and > 0; NaN is never in range), else 0:
+    one ``cv2.inRange`` instead of three numpy passes (depths below 1e-38 m count as 0)."""
+    return cv2.inRange(depth, _TINY, _FLT_MAX)
+
+
 _RNG = threading.local()
 
 
@@ -279,7 +294,6 @@ def _seeded_rng(seed: int) -> np.random.Generator:
 @functools.lru_cache(maxsize=4)
 def _rect(size: int) -> np.ndarray:
     return cv2.getStructuringElement(cv2.MORPH_RECT, (size, size))
-_INF = np.float32(np.inf)
 
 
 def _correlate(image: np.ndarray, kernel: np.ndarray, r0: int, r1: int, c0: int,
