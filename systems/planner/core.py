@@ -145,10 +145,11 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         # open hole) and the jaws' footprints ignore what may be wall.
         box = _rect(2 * _FILL_PX + 1)
         near = cv2.erode(filled, box)
-        known = cv2.dilate(valid_u8, box).view(bool)
-        np.copyto(filled, near, where=known & ~valid)
-        valid = known
-        valid_u8 = valid.view(np.uint8)
+        valid_255 = cv2.dilate(valid_255, box)  # known: data within _FILL_PX px
+        known_u8 = np.bitwise_and(valid_255, 1)
+        np.copyto(filled, near, where=known_u8.view(bool) & ~valid)
+        valid_u8 = known_u8
+        valid = valid_u8.view(bool)
     ru0, rv0, ru1, rv1 = u0 - wu0, v0 - wv0, u1 - wu0, v1 - wv0  # roi in the crop
     M_d = float(cv2.minMaxLoc(filled[rv0:rv1, ru0:ru1],
                               np.ascontiguousarray(valid_u8[rv0:rv1, ru0:ru1]))[0])  # global min
