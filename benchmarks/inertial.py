@@ -263,6 +263,7 @@ def build_rig(cfg: BenchConfig, trial: Trial):
 
     mp = PART_LIBRARY["piston_rod"]
     model = ObjectModel.from_inertia(mp.p_OBcm, mp.I_BBcm_O, rod_solid_points(spacing=0.003),
+                                     mass=mp.mass,
                                      point_volume=0.003**3,
                                      hole_centers_O=[(0.0, 0.0, 0.0), (0.110, 0.0, 0.0)],
                                      hole_diameters=[0.036, 0.014])

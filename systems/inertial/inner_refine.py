@@ -123,3 +123,116 @@ def inner_angle_candidates(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTran
         out.append((RigidTransform(RotationMatrix(R_new), p_GC - R_new @ p_OC),
                     float(np.sqrt(var))))
     return out
+
+
+def _rz(theta: float) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _unit_phi_S(X, flip, R_SG, p_SG, u_OC, I_unit_O):
+    """phi (in S) of the object with unit mass, (N, 10), for the rows of X (N, >= 4) =
+    [theta, hole centre in G (3), ...]."""
+    X = np.atleast_2d(X)
+    c, s = np.cos(X[:, 0]), np.sin(X[:, 0])
+    Rz = np.zeros((len(X), 3, 3))
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
+    R_SO = R_SG @ Rz @ flip  # (N, 3, 3)
+    c_S = p_SG + (X[:, 1:4] + (Rz @ (flip @ u_OC))) @ R_SG.T
+    I_S = R_SO @ I_unit_O @ np.transpose(R_SO, (0, 2, 1))
+    cc = np.einsum("ni,ni->n", c_S, c_S)
+    I_S = I_S + cc[:, None, None] * np.eye(3) - c_S[:, :, None] * c_S[:, None, :]
+    return np.column_stack([np.ones(len(X)), c_S, I_S[:, 0, 0], I_S[:, 0, 1], I_S[:, 0, 2],
+                            I_S[:, 1, 1], I_S[:, 1, 2], I_S[:, 2, 2]])
+
+
+def inner_pose_fit(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTransform, p_OC,
+                   I_C_O_unit, hole_O, sigma_hole_x: float, sigma_hole_y: float | None,
+                   n_grid: int = 72):
+    """Candidates [(X_GO, angle sigma [rad], chi2)] of the model fit to (phi-hat, Sigma-phi).
+
+    The object is the known model (COM ``p_OC``, inertia about the COM per unit mass
+    ``I_C_O_unit``, in O) with the hole ``hole_O``'s axis along z_G (the flip of
+    ``X_GO``), turned by theta about z_G, the hole centre at p_G = (x, y, z) and an
+    unknown mass m (phi is linear in m).  (theta, p_G, m) minimise
+
+        (phi-hat - phi(theta, p_G, m))^T Sigma-phi^-1 (...) + (x / sigma_hole_x)^2
+        + (y / sigma_hole_y)^2
+
+    (the coupled jaws centre the hole on the jaw axis to ``sigma_hole_x``; the grasp puts
+    it within ``sigma_hole_y`` of the jaws' centre plane; None: no y prior).  Every entry
+    of phi-hat counts with the weight and the correlations its covariance gives it: the
+    first moments (the COM) together with the inertia about S, instead of the COM and
+    the principal axis separately (whose in-plane angle the short transfer leaves 5-40
+    deg uncertain, tuning seed 2).  A grid over theta (each point: Gauss-Newton on p_G
+    and m), then Gauss-Newton on all five from the two best local minima; sorted by
+    chi2 (the minimised cost), the angle sigma from the Gauss-Newton normal matrix.
+    """
+    phi = np.asarray(phi, dtype=float)
+    S = np.asarray(Sigma_phi, dtype=float)
+    w, U = np.linalg.eigh(0.5 * (S + S.T))
+    w = np.maximum(w, 1e-12 * max(float(w.max()), 1e-300))
+    L = (U / np.sqrt(w)).T  # ||L e||^2 = e^T Sigma^-1 e
+    R = X_GO.rotation().matrix()
+    flip = np.eye(3) if R[2, 2] >= 0.0 else np.diag([1.0, -1.0, -1.0])
+    X_SG = X_GS.inverse()
+    R_SG, p_SG = X_SG.rotation().matrix(), X_SG.translation()
+    hole_O = np.asarray(hole_O, dtype=float)
+    u_OC = np.asarray(p_OC, dtype=float) - hole_O
+    I_unit = np.asarray(I_C_O_unit, dtype=float)
+    prior = np.array([1.0 / sigma_hole_x, 0.0 if sigma_hole_y is None else 1.0 / sigma_hole_y])
+    m0 = float(phi[0])
+    p_GC = X_GS @ (phi[1:4] / m0)
+    steps = np.array([1e-6, 1e-7, 1e-7, 1e-7, 1e-7])
+
+    def resid(X):  # (N, 5) -> (N, 12) whitened residuals and the hole priors
+        e = phi - X[:, 4:5] * _unit_phi_S(X, flip, R_SG, p_SG, u_OC, I_unit)
+        return np.concatenate([e @ L.T, prior * X[:, 1:3]], axis=1)
+
+    def jacobian(X, r, idx):
+        J = np.empty((len(X), r.shape[1], len(idx)))
+        for j, k in enumerate(idx):
+            dX = X.copy()
+            dX[:, k] += steps[k]
+            J[:, :, j] = (resid(dX) - r) / steps[k]
+        return J
+
+    def gauss_newton(X, idx, iters):
+        r = resid(X)
+        c = np.einsum("ni,ni->n", r, r)
+        for _ in range(iters):
+            J = jacobian(X, r, idx)
+            H = np.transpose(J, (0, 2, 1)) @ J + 1e-12 * np.eye(len(idx))
+            g = np.einsum("nij,ni->nj", J, r)
+            dz = -np.linalg.solve(H, g[:, :, None])[:, :, 0]
+            for _ in range(8):  # step halving keeps each cost non-increasing
+                Xn = X.copy()
+                Xn[:, idx] += dz
+                rn = resid(Xn)
+                cn = np.einsum("ni,ni->n", rn, rn)
+                ok = cn <= c
+                X[ok], r[ok], c[ok] = Xn[ok], rn[ok], cn[ok]
+                if ok.all():
+                    break
+                dz[ok] = 0.0
+                dz = 0.5 * dz
+        return X, c
+
+    th = np.linspace(-np.pi, np.pi, n_grid, endpoint=False)
+    c, s = np.cos(th), np.sin(th)
+    v = flip @ u_OC
+    X0 = np.column_stack([th, p_GC[0] - (c * v[0] - s * v[1]), p_GC[1] - (s * v[0] + c * v[1]),
+                          np.full(n_grid, p_GC[2] - v[2]), np.full(n_grid, m0)])
+    Xg, C = gauss_newton(X0, [1, 2, 3, 4], 3)
+    minima = [i for i in range(n_grid) if C[i] <= C[i - 1] and C[i] <= C[(i + 1) % n_grid]]
+    best = sorted(minima, key=lambda k: C[k])[:2]
+    Xb, Cb = gauss_newton(Xg[best].copy(), [0, 1, 2, 3, 4], 8)
+    rb = resid(Xb)
+    Jb = jacobian(Xb, rb, [0, 1, 2, 3, 4])
+    out = []
+    for x, cost, J in zip(Xb, Cb, Jb):
+        var = float(np.linalg.pinv(J.T @ J)[0, 0])
+        R_new = _rz(x[0]) @ flip
+        X = RigidTransform(RotationMatrix(R_new), x[1:4] - R_new @ hole_O)
+        out.append((X, float(np.sqrt(max(var, 0.0))), float(cost)))
+    return sorted(out, key=lambda t: t[2])

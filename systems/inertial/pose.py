@@ -28,7 +28,7 @@ from scipy.spatial import cKDTree
 
 from models.specs import GRIPPER, GripperSpec
 from systems.inertial.consistency import com_and_central_inertia
-from systems.inertial.inner_refine import inner_angle_candidates
+from systems.inertial.inner_refine import inner_angle_candidates, inner_pose_fit
 
 M_SET = (
     ("E", RotationMatrix()),
@@ -79,10 +79,16 @@ class ObjectModel:
     point_volume: float  # solid volume each point stands for [m^3]
     hole_centers_O: tuple = ()  # centres of holes an inner grasp may use [m]
     hole_diameters: tuple = ()  # their diameters [m]
+    # the inertia about the COM per unit mass, in O [m^2] (with the mass given to
+    # from_inertia): enables the inner grasp's model fit (inner_refine.inner_pose_fit)
+    I_C_O_unit: np.ndarray | None = None
 
     @staticmethod
     def from_inertia(p_OC, I_C_O, points_O, point_volume: float,
-                     hole_centers_O=(), hole_diameters=()) -> ObjectModel:
+                     hole_centers_O=(), hole_diameters=(),
+                     mass: float | None = None) -> ObjectModel:
+        """``I_C_O`` [kg m^2] about the COM ``p_OC`` [m]; with ``mass`` [kg] the model
+        also carries its inertia per unit mass (for the inner grasp's model fit)."""
         ev, R = np.linalg.eigh(np.asarray(I_C_O, dtype=float))
         if np.linalg.det(R) < 0.0:
             R[:, 2] *= -1.0
@@ -91,9 +97,12 @@ class ObjectModel:
             raise PoseArgumentError("points_O must be an (N >= 4, 3) array of object points")
         if not point_volume > 0.0:
             raise PoseArgumentError(f"point_volume must be positive [m^3], got {point_volume}")
+        if mass is not None and not mass > 0.0:
+            raise PoseArgumentError(f"mass must be positive [kg] or None, got {mass!r}")
+        I_unit = None if mass is None else np.asarray(I_C_O, dtype=float) / float(mass)
         return ObjectModel(RigidTransform(RotationMatrix(R), np.asarray(p_OC, float)), pts,
                            float(point_volume), tuple(tuple(h) for h in hole_centers_O),
-                           tuple(float(d) for d in hole_diameters))
+                           tuple(float(d) for d in hole_diameters), I_unit)
 
 
 @dataclass(frozen=True)
@@ -120,6 +129,14 @@ class DisambiguationParams:
     # centre, 1 sigma [m] (the grasp planner's placement tolerance across the jaws); None:
     # only the jaw-axis constraint x_G = 0 is used (systems.inertial.inner_refine)
     hole_offset_sigma_y: float | None = None
+    # inner grasps with a model that has its inertia (ObjectModel.I_C_O_unit): how far
+    # the coupled jaws leave the hole centre off the jaw axis (x_G = 0), 1 sigma [m]
+    # (tuning seed 2, 12 held rig trials: 0.16 mm rms at the switch, the hydroelastic
+    # contact's compliance and the bore's facets)
+    hole_offset_sigma_x: float = 0.0002
+    # separation [-] of the model fit's two candidates' chi2 above which the fit alone
+    # decides between them (9: 3 sigma); closer ones go to the gripper geometry
+    fit_chi2_margin: float = 9.0
 
 
 @dataclass(frozen=True)
@@ -205,10 +222,21 @@ def _hole_for_opening(model: ObjectModel, geo: GraspGeometry, X_GO: RigidTransfo
 
 
 def _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params):
-    """The jaw-constraint candidate the gripper geometry accepts best."""
+    """The jaw-constraint candidate the gripper geometry accepts best (with the model's
+    inertia: the model fit's best candidate, the geometry deciding close calls)."""
     hole = _hole_for_opening(model, geo, X_GO)
-    cands = inner_angle_candidates(X_GO, phi, Sigma_phi, X_GS, model.X_OP.translation(),
-                                   hole, sigma_hole_y=params.hole_offset_sigma_y)
+    if model.I_C_O_unit is not None:
+        fits = inner_pose_fit(X_GO, phi, Sigma_phi, X_GS, model.X_OP.translation(),
+                              model.I_C_O_unit, hole, params.hole_offset_sigma_x,
+                              params.hole_offset_sigma_y)
+        if not fits:
+            return X_GO, float("nan"), False
+        if len(fits) == 1 or fits[1][2] - fits[0][2] > params.fit_chi2_margin:
+            return fits[0][0], fits[0][1], True
+        cands = [(X, s) for X, s, _ in fits]
+    else:
+        cands = inner_angle_candidates(X_GO, phi, Sigma_phi, X_GS, model.X_OP.translation(),
+                                       hole, sigma_hole_y=params.hole_offset_sigma_y)
     if not cands:
         return X_GO, float("nan"), False
     costs = [geometric_cost((X @ model.points_O.T).T, model.point_volume, geo,
