@@ -96,7 +96,7 @@ class _State:
     still_sum: np.ndarray  # (12,) the same over the still samples only
     still_n: int
     offsets: np.ndarray  # (12,)
-    omega_prev: np.ndarray | None
+    omega_prev: np.ndarray | None  # (2, 3): the gyro's last two samples (bias-corrected)
     offsets_still: bool = False  # the offsets come from still samples
 
     def __deepcopy__(self, memo):  # immutable (only ever replaced): no copy needed
@@ -222,8 +222,12 @@ class InertialParameterEstimator(LeafSystem):
             acc = accel - st.offsets[9:12]
             start = st.mode != EstimatorMode.ESTIMATE or st.omega_prev is None
             if start:
-                st = replace(st, est=self._fresh_est(), omega_prev=w)
-            alpha = (w - st.omega_prev) / self._dt
+                st = replace(st, est=self._fresh_est(), omega_prev=np.array([w, w]))
+            # second-order backward difference: alpha at this sample, like a, omega and the
+            # wrench (the first-order one is alpha half a sample earlier: with the rig's
+            # 400 rad/s^3 jerk times I_S that is ~10 sigma of the filtered torque noise)
+            w1, w2 = st.omega_prev
+            alpha = (1.5 * w - 2.0 * w1 + 0.5 * w2) / self._dt
             V = data_matrix_unchecked(acc, w, alpha)
             y = y_raw - st.offsets[:6] - V @ phi_g
             x = np.concatenate([y, V.ravel(), Z.ravel()])
@@ -234,7 +238,7 @@ class InertialParameterEstimator(LeafSystem):
             est = update(st.est, out[6:66].reshape(6, 10),
                          out[66:].reshape(6, 10) if self._cfg.method == EstimatorMethod.RIV
                          else None, out[:6], self._sigma)
-            st = replace(st, est=est, zf=zf, omega_prev=w, mode=mode)
+            st = replace(st, est=est, zf=zf, omega_prev=np.array([w, w1]), mode=mode)
         else:
             st = replace(st, mode=mode)
         state.get_mutable_abstract_state(self._state).set_value(st)
