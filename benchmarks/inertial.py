@@ -117,11 +117,13 @@ class BenchConfig:
     skld: SkldConfig = field(default_factory=SkldConfig)
     estimator: EstimatorConfig = field(default_factory=EstimatorConfig)  # method: per block
     bore_offset_max: float = 0.0015  # bore centre off the G axis, uniform in x, y [m]
-    # InertialPose: the hole's placement across the jaws is known to the rig's grasp
-    # tolerance, 1 sigma = bore_offset_max / sqrt(3) (uniform) (tuning seeds 0 and 2, 28
-    # held trials: angle error mean 1.12 deg with it, 1.59 without)
+    # InertialPose: where the grasp leaves the bore centre across the jaws (y_G), 1 sigma:
+    # its rms at the switch on the tuning seeds 0 and 2 (22 held trials: 1.2 mm; wider
+    # than the drawn offset's bore_offset_max / sqrt(3) = 0.87 mm because the rod slides
+    # across the jaws as they open).  With the model fit (ObjectModel with its mass) the
+    # angle error mean there is 0.66 deg with 1.2 mm, 0.67 with 0.87 mm.
     pose: DisambiguationParams = field(default_factory=lambda: DisambiguationParams(
-        hole_offset_sigma_y=0.0015 / np.sqrt(3.0)))
+        hole_offset_sigma_y=0.0012))
 
 
 @dataclass(frozen=True)

@@ -131,9 +131,9 @@ class DisambiguationParams:
     hole_offset_sigma_y: float | None = None
     # inner grasps with a model that has its inertia (ObjectModel.I_C_O_unit): how far
     # the coupled jaws leave the hole centre off the jaw axis (x_G = 0), 1 sigma [m]
-    # (tuning seed 2, 12 held rig trials: 0.16 mm rms at the switch, the hydroelastic
-    # contact's compliance and the bore's facets)
-    hole_offset_sigma_x: float = 0.0002
+    # (the rig's tuning seeds 0 and 2, 22 held trials: 0.15 mm rms at the switch, from the
+    # hydroelastic contact's compliance and the bore's facets)
+    hole_offset_sigma_x: float = 0.00015
     # separation [-] of the model fit's two candidates' chi2 above which the fit alone
     # decides between them (9: 3 sigma); closer ones go to the gripper geometry
     fit_chi2_margin: float = 9.0
