@@ -13,6 +13,12 @@ dominates, and vice versa.  Optionally (``sigma_hole_y``, DisambiguationParams
 ``hole_offset_sigma_y``) the hole's y_G is known to the grasp's placement tolerance: the
 candidates then minimise the hole's misfit in x and y together, which fixes the angle of
 an object lying along the jaw axis to about ``sigma_hole_y / |COM - hole|``.
+
+With the object's inertia known (the part's model), :func:`inner_pose_fit` replaces both
+routes: the grasp (angle, hole centre, mass) is fitted to the whole (phi-hat, Sigma-phi)
+with the same jaw constraints as priors, so the first moments and the inertia about S
+count together with their correlations (rig tuning seeds 0 and 2: the angle error mean
+at the switch 0.66 deg instead of 0.98).
 """
 
 from __future__ import annotations

@@ -14,7 +14,10 @@ Rot(x, pi)) are merged.  Where two distinct classes remain within ``ambiguity_ma
 optional image clue decides: object pixels near the grasp from the depth image, projected
 into the gripper's x-y plane (chamfer distance to the projected model points).
 For INNER grasps the chosen pose is snapped to the constraint the jaws impose (the hole
-axis along the approach axis z_G), keeping the in-plane angle and the COM.
+axis along the approach axis z_G), keeping the in-plane angle and the COM; with Sigma-phi
+it is refined by the jaw constraint (:mod:`.inner_refine`): for a model that carries its
+inertia (``ObjectModel.from_inertia(..., mass=m)``) by the model fit of the grasp to
+(phi-hat, Sigma-phi), else from the COM and the principal axis.
 """
 
 from __future__ import annotations

@@ -37,6 +37,11 @@ class SkldConfig:
     # each lie 2.5 of those sigmas off f_Q (0.5 * 4 * 2.5^2 * 2 = 25); at the tuning
     # trials' 1-deg points J_KL was 3.3..17.3.  A 6-sigma mass error (36) or a 16x
     # narrower mass (127) stays above it.
+    # Re-derived in session 3 (second-order alpha, the inner grasp's model fit; tuning seed
+    # 0, 10 trials): target widths m 1.38 g, moments 3.1e-4 kg m^2; that reference and this
+    # one switch the tuning trials at the same points (median 0.52 s, angle error mean
+    # 0.43 deg): in the rig the switch comes with the first CONSISTENT estimate (the
+    # observability bound on the inertia's std), J_KL is already below the threshold.
     threshold: float = 25.0  # switch when J_KL falls below [-]
     rel_sigma_mass: float = 0.0048  # Sigma_fQ: sigma of m relative to m_Q [-]
     # the moments' relative part: the manufacturing tolerance (2 % of I3 = 1.8e-5 kg m^2),
