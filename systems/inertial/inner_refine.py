@@ -18,7 +18,7 @@ With the object's inertia known (the part's model), :func:`inner_pose_fit` repla
 routes: the grasp (angle, hole centre, mass) is fitted to the whole (phi-hat, Sigma-phi)
 with the same jaw constraints as priors, so the first moments and the inertia about S
 count together with their correlations (rig tuning seeds 0 and 2: the angle error mean
-at the switch 0.66 deg instead of 0.98).
+at the switch 0.66 deg instead of 0.99).
 """
 
 from __future__ import annotations
