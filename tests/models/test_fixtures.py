@@ -166,3 +166,45 @@ def test_feeder_self_centres_a_rod_placed_a_few_mm_and_degrees_off(seed):
     assert np.linalg.norm(dp[:2]) < 1.5e-3, (dp0, dp)
     assert abs(dp[2]) < SINK
     assert angle < math.radians(0.8) < angle0
+
+
+def drop_cell_rod(h: float, roll_deg: float, dy: float, t_end: float = 0.4):
+    """The cell's own rod model (the parts library's SDF, rigid-hydroelastic as
+    ``CellOptions.rigid_parts`` makes it) released at rest ``h`` above its seat, rolled
+    about its long axis and shifted across it; returns (the rebound after the lowest point
+    [m], the final pose)."""
+    from diagrams.pile import part_body
+    from diagrams.station import make_parts_rigid
+    from models.parts import PART_LIBRARY
+
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(default_plant_config(), builder)
+    add_fixtures(plant, Parser(plant))
+    (m,) = Parser(plant).AddModels(str(PART_LIBRARY["piston_rod"].sdf))
+    plant.Finalize()
+    make_parts_rigid(plant, scene_graph, [m])
+    body = part_body(plant, m)
+    simulator = Simulator(builder.Build())
+    context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetFreeBodyPose(context, body, X_WO_feeder() @ RigidTransform(
+        RollPitchYaw(math.radians(roll_deg), 0, 0), [0, dy, h]))
+    z, t = [], 0.0
+    while t < t_end - 1e-9:
+        t += 0.002
+        simulator.AdvanceTo(t)
+        z.append(body.EvalPoseInWorld(context).translation()[2])
+    z = np.array(z)
+    i = int(np.argmin(z))
+    return float(z[i:].max() - z[i]), body.EvalPoseInWorld(context)
+
+
+@pytest.mark.parametrize("h, roll_deg, dy", [(0.003, -0.9, 0.0), (0.006, -0.9, 0.0005)])
+def test_a_rod_released_above_the_seat_lands_without_a_super_elastic_rebound(h, roll_deg, dy):
+    """The robot releases the rod a few mm above its seat, slightly rolled in the jaws.  It
+    must land, not bounce higher than it fell (restitution < 1) and be thrown off: at a
+    feeder modulus of 5e7 Pa these drops rebounded 9 and 24 mm and ended 0.8 and 39 mm off."""
+    rebound, X_end = drop_cell_rod(h, roll_deg, dy)
+    dp, angle = pose_error(X_WO_feeder(), X_end)
+    assert rebound < 0.5 * h, rebound
+    assert np.linalg.norm(dp) < 1.5e-3, dp
+    assert angle < math.radians(1.0)
