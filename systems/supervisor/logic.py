@@ -407,16 +407,35 @@ class CycleLogic:
             steps, s = self._place_steps(s, inp, None)
         return replace(s, queue=tuple(steps), active=None)  # the OTG switches next cycle
 
-    def _log_drift(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
-        """The true grasp at the release against the true grasp at the estimate (log)."""
+    def _drift(self, s: SupervisorState, inp: SupervisorInputs) -> tuple[float, float] | None:
+        """(deg, mm): the true grasp now against the true grasp at the estimate."""
         X0 = s.X_GO_true_est
         if not s.grasped_part or X0 is None:
-            return s
+            return None
         X1 = inp.truth.X_GO(s.grasped_part)
         R = X0[:3, :3].T @ X1[:3, :3]
         angle = math.degrees(math.acos(float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
-        mm = 1e3 * float(np.linalg.norm(X1[:3, 3] - X0[:3, 3]))
-        return replace(s, cycle=replace(s.cycle, grasp_drift_deg=angle, grasp_drift_mm=mm))
+        return angle, 1e3 * float(np.linalg.norm(X1[:3, 3] - X0[:3, 3]))
+
+    def _log_drift(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        """The true grasp at the release against the true grasp at the estimate (log)."""
+        d = self._drift(s, inp)
+        if d is None:
+            return s
+        return replace(s, cycle=replace(s.cycle, grasp_drift_deg=d[0], grasp_drift_mm=d[1]))
+
+    def _log_preplace(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        """At the top of the place descent into the feeder: the drift so far, and the part's
+        x-y offset and yaw error against its target (log, ground truth)."""
+        d = self._drift(s, inp)
+        if d is None or s.place_target is None:
+            return s
+        X_WO, T = inp.truth.X_WO(s.grasped_part), s.place_target
+        R = T[:3, :3].T @ X_WO[:3, :3]
+        return replace(s, cycle=replace(
+            s.cycle, transfer_drift_deg=d[0], transfer_drift_mm=d[1],
+            preplace_offset_mm=1e3 * float(np.linalg.norm(X_WO[:2, 3] - T[:2, 3])),
+            preplace_yaw_error_deg=abs(math.degrees(math.atan2(R[1, 0], R[0, 0])))))
 
     def _log_angle(self, s: SupervisorState, inp: SupervisorInputs, X_GO: np.ndarray):
         """The estimated and the true grasp angle about the approach axis (for the log)."""
@@ -455,6 +474,8 @@ class CycleLogic:
         if s.queue:
             nxt, rest = s.queue[0], s.queue[1:]
             if nxt.phase is not s.phase:
+                if nxt.phase is Phase.PLACE:
+                    s = self._log_preplace(s, inp)
                 s = self._enter(s, inp.t, nxt.phase, s.queue)
             s = replace(s, active=nxt, active_t0=inp.t, queue=rest)
             if nxt.target is not None:

@@ -52,6 +52,14 @@ class CycleRecord:
     # (ground truth): placement errors that the estimate cannot explain
     grasp_drift_deg: float = math.nan
     grasp_drift_mm: float = math.nan
+    # the same at the top of the place descent, before the part can touch the feeder (the
+    # transfer's share of the drift; the rest is the feeder turning the part in the jaws),
+    # and where the part then is against its target: the x-y offset of its origin and its
+    # yaw error (ground truth, known mode: what the feeder's lead-ins have to absorb)
+    transfer_drift_deg: float = math.nan
+    transfer_drift_mm: float = math.nan
+    preplace_offset_mm: float = math.nan
+    preplace_yaw_error_deg: float = math.nan
     placement_error_mm: float = math.nan  # final part position vs its target
     placement_angle_error_deg: float = math.nan
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"
