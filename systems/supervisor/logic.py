@@ -38,6 +38,7 @@ from systems.supervisor.state import (
     SupervisorState,
     VisionPhase,
 )
+from systems.supervisor.truth import held_part
 
 SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
            GripperState.OPEN_ON_OBJECT)
@@ -56,6 +57,7 @@ class Truth(Protocol):
     """Ground truth from the simulation, used for logging only, never for control."""
 
     def part_in_gripper(self) -> str: ...
+    def part_positions(self) -> dict[str, np.ndarray]: ...
     def parts_in_bin(self) -> int: ...
     def X_GO(self, part: str) -> np.ndarray: ...
     def X_WO(self, part: str) -> np.ndarray: ...
@@ -292,14 +294,16 @@ class CycleLogic:
                 GripperState.OPEN_ON_OBJECT
             if inp.gripper is not ok:
                 return self._fail(s, t, "empty_grasp", inp.q)
-            part = inp.truth.part_in_gripper()
-            steps, _ = self._targets(s, prim.depart(fk_gripper(inp.q), inp.q, self.pcfg_lift),
-                                     Phase.DEPART)
-            s = replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
+            part = inp.truth.part_in_gripper()  # a first guess: the part nearest G
+            X_WG = fk_gripper(inp.q)
+            steps, _ = self._targets(s, prim.depart(X_WG, inp.q, self.pcfg_lift), Phase.DEPART)
+            s = replace(s, grasped_part=part, cycle=replace(s.cycle, part=part),
+                        grasp_snapshot=(X_WG[:3, 3].copy(), inp.truth.part_positions()))
             return self._enter(s, t, Phase.DEPART, steps)
         if s.phase is Phase.DEPART:
             if inp.gripper in EMPTY:
                 return self._fail(s, t, "slip_on_depart", inp.q)
+            s = self._identify_held_part(s, inp)
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
                 X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
@@ -344,6 +348,18 @@ class CycleLogic:
                 return self._finish(s, t, EndReason.NO_VALID_POSE)
             return s
         return s
+
+    def _identify_held_part(self, s: SupervisorState, inp: SupervisorInputs):
+        """The part lifted with the gripper during the depart (ground truth, for the log
+        and the placement check only): it replaces the nearest-origin guess of the grasp."""
+        if s.grasp_snapshot is None:
+            return s
+        p_WG0, before = s.grasp_snapshot
+        part = held_part(before, inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0)
+        s = replace(s, grasp_snapshot=None)
+        if not part:
+            return s
+        return replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
 
     def _evaluate_placement(self, s: SupervisorState, inp: SupervisorInputs):
         part = s.grasped_part

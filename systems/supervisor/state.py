@@ -175,6 +175,9 @@ class SupervisorState:
     successes: int = 0
     end: EndReason = EndReason.RUNNING
     grasped_part: str = ""
+    # (p_WG [m], {part: origin in W [m]}) at the grasp: the held part is the one that rises
+    # with G during the depart (ground truth, for the log only)
+    grasp_snapshot: tuple | None = None
     f_ref: np.ndarray | None = None  # F/T force at the approach start, for collisions
     place_target: np.ndarray | None = None  # X_WO the part is placed at (4x4)
 

@@ -19,6 +19,30 @@ from models.specs import LAYOUT, RX60
 from systems.motion.kinematics import fk_gripper, wrist_center
 
 GRASP_RADIUS = 0.15  # the part nearest G within this counts as held (rod: ~0.09 m) [m]
+# The part lifted with the gripper: it rose by at least this fraction of G's rise [-]
+HELD_RISE_FRACTION = 0.5
+
+
+def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
+              dp_WG: np.ndarray) -> str:
+    """The part that moved with the gripper between two snapshots of the part origins
+    (``before`` at the grasp, ``after`` once the gripper moved by ``dp_WG`` [m]): the one
+    whose displacement along ``dp_WG`` is largest and at least ``HELD_RISE_FRACTION`` of
+    it; "" if none.  The part whose origin is nearest G is not always the one held: a
+    piston rod's origin is its big-bore centre, and the jaws may close on the small end
+    of one rod while another rod's bore lies closer to G."""
+    d = np.asarray(dp_WG, dtype=float)
+    n2 = float(d @ d)
+    if n2 < 1e-6:
+        return ""
+    best, best_f = "", HELD_RISE_FRACTION
+    for name, p0 in before.items():
+        if name not in after:
+            continue
+        f = float((after[name] - p0) @ d) / n2
+        if f > best_f:
+            best, best_f = name, f
+    return best
 
 
 class PlantTruth:
@@ -55,6 +79,10 @@ class PlantTruth:
             if d < best_d:
                 best, best_d = name, d
         return best
+
+    def part_positions(self) -> dict[str, np.ndarray]:
+        """Every part's frame origin in W [m]."""
+        return {name: np.array(self._X_W(b).translation()) for name, b in self._parts.items()}
 
     def parts_in_bin(self) -> int:
         lo, hi = self._bin

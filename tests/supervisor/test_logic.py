@@ -49,6 +49,9 @@ class FakeTruth:
     def parts_in_bin(self):
         return self.in_bin
 
+    def part_positions(self):
+        return {"part_00": np.zeros(3)}  # never moves: the nearest-G guess is kept
+
     def X_GO(self, part):
         return np.eye(4)
 

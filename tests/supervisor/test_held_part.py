@@ -1,0 +1,32 @@
+"""Which part the gripper holds (ground truth for the log and the drop-bin check): the part
+that rose with G during the depart, not the part whose origin is nearest G."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from systems.supervisor.truth import HELD_RISE_FRACTION, held_part
+
+
+def test_the_part_lifted_with_the_gripper_is_held_even_if_another_origin_is_nearer():
+    # G closes on the small end of rod A (origin 0.12 m away, at its big bore); rod B's
+    # bore lies 0.05 m from G.  G rises 0.12 m; A rises with it, B stays.
+    p_G = np.array([0.40, 0.00, 0.05])
+    before = {"A": p_G + [0.12, 0.0, -0.01], "B": p_G + [0.0, 0.05, -0.02]}
+    dp = np.array([0.0, 0.0, 0.12])
+    after = {"A": before["A"] + dp + [0.0, 0.0, -0.004], "B": before["B"].copy()}
+    nearest = min(before, key=lambda k: np.linalg.norm(before[k] - p_G))
+    assert nearest == "B"
+    assert held_part(before, after, dp) == "A"
+
+
+def test_a_part_dragged_a_little_is_not_held():
+    before = {"A": np.zeros(3)}
+    dp = np.array([0.0, 0.0, 0.12])
+    after = {"A": np.array([0.0, 0.0, 0.9 * HELD_RISE_FRACTION * 0.12])}
+    assert held_part(before, after, dp) == ""
+
+
+def test_no_gripper_motion_identifies_nothing():
+    before = {"A": np.zeros(3)}
+    assert held_part(before, {"A": np.ones(3)}, np.zeros(3)) == ""
