@@ -43,6 +43,13 @@ def _count(items) -> dict[str, int]:
     return dict(sorted(out.items()))
 
 
+def part_type(instance: str) -> str:
+    """"part_03_nut_steel" -> "nut_steel" (diagrams.pile.instance_name)."""
+    head, _, rest = instance.partition("_")
+    num, _, name = rest.partition("_")
+    return name if head == "part" and num.isdigit() and name else instance
+
+
 def _ok(trials):
     return [t for t in trials if t["status"] == "ok"]
 
@@ -108,6 +115,11 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "parts": dict(accounting, lost_parts=lost,
                       accounted=accounting["total"] == sum(accounting[k] for k in places)),
         "fault_events": _count(e["fault"] for e in events),
+        # the part types left in the bin when the trials ended (no_valid_pose: what the
+        # planner found no grasp on), and the piles dropped again because they did not settle
+        "left_in_bin_by_part": _count(part_type(name) for t in ok
+                                      for name in (t["accounting"] or {}).get("bin", [])),
+        "pile_redrops": sum(int(t.get("pile_redrops", 0) or 0) for t in trials),
         # None: no faults asked for; False: asked for, but the cell does not take them yet
         "faults_wired": sorted({str(t.get("faults_wired")) for t in trials}),
         "errors": [{"seed": t["seed"], "status": t["status"], "error": t["error"]}
@@ -126,7 +138,7 @@ def ok_i_values(pairs, key: str) -> list:
 CSV_FIELDS = ("experiment", "seed", "pile_type", "planner", "faults", "status", "attempts",
               "successes", "end", "mean_cycle_s", "angle_error_deg_mean",
               "placement_error_mm_mean", "failures", "bin", "feeder", "rejected", "drop_bin",
-              "gripper", "lost", "sim_time", "wall_s", "error")
+              "gripper", "lost", "pile_redrops", "sim_time", "wall_s", "error")
 
 
 def _mean(values) -> float | str:

@@ -100,7 +100,8 @@ def _base(experiment: str, seed: int, settings: TrialSettings) -> dict:
             "error": "", "wall_s": 0.0, "sim_time": 0.0, "end": "", "attempts": 0,
             "successes": 0, "success": [], "failure": [], "cycle_s": [], "planner_ms": [],
             "angle_error_deg": [], "placement_error_mm": [], "placement_angle_error_deg": [],
-            "destination": [], "accounting": None, "fault_events": [], "faults_wired": None}
+            "destination": [], "accounting": None, "fault_events": [], "faults_wired": None,
+            "pile_redrops": 0}
 
 
 def _fill(out: dict, run, experiment: str) -> None:
@@ -120,6 +121,7 @@ def _fill(out: dict, run, experiment: str) -> None:
     out["placement_angle_error_deg"] = [_finite(r.placement_angle_error_deg) for r in records]
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])
+    out["pile_redrops"] = int(getattr(run, "pile_redrops", 0))
 
 
 def run_trial(experiment: str, seed: int, settings: TrialSettings) -> dict:

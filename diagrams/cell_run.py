@@ -34,6 +34,7 @@ class CellRun:
     jkl_threshold: float
     fault_events: list = dataclasses.field(default_factory=list)
     f_Q: tuple | None = None  # the known part's reference features (None: unknown mode)
+    pile_redrops: int = 0  # waves of the pile dropped again because they did not settle
 
 
 def options_from_args(args) -> CellOptions:
@@ -187,7 +188,8 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
 
         f_Q = tuple(float(v) for v in PART_LIBRARY["piston_rod"].f_Q)
     return CellRun(state, context.get_time(), accounting,
-                   _options_dict(options), threshold, events, f_Q)
+                   _options_dict(options), threshold, events, f_Q,
+                   pile_redrops=int(getattr(cell.pile, "redrops", 0)))
 
 
 def _options_dict(options: CellOptions) -> dict:

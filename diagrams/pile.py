@@ -46,6 +46,7 @@ PILE_CATEGORIES = {
     "mix": ("piston_rod", "metal", "plastic", "wood", "user"),  # (d) all available objects
 }
 PILE_TYPES = tuple(PILE_CATEGORIES)
+ESCAPE_DEPTH = 0.05  # a part this far below the bin floor's top has left the bin [m]
 
 
 class PileError(ValueError):
@@ -84,6 +85,10 @@ class PileConfig:
     check_period: float = 0.1  # simulated time between speed checks [s], > 0
     parts_per_wave: int = 8  # parts poured at once; the next wave once they rest [-], >= 1
     time_step: float = 0.002  # plant time step [s], > 0
+    # a wave that does not come to rest (e.g. a part thrown over a wall falls for ever: the
+    # cell has no floor outside the bins) is dropped again from new poses, drawn from a
+    # generator seeded with (random_seed, wave, attempt); the Pile records how often [-]
+    max_redrops: int = 3
 
     def validate(self) -> None:
         if self.pile_type not in PILE_TYPES:
@@ -97,6 +102,9 @@ class PileConfig:
             raise PileError(f"pile.parts_per_wave must be an integer >= 1, got {wave!r}")
         if self.drop_height < 0:
             raise PileError(f"pile.drop_height must be >= 0 [m], got {self.drop_height}")
+        redrops = self.max_redrops
+        if isinstance(redrops, bool) or not isinstance(redrops, int) or redrops < 0:
+            raise PileError(f"pile.max_redrops must be an integer >= 0, got {redrops!r}")
         for name in ("settle_time_budget", "speed_threshold", "check_period", "time_step"):
             if not getattr(self, name) > 0:
                 raise PileError(f"pile.{name} must be > 0, got {getattr(self, name)}")
@@ -110,6 +118,7 @@ class SettleReport:
     slowest_to_settle: str  # instance name of the fastest part at the end
     wall_time: float  # [s]
     diverged: bool = False  # the simulation produced non-finite values
+    escaped: str = ""  # instance name of a part that fell below the bin floor ("" if none)
 
     @property
     def real_time_factor(self) -> float:
@@ -123,12 +132,15 @@ class PileNotSettled(RuntimeError):
         what = (
             f"the simulation diverged at t = {report.sim_time:.2f} s"
             if report.diverged
+            else f"part {report.escaped} fell out of the bin at t = {report.sim_time:.2f} s"
+            if report.escaped
             else f"max part speed {report.max_speed:.3g} m/s ({report.slowest_to_settle}) > "
             f"speed_threshold {config.speed_threshold} m/s"
         )
         super().__init__(
             f"pile {config.pile_type!r} (n_parts={config.n_parts}, seed={config.random_seed}) "
-            f"did not settle within settle_time_budget={config.settle_time_budget} s: {what}"
+            f"did not settle within settle_time_budget={config.settle_time_budget} s "
+            f"(last of {config.max_redrops + 1} drops): {what}"
         )
         self.report = report
 
@@ -143,6 +155,7 @@ class Pile:
     max_speed: float  # at the end [m/s]
     wall_time: float  # wall-clock time of the settling simulation [s]
     from_cache: bool = field(default=False)
+    redrops: int = 0  # waves dropped again because they did not come to rest [-]
 
     @property
     def real_time_factor(self) -> float:
@@ -205,7 +218,8 @@ def settle(
     simulator.Initialize()
     start = time.perf_counter()
     below, speeds, t = 0, np.zeros(len(bodies)), 0.0
-    diverged = False
+    diverged, escaped = False, ""
+    z_out = bin_interior_bounds()[0][2] - ESCAPE_DEPTH
     while t < config.settle_time_budget - 1e-9:
         t = min(t + config.check_period, config.settle_time_budget)
         try:
@@ -219,6 +233,10 @@ def settle(
             speeds[k] = np.linalg.norm(V.translational()) + np.linalg.norm(V.rotational()) * (
                 radii[k] + np.linalg.norm(specs[k].p_OBcm)
             )
+        z = [plant.EvalBodyPoseInWorld(plant_context, b).translation()[2] for b in bodies]
+        if min(z) < z_out:  # below the floor: out of the bin, it will never come to rest
+            escaped = plant.GetModelInstanceName(instances[int(np.argmin(z))])
+            break
         below = below + 1 if speeds.max() < config.speed_threshold else 0
         if below >= 2:  # two consecutive checks: not a momentary apex of a bounce
             break
@@ -226,7 +244,8 @@ def settle(
     X_WO = [] if diverged else [plant.EvalBodyPoseInWorld(plant_context, b) for b in bodies]
     k = int(np.argmax(speeds))
     names = [plant.GetModelInstanceName(m) for m in instances]
-    report = SettleReport(below >= 2, t, float(speeds.max()), names[k], wall, diverged)
+    report = SettleReport(below >= 2 and not escaped, t, float(speeds.max()), names[k], wall,
+                          diverged, escaped)
     return X_WO, report
 
 
@@ -308,27 +327,39 @@ def generate_pile(config: PileConfig, user_parts_dir=None, use_cache: bool = Tru
             config, [instance_name(i, n) for i, n in enumerate(names)], specs,
             [RigidTransform(X) for X in data["X_WO"]], float(data["settle_time"]),
             float(data["max_speed"]), float(data["wall_time"]), from_cache=True,
+            redrops=int(data["redrops"]) if "redrops" in data else 0,
         )
         _MEMORY[key] = pile
         return pile
-    X_WO, settle_time, wall_time = [], 0.0, 0.0
+    X_WO, settle_time, wall_time, redrops = [], 0.0, 0.0, 0
     for start in range(0, len(specs), config.parts_per_wave):  # pour in waves
         new = specs[start : start + config.parts_per_wave]
         occupied = [_aabb_W(X, s) for X, s in zip(X_WO, specs)]
-        X_new = drop_poses(new, bin_interior_bounds(), config.drop_height, rng, occupied=occupied)
-        X_WO, report = settle(specs[: start + len(new)], X_WO + X_new, config)
-        settle_time, wall_time = settle_time + report.sim_time, wall_time + report.wall_time
+        for attempt in range(config.max_redrops + 1):
+            # the first drop draws from the pile's generator (the piles that settle at once
+            # are unchanged); a new drop from its own, seeded by (seed, wave, attempt)
+            gen = rng if attempt == 0 else np.random.default_rng(
+                [config.random_seed, start, attempt])
+            X_new = drop_poses(new, bin_interior_bounds(), config.drop_height, gen,
+                               occupied=occupied)
+            X_try, report = settle(specs[: start + len(new)], X_WO + X_new, config)
+            settle_time, wall_time = settle_time + report.sim_time, wall_time + report.wall_time
+            if report.settled:
+                break
+            redrops += 1
         if not report.settled:
             raise PileNotSettled(config, report)
+        X_WO = X_try
     pile = Pile(
         config, [instance_name(i, n) for i, n in enumerate(names)], specs, X_WO,
-        settle_time, report.max_speed, wall_time,
+        settle_time, report.max_speed, wall_time, redrops=redrops,
     )
     if use_cache:
         CACHE_DIR.mkdir(parents=True, exist_ok=True)
         np.savez(
             path, X_WO=np.array([X.GetAsMatrix4() for X in X_WO]),
             settle_time=pile.settle_time, max_speed=pile.max_speed, wall_time=pile.wall_time,
+            redrops=pile.redrops,
         )
         _MEMORY[key] = pile
     return pile

@@ -118,6 +118,47 @@ def test_a_pile_without_time_to_settle_reports_instead_of_hanging():
     assert report.slowest_to_settle.startswith("part_0")
 
 
+def _outside_first(monkeypatch, times: int):
+    """drop_poses that put the first part 0.3 m beside the bin for its first ``times``
+    calls (a part thrown over a wall), then the real poses."""
+    real = pile_module.drop_poses
+    calls = []
+
+    def fake(specs, bounds, drop_height, rng, **kw):
+        poses = real(specs, bounds, drop_height, rng, **kw)
+        calls.append(rng)
+        if len(calls) <= times:
+            X = poses[0].GetAsMatrix4()
+            X[0, 3] = LO[0] - 0.3
+            poses[0] = type(poses[0])(X)
+        return poses
+
+    monkeypatch.setattr(pile_module, "drop_poses", fake)
+    return calls
+
+
+def test_a_part_that_falls_out_of_the_bin_is_dropped_again(monkeypatch):
+    config = PileConfig(pile_type="toys", n_parts=2, random_seed=4)
+    calls = _outside_first(monkeypatch, times=1)
+    pile = generate_pile(config, use_cache=False)
+    assert pile.redrops == 1 and len(calls) == 2
+    for name, spec, X in zip(pile.part_names, pile.specs, pile.X_WO):
+        p = X.multiply(spec.p_OBcm)
+        assert np.all(p >= LO - 2e-3) and np.all(p <= HI), (name, p)
+    # the new drop is seeded by (seed, wave, attempt): the same pile again
+    calls.clear()
+    again = generate_pile(config, use_cache=False)
+    for X1, X2 in zip(pile.X_WO, again.X_WO):
+        np.testing.assert_allclose(X1.GetAsMatrix4(), X2.GetAsMatrix4(), atol=1e-12)
+
+
+def test_a_pile_that_keeps_losing_parts_names_the_part(monkeypatch):
+    config = PileConfig(pile_type="toys", n_parts=2, random_seed=4, max_redrops=1)
+    _outside_first(monkeypatch, times=10)
+    with pytest.raises(PileNotSettled, match=r"last of 2 drops\): part part_00_\w+ fell out"):
+        generate_pile(config, use_cache=False)
+
+
 @pytest.mark.parametrize(
     ("change", "field"),
     [
@@ -129,6 +170,7 @@ def test_a_pile_without_time_to_settle_reports_instead_of_hanging():
         ({"settle_time_budget": 0.0}, "settle_time_budget"),
         ({"speed_threshold": -1.0}, "speed_threshold"),
         ({"parts_per_wave": 0}, "parts_per_wave"),
+        ({"max_redrops": -1}, "max_redrops"),
     ],
 )
 def test_bad_pile_config_names_the_field(change, field):
