@@ -220,8 +220,9 @@ class CellSupervisor(LeafSystem):
             return
         q = np.asarray(self.q_port.Eval(context), dtype=float)
         forces = self.forces_port.Eval(context)
-        f_S = (np.asarray(forces[self._ft_index].translational()) if len(forces) > self._ft_index
-               else np.zeros(3))
+        has_ft = len(forces) > self._ft_index
+        f_S = np.asarray(forces[self._ft_index].translational()) if has_ft else np.zeros(3)
+        tau_S = np.asarray(forces[self._ft_index].rotational()) if has_ft else None
         estimate = (self.estimate_port.Eval(context) if self.estimate_port.HasValue(context)
                     else EstimateInfo())
         self._truth.bind(lambda: self.poses_port.Eval(context))
@@ -232,5 +233,5 @@ class CellSupervisor(LeafSystem):
             plan=self.plan_port.Eval(context), estimate=estimate, f_S=f_S,
             arm_in_view=lambda: arm_in_view(q), truth=self._truth,
             X_GO=lambda: self._chosen_pose(context),
-            pose_status=lambda: self._pose_status(context))
+            pose_status=lambda: self._pose_status(context), tau_S=tau_S)
         state.get_mutable_abstract_state(self._state).set_value(self._logic.step(s, inputs))

@@ -24,7 +24,7 @@ from models.specs import LAYOUT
 from systems.motion import primitives as prim
 from systems.motion.gripper_driver import GripperState
 from systems.motion.ik import UnreachablePoseError
-from systems.motion.kinematics import fk_gripper
+from systems.motion.kinematics import fk_gripper, fk_sensor
 from systems.motion.otg_core import JointTarget, OtgState
 from systems.planner.types import PlanStatus
 from systems.supervisor.records import CycleRecord, PhaseRecord
@@ -47,6 +47,11 @@ SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_
 EMPTY = (GripperState.OPEN, GripperState.CLOSED_EMPTY)
 JKL_LOG_PERIOD = 0.01  # [s]
 LIFT_LINE_TOL = 0.005  # deviation of G allowed while lifting straight up [m]
+# The drop over the drop bin puts the held part's centre of mass (from the F/T: the wrench
+# after the depart less the one at the pre-grasp pose, same orientation) over the bin's
+# centre, G moved by at most DROP_SHIFT_MAX; a load change below DROP_MIN_LOAD is noise.
+DROP_SHIFT_MAX = 0.09  # [m]
+DROP_MIN_LOAD = 0.1  # [N]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6).
 ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.TRANSFER, Phase.PLACE, Phase.RELEASE,
@@ -80,6 +85,7 @@ class SupervisorInputs:
     X_GO: Callable[[], np.ndarray | None] = lambda: None
     # the status name of that pose (PoseStatus), for the log
     pose_status: Callable[[], str] = lambda: ""
+    tau_S: np.ndarray | None = None  # F/T torque on the tool about So, in S [N m]
 
 
 @dataclass(frozen=True)
@@ -118,6 +124,27 @@ def canonical_X_GO(X_GO: np.ndarray, p_OC: np.ndarray | None = None) -> np.ndarr
         X[:3, 3] = p_GC - R @ np.asarray(p_OC, dtype=float)
     X[:3, :3] = R
     return X
+
+
+def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs):
+    """The held part's centre of mass relative to G, horizontal, in W [m] (2,), from the
+    F/T wrench now (arm at rest after the depart) less ``wrench_ref`` (6: force, torque in
+    S, at rest at the pre-grasp pose: the same orientation, the empty tool).  Statically
+    the sensor carries the part's weight: dF = -m g and dtau = p_SC x dF, so the COM's
+    offset perpendicular to dF is p = (dF x dtau) / |dF|^2.  None without a reference, a
+    torque reading or a load above DROP_MIN_LOAD; clipped to DROP_SHIFT_MAX."""
+    if wrench_ref is None or inp.tau_S is None:
+        return None
+    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
+    dtau = np.asarray(inp.tau_S, dtype=float) - wrench_ref[3:]
+    n2 = float(dF @ dF)
+    if n2 < DROP_MIN_LOAD**2:
+        return None
+    X_WS = fk_sensor(inp.q)
+    p_W = X_WS[:3, :3] @ (np.cross(dF, dtau) / n2) + X_WS[:3, 3] - fk_gripper(inp.q)[:3, 3]
+    shift = p_W[:2]
+    norm = float(np.linalg.norm(shift))
+    return shift if norm <= DROP_SHIFT_MAX else shift * (DROP_SHIFT_MAX / norm)
 
 
 def yaw_of(X: np.ndarray) -> float:
@@ -248,6 +275,7 @@ class CycleLogic:
         preshape = [] if s.gripper_close == (self.cfg.grasp == "inner") else [
             Step(Phase.APPROACH, gripper_close=self.cfg.grasp == "inner", wait=False)]
         steps1, seq = self._targets(s, pre, Phase.APPROACH)
+        s = replace(s, pregrasp_seq=seq, wrench_ref=None, drop_shift=None)
         s2 = replace(s, seq=seq)
         steps2, _ = self._targets(s2, down, Phase.APPROACH)
         cycle = replace(s.cycle, planner_ms=1e3 * float(plan.total_s),
@@ -272,6 +300,8 @@ class CycleLogic:
         else:
             X_WG = fk_gripper(inp.q).copy()
             X_WG[:3, 3] = self.targets.p_W_drop
+            if s.drop_shift is not None:  # the part's COM over the drop point
+                X_WG[:2, 3] -= s.drop_shift
             X_WO, dest = None, "drop_bin"
         transfer = prim.transfer(X_WG, inp.q, None, self.pcfg)
         steps, seq = self._targets(s, transfer, Phase.TRANSFER)
@@ -304,6 +334,7 @@ class CycleLogic:
             if inp.gripper in EMPTY:
                 return self._fail(s, t, "slip_on_depart", inp.q)
             s = self._identify_held_part(s, inp)
+            s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp))
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
                 X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
@@ -485,6 +516,10 @@ class CycleLogic:
         done, why = self._active_done(s, inp)
         if not done:
             return s
+        if s.phase is Phase.APPROACH and s.active is not None and s.active.target is not None \
+                and s.active.target.seq == s.pregrasp_seq and inp.tau_S is not None:
+            # at rest at the pre-grasp pose, jaws open: the empty tool's wrench
+            s = replace(s, wrench_ref=np.concatenate([inp.f_S, inp.tau_S]))
         if why and s.phase is not Phase.ABORT:
             return self._fail(s, inp.t, why, inp.q)
         if s.queue:

@@ -178,6 +178,11 @@ class SupervisorState:
     # (p_WG [m], {part: origin in W [m]}) at the grasp: the held part is the one that rises
     # with G during the depart (ground truth, for the log only)
     grasp_snapshot: tuple | None = None
+    # the F/T wrench (force, torque in S) at rest at the pre-grasp pose (the OTG target
+    # seq that ends there), and the held part's COM offset from G (horizontal, W) it gives
+    pregrasp_seq: int = -1
+    wrench_ref: np.ndarray | None = None
+    drop_shift: np.ndarray | None = None
     f_ref: np.ndarray | None = None  # F/T force at the approach start, for collisions
     place_target: np.ndarray | None = None  # X_WO the part is placed at (4x4)
 
