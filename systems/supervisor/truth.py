@@ -20,7 +20,9 @@ from systems.motion.kinematics import fk_gripper, wrist_center
 
 GRASP_RADIUS = 0.15  # the part nearest G within this counts as held (rod: ~0.09 m) [m]
 # The part lifted with the gripper: it rose by at least this fraction of G's rise [-]
-HELD_RISE_FRACTION = 0.5
+# (a rod held loosely near one end pivots in the jaws: seed 0 of the unknown-objects
+# campaign, attempt 2, rose 0.052 m of G's 0.12 m and was thrown out in the transfer)
+HELD_RISE_FRACTION = 0.2
 
 
 def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
