@@ -153,12 +153,13 @@ class InertialParameterEstimator(LeafSystem):
         self.kinematics_input = self.DeclareVectorInputPort("kinematics_S", 12)
         self.jaw_opening_input = self.DeclareVectorInputPort("jaw_opening", 1)
         self.mode_input = self.DeclareVectorInputPort("mode", 1)
+        self._memo = None  # (EstimatorState, Sigma_phi, status), see _derived
         self._state = self.DeclareAbstractState(AbstractValue.Make(self._fresh()))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._dt, 0.0, self._update)
         self.phi_output = self.DeclareVectorOutputPort(
             "phi", 10, lambda c, o: o.SetFromVector(self._st(c).est.phi))
         self.Sigma_output = self.DeclareVectorOutputPort(
-            "Sigma_phi", 100, lambda c, o: o.SetFromVector(self.sigma_phi(c).ravel()))
+            "Sigma_phi", 100, lambda c, o: o.SetFromVector(self._derived(c)[0].ravel()))
         self.status_output = self.DeclareVectorOutputPort(
             "status", 1, lambda c, o: o.SetFromVector([float(self.status(c))]))
         self.n_samples_output = self.DeclareVectorOutputPort(
@@ -175,12 +176,24 @@ class InertialParameterEstimator(LeafSystem):
     def _st(self, context) -> _State:
         return context.get_abstract_state(self._state).get_value()
 
+    def _derived(self, context) -> tuple[np.ndarray, EstimateStatus]:
+        """(Sigma_phi, status) of the context's estimate, computed once per estimate: an
+        EstimatorState is immutable and replaced by every update, so the last one computed
+        (held, and compared by identity) is reused while no new sample has arrived (Drake's
+        output caches are invalidated by every 2 ms update, estimating or not)."""
+        est = self._st(context).est
+        memo = self._memo
+        if memo is None or memo[0] is not est:
+            Sigma = covariance(est) * self._kcorr
+            Sigma.setflags(write=False)
+            memo = self._memo = (est, Sigma, classify(est.phi, Sigma, est.n, self._cfg.bounds))
+        return memo[1], memo[2]
+
     def sigma_phi(self, context) -> np.ndarray:
-        return covariance(self._st(context).est) * self._kcorr
+        return self._derived(context)[0].copy()
 
     def status(self, context) -> EstimateStatus:
-        st = self._st(context)
-        return classify(st.est.phi, self.sigma_phi(context), st.est.n, self._cfg.bounds)
+        return self._derived(context)[1]
 
     def offsets(self, context) -> np.ndarray:
         """[F/T offset (6), gyro bias (3), accel bias (3)] from the calibration."""
@@ -189,6 +202,10 @@ class InertialParameterEstimator(LeafSystem):
     def _update(self, context, state):
         st = self._st(context)
         mode = int(round(self.mode_input.Eval(context)[0]))
+        if mode == EstimatorMode.IDLE:  # nothing to do: no sensor input is read
+            if st.mode != mode:
+                state.get_mutable_abstract_state(self._state).set_value(replace(st, mode=mode))
+            return
         y_raw = self.wrench_input.Eval(context)
         gyro = self.gyro_input.Eval(context)
         accel = self.accel_input.Eval(context)
@@ -239,6 +256,6 @@ class InertialParameterEstimator(LeafSystem):
                          out[66:].reshape(6, 10) if self._cfg.method == EstimatorMethod.RIV
                          else None, out[:6], self._sigma)
             st = replace(st, est=est, zf=zf, omega_prev=np.array([w, w1]), mode=mode)
-        else:
+        else:  # an unknown mode value: held like IDLE
             st = replace(st, mode=mode)
         state.get_mutable_abstract_state(self._state).set_value(st)

@@ -42,6 +42,24 @@ def inertial_features(phi: np.ndarray) -> np.ndarray:
     return np.concatenate([[phi[0]], np.linalg.eigvalsh(I_C)])
 
 
+_UPPER = (4, 5, 6, 5, 7, 8, 6, 8, 9)  # phi indices of the inertia matrix's rows [xx..zz]
+
+
+def inertial_features_batch(phis: np.ndarray) -> np.ndarray:
+    """``inertial_features`` of each row of ``phis`` (k, 10) at once -> (k, 4): the same
+    parallel-axis theorem and one stacked ``eigvalsh`` (the 500 Hz SKLD's 21 sigma
+    points in one call instead of 21)."""
+    phis = np.asarray(phis, dtype=float)
+    m = phis[:, 0]
+    c = phis[:, 1:4] / m[:, None]
+    I_S = phis[:, _UPPER].reshape(-1, 3, 3)
+    cc = np.einsum("ki,ki->k", c, c)
+    shift = cc[:, None, None] * np.eye(3) - c[:, :, None] * c[:, None, :]
+    I_C = I_S - m[:, None, None] * shift
+    I_C = 0.5 * (I_C + np.swapaxes(I_C, 1, 2))
+    return np.concatenate([m[:, None], np.linalg.eigvalsh(I_C)], axis=1)
+
+
 def _sqrt_psd(S: np.ndarray) -> np.ndarray:
     w, U = np.linalg.eigh(0.5 * (S + S.T))
     if w[0] < -1e-9 * max(1.0, abs(w[-1])):
@@ -49,8 +67,12 @@ def _sqrt_psd(S: np.ndarray) -> np.ndarray:
     return U * np.sqrt(np.clip(w, 0.0, None))
 
 
-def scaled_unscented_transform(fn, mean, cov, params: UnscentedParams = UnscentedParams()):
-    """Mean and covariance of fn(x) for x ~ N(mean, cov) by the scaled UT (2n+1 points)."""
+def scaled_unscented_transform(fn, mean, cov, params: UnscentedParams = UnscentedParams(),
+                               batched: bool = False):
+    """Mean and covariance of fn(x) for x ~ N(mean, cov) by the scaled UT (2n+1 points).
+
+    ``batched``: ``fn`` maps all sigma points at once, (2n+1, n) -> (2n+1, m), instead of
+    one point (n,) -> (m,)."""
     mean = np.asarray(mean, dtype=float)
     cov = np.asarray(cov, dtype=float)
     n = mean.size
@@ -63,7 +85,7 @@ def scaled_unscented_transform(fn, mean, cov, params: UnscentedParams = Unscente
     wc = wm.copy()
     wm[0] = lam / (n + lam)
     wc[0] = wm[0] + 1.0 - params.alpha**2 + params.beta
-    Y = np.array([fn(p) for p in pts])
+    Y = np.asarray(fn(pts), dtype=float) if batched else np.array([fn(p) for p in pts])
     mu = wm @ Y
     d = Y - mu
     return mu, (wc[:, None] * d).T @ d
@@ -71,7 +93,8 @@ def scaled_unscented_transform(fn, mean, cov, params: UnscentedParams = Unscente
 
 def feature_distribution(phi, Sigma_phi, params: UnscentedParams = UnscentedParams()):
     """(f_o, Sigma_fo) of the estimate by the scaled unscented transform."""
-    return scaled_unscented_transform(inertial_features, phi, Sigma_phi, params)
+    return scaled_unscented_transform(inertial_features_batch, phi, Sigma_phi, params,
+                                      batched=True)
 
 
 def reference_covariance(f_Q, rel_sigma_mass: float = 0.01, rel_sigma_inertia: float = 0.02,

@@ -95,6 +95,7 @@ class SkldSwitch(LeafSystem):
         self.Sigma_input = self.DeclareVectorInputPort("Sigma_phi", 100)
         self.status_input = self.DeclareVectorInputPort("status", 1)
         init = np.concatenate([[np.inf, 0.0, np.nan], np.full(8, np.nan)])
+        self._memo = None  # (phi, Sigma_phi, evaluate's result), see _evaluate_memo
         self._state = self.DeclareDiscreteState(init)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate_hz, 0.0, self._update)
         self.J_output = self.DeclareVectorOutputPort("J_KL", 1, self._out(0, 1))
@@ -111,17 +112,28 @@ class SkldSwitch(LeafSystem):
         S_o = 0.5 * (S_o + S_o.T) + 1e-30 * np.eye(4)
         return symmetric_kl(f_o, S_o, self._f_Q, self._S_Q), f_o, S_o
 
+    def _evaluate_memo(self, phi, Sigma_flat):
+        """``evaluate`` (inf / NaN when it fails), reused while the estimate is unchanged
+        (e.g. held after the transfer: the unscented transform costs ~0.5 ms)."""
+        memo = self._memo
+        if memo is not None and np.array_equal(memo[0], phi) \
+                and np.array_equal(memo[1], Sigma_flat):
+            return memo[2]
+        try:
+            result = self.evaluate(phi, Sigma_flat.reshape(10, 10))
+        except (np.linalg.LinAlgError, ValueError):
+            result = np.inf, np.full(4, np.nan), np.full((4, 4), np.nan)
+        self._memo = (np.array(phi), np.array(Sigma_flat), result)
+        return result
+
     def _update(self, context, discrete_state):
         x = context.get_discrete_state(self._state).value().copy()
         status = int(round(self.status_input.Eval(context)[0]))
         if status == EstimateStatus.NOT_STARTED:
             x[:] = np.concatenate([[np.inf, 0.0, np.nan], np.full(8, np.nan)])
         elif status == EstimateStatus.CONSISTENT:
-            try:
-                J, f_o, S_o = self.evaluate(self.phi_input.Eval(context),
-                                            self.Sigma_input.Eval(context).reshape(10, 10))
-            except (np.linalg.LinAlgError, ValueError):
-                J, f_o, S_o = np.inf, np.full(4, np.nan), np.full((4, 4), np.nan)
+            J, f_o, S_o = self._evaluate_memo(self.phi_input.Eval(context),
+                                              self.Sigma_input.Eval(context))
             x[0] = J
             x[3:11] = np.concatenate([f_o, np.diag(S_o)])
             if x[1] == 0.0 and J < self._cfg.threshold:

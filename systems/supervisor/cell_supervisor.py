@@ -223,8 +223,10 @@ class CellSupervisor(LeafSystem):
         has_ft = len(forces) > self._ft_index
         f_S = np.asarray(forces[self._ft_index].translational()) if has_ft else np.zeros(3)
         tau_S = np.asarray(forces[self._ft_index].rotational()) if has_ft else None
-        estimate = (self.estimate_port.Eval(context) if self.estimate_port.HasValue(context)
-                    else EstimateInfo())
+        # the logic reads the estimate only in the transfer (the inertial chain's J_KL and
+        # status cost ~0.1 ms an evaluation at 500 Hz)
+        estimate = (self.estimate_port.Eval(context) if s.phase is Phase.TRANSFER
+                    and self.estimate_port.HasValue(context) else EstimateInfo())
         self._truth.bind(lambda: self.poses_port.Eval(context))
         inputs = SupervisorInputs(
             t=context.get_time(), q=q, otg=self.otg_port.Eval(context),
