@@ -149,6 +149,11 @@ def _depth_edges(D: np.ndarray, jump: float) -> np.ndarray:
     return edges
 
 
+def _extent(values: np.ndarray) -> tuple[float, float]:
+    """(min, max) of a non-empty array as floats."""
+    return float(values.min()), float(values.max())
+
+
 def _quantile(values: np.ndarray, q: float) -> float:
     """The q-quantile (0..1) by selection: cheaper than np.percentile on small arrays."""
     i = min(int(q * (len(values) - 1) + 0.5), len(values) - 1)
@@ -379,8 +384,15 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     # The skeleton is computed at 1/q resolution (q = params.skeleton_downsample; the paper's
     # 20-30 skeleton pixels) and mapped back to full-resolution patch pixels.
     q = p.skeleton_downsample
-    rows, cols = np.nonzero(patch)
-    r0, r1, c0, c1 = int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1
+    rows = cols = None
+    if (by >= pv0 and bx >= pu0 and by + bh <= pv0 + patch.shape[0]
+            and bx + bw <= pu0 + patch.shape[1]):  # the component lies inside the patch:
+        r0, c0 = by - pv0, bx - pu0  # its flood fill's bounding box is the patch's
+        r1, c1 = r0 + bh, c0 + bw
+    else:
+        rows, cols = np.nonzero(patch)
+        r0, r1, c0, c1 = int(rows.min()), int(rows.max()) + 1, int(cols.min()), \
+            int(cols.max()) + 1
     box = patch[r0:r1, c0:c1]
     if q > 1:
         hq, wq = max(1, -(-box.shape[0] // q)), max(1, -(-box.shape[1] // q))
@@ -396,6 +408,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         pts[:, 0] = s_cols * float(q) + (0.5 * (q - 1) + c0)
         pts[:, 1] = s_rows * float(q) + (0.5 * (q - 1) + r0)
     else:  # a degenerate skeleton (blob-like part): fit the region itself
+        if rows is None:
+            rows, cols = np.nonzero(patch)
         pts = np.empty((len(rows), 2))
         pts[:, 0], pts[:, 1] = cols, rows
     skel = None
@@ -438,14 +452,15 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     # Along the line (G_y): centre on the structure if it lies wholly inside the window
     # (inner grasps: centred on the inscribed circle already).
     if outer and not touches:
-        delta = 0.5 * (float(yg[comp].min()) + float(yg[comp].max()))
+        lo_y, hi_y = _extent(yg[comp])
+        delta = 0.5 * (lo_y + hi_y)
         xc, yc = xc - sphi * delta, yc + cphi * delta
         yg = yg - delta
         strip = np.abs(yg) <= g.jaw_size[1] / 2.0
-    sel = comp & strip
-    if not sel.any():
+    xs = xg[comp & strip]
+    if not xs.size:
         return Evaluation(patch=patch_dbg, verdict=Verdict.FLAT, phi=phi)
-    a, b = float(xg[sel].min()), float(xg[sel].max())
+    a, b = _extent(xs)
     if outer and b - a + px > g.opening_max:
         return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_WIDE, phi=phi)
     if outer:
@@ -456,8 +471,12 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     else:
         lo, hi = g.opening_min / 2.0, g.opening_min / 2.0 + jaw_x  # closed jaws
 
+    ax = None  # |x_G| of the window's pixels at the current centre
+
     def approach() -> float | None:
-        fp = strip & (np.abs(xg) >= lo) & (np.abs(xg) <= hi)
+        nonlocal ax
+        ax = np.abs(xg)
+        fp = strip & (ax >= lo) & (ax <= hi)
         m = _footprint_min(D, valid, fp, p.min_valid_fraction)
         return None if m is None else m - z_ref
 
@@ -469,13 +488,14 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
     d = min(d_a, d_max)
     above = valid & (D < z_ref + d - p.depth_tolerance)  # what the jaw tips would hit
     if outer:
-        band = above & strip & (np.abs(xg) < lo)
-        if not band.any():
+        band = above & strip & (ax < lo)  # (ax: of xg, unchanged since approach())
+        xs = xg[band]
+        if not xs.size:
             return Evaluation(patch=patch_dbg, verdict=Verdict.FLAT, phi=phi, d_a=d_a)
-        a, b = float(xg[band].min()), float(xg[band].max())
+        a, b = _extent(xs)
         conn = _component_at(above, vi - v0, ui - u0)
-        held = band if conn is None else band & conn
-        if not held.any() or xg[held].min() > a + px or xg[held].max() < b - px:
+        xs = xs if conn is None else xg[band & conn]
+        if not xs.size or xs.min() > a + px or xs.max() < b - px:
             return Evaluation(patch=patch_dbg, verdict=Verdict.SWEEP_BLOCKED, phi=phi, d_a=d_a)
         width = b - a + px
         if width < g.opening_min:
