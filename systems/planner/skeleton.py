@@ -42,7 +42,8 @@ def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
     ``cv2.filter2D``, the table of pixels to keep looked up by ``cv2.LUT`` and ANDed with the
     image (an entry that fires on a background pixel is harmless: 0 AND anything is 0), so
     the image itself is not needed to mask the table; changes are detected from the
-    foreground count.  (numpy's AND and count on these small uint8 images cost half of
+    foreground count; a sub-iteration after one that deleted nothing reuses its codes.
+    (numpy's AND and count on these small uint8 images cost half of
     OpenCV's subtract and countNonZero.)  Thinning has converged once two consecutive
     sub-iterations deleted nothing (the next one sees the image its twin saw), which is the
     same image as running whole iterations until one deletes nothing.
@@ -54,7 +55,9 @@ def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
     idle = 0  # consecutive sub-iterations without a deletion
     for _ in range(max_iterations):
         for table in _KEEP:
-            cv2.filter2D(img, -1, _CODE_KERNEL, dst=codes, borderType=cv2.BORDER_CONSTANT)
+            if not idle:  # (after an idle sub-iteration the image and so its codes are
+                # unchanged: the next sub-iteration looks its own table up in them)
+                cv2.filter2D(img, -1, _CODE_KERNEL, dst=codes, borderType=cv2.BORDER_CONSTANT)
             cv2.LUT(codes, table, dst=keep)
             np.bitwise_and(img, keep, out=thinned)
             n = np.count_nonzero(thinned)
