@@ -52,3 +52,47 @@ def test_ransac_is_deterministic_under_a_seed():
     a = fit_line_ransac(pts, np.random.default_rng(5), 32, 1.0)
     b = fit_line_ransac(pts, np.random.default_rng(5), 32, 1.0)
     np.testing.assert_array_equal(a[1], b[1])
+
+
+def _zhang_suen_reference(binary: np.ndarray) -> np.ndarray:
+    """Zhang and Suen (1984) as written in the paper, pixel by pixel: each iteration's two
+    sub-iterations mark the pixels to delete on the image as it was, then delete them."""
+    img = np.pad(binary.astype(np.uint8), 1)
+    while True:
+        changed = False
+        for step in (0, 1):
+            marked = []
+            for r in range(1, img.shape[0] - 1):
+                for c in range(1, img.shape[1] - 1):
+                    if not img[r, c]:
+                        continue
+                    p = [img[r - 1, c], img[r - 1, c + 1], img[r, c + 1], img[r + 1, c + 1],
+                         img[r + 1, c], img[r + 1, c - 1], img[r, c - 1], img[r - 1, c - 1]]
+                    b = sum(p)
+                    a = sum(1 for k in range(8) if p[k] == 0 and p[(k + 1) % 8] == 1)
+                    p2, p4, p6, p8 = p[0], p[2], p[4], p[6]
+                    if step == 0:
+                        cond = p2 * p4 * p6 == 0 and p4 * p6 * p8 == 0
+                    else:
+                        cond = p2 * p4 * p8 == 0 and p2 * p6 * p8 == 0
+                    if 2 <= b <= 6 and a == 1 and cond:
+                        marked.append((r, c))
+            for r, c in marked:
+                img[r, c] = 0
+            changed |= bool(marked)
+        if not changed:
+            return img[1:-1, 1:-1] > 0
+
+
+def test_skeleton_equals_the_pixelwise_definition_on_random_patches():
+    """The table-driven thinning (with its reuse of the neighbour codes after a sub-iteration
+    that deleted nothing) gives the textbook algorithm's image on random blobs."""
+    import cv2
+
+    rng = np.random.default_rng(11)
+    for i in range(40):
+        h, w = (int(x) for x in rng.integers(3, 28, 2))
+        img = rng.random((h, w)) < rng.uniform(0.2, 0.8)
+        if i % 2:
+            img = cv2.dilate(img.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+        np.testing.assert_array_equal(skeletonize(img), _zhang_suen_reference(img))
