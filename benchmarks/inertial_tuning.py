@@ -13,10 +13,11 @@ object:
   Sigma_fQ = diag(target widths^2): J_KL (Eq. 7) is smallest when the estimate is exactly
   as wide as the reference, so the switch fires when the estimate has the spread at
   which its angle is good to 1 deg (if its features agree with f_Q);
-* the SkldConfig values that give those widths (``rel_sigma_mass`` = target m / m_Q, one
-  absolute ``abs_sigma_inertia`` for the three moments: at the switch the moments'
-  widths are far above any manufacturing tolerance, so ``rel_sigma_inertia`` stays the
-  tolerance and the floor decides);
+* the SkldConfig values that give those widths (``rel_sigma_mass`` = target m / m_Q, an
+  absolute ``abs_sigma_inertia`` per moment, I1, I2, I3 each its own target width
+  (``--one-floor``: the median of the three, the session-3 rule): at the switch the
+  moments' widths are far above any manufacturing tolerance, so ``rel_sigma_inertia``
+  stays the tolerance and the floors decide);
 * per method, the switch replayed on the traces for the current and the derived config
   (first trace point with a consistent estimate and J_KL below the threshold).
 
@@ -91,12 +92,16 @@ def j_at_targets(rows: list[dict], cfg: SkldConfig, angle_ok_deg: float = ANGLE_
     return np.array(out)
 
 
-def config_from_widths(widths, base: SkldConfig | None = None) -> dict:
+def config_from_widths(widths, base: SkldConfig | None = None,
+                       per_moment: bool = True) -> dict:
     base = base or SkldConfig()
     f_Q = np.asarray(PART_LIBRARY["piston_rod"].f_Q)
+    if per_moment:
+        floor = tuple(float(w) for w in widths[1:])
+    else:
+        floor = float(np.median(widths[1:]))
     return dict(rel_sigma_mass=float(widths[0] / f_Q[0]),
-                rel_sigma_inertia=base.rel_sigma_inertia,
-                abs_sigma_inertia=float(np.median(widths[1:])))
+                rel_sigma_inertia=base.rel_sigma_inertia, abs_sigma_inertia=floor)
 
 
 def replay(rows: list[dict], cfg: SkldConfig) -> dict:
@@ -134,6 +139,8 @@ def main(argv=None) -> None:
     ap.add_argument("rows", nargs="+", help="rows files of benchmarks.inertial --trace-dt")
     ap.add_argument("--method", default="RIV")
     ap.add_argument("--angle-ok-deg", type=float, default=ANGLE_OK_DEG)
+    ap.add_argument("--one-floor", action="store_true",
+                    help="one sigma floor for the three moments (their median)")
     args = ap.parse_args(argv)
     rows: dict[str, list] = {}
     for path in args.rows:
@@ -142,7 +149,7 @@ def main(argv=None) -> None:
                 rows.setdefault(k, []).extend(v)
     med, W, times = target_widths(rows[args.method], args.angle_ok_deg)
     current = SkldConfig()
-    derived = config_from_widths(med, current)
+    derived = config_from_widths(med, current, per_moment=not args.one_floor)
     new = SkldConfig(threshold=current.threshold, **derived)
     print(json.dumps(dict(
         method=args.method, angle_ok_deg=args.angle_ok_deg, tuning_trials=len(W),

@@ -98,13 +98,18 @@ def feature_distribution(phi, Sigma_phi, params: UnscentedParams = UnscentedPara
 
 
 def reference_covariance(f_Q, rel_sigma_mass: float = 0.01, rel_sigma_inertia: float = 0.02,
-                         abs_sigma_inertia: float = 0.0) -> np.ndarray:
+                         abs_sigma_inertia=0.0) -> np.ndarray:
     """diag(sigma^2): relative tolerances, the moments' sigmas at least ``abs_sigma_inertia``
-    [kg m^2] (a long part's smallest moment is tiny; its absolute error is what matters)."""
+    [kg m^2] (a long part's smallest moment is tiny; its absolute error is what matters):
+    one floor for all moments, or one per moment (I1, I2, I3 ascending)."""
     f_Q = np.asarray(f_Q, dtype=float)
     rel = np.array([rel_sigma_mass] + [rel_sigma_inertia] * (f_Q.size - 1))
     sig = rel * f_Q
-    sig[1:] = np.maximum(sig[1:], abs_sigma_inertia)
+    floor = np.asarray(abs_sigma_inertia, dtype=float)
+    if floor.ndim > 1 or (floor.ndim == 1 and floor.size != f_Q.size - 1) or np.any(floor < 0):
+        raise ValueError(f"abs_sigma_inertia must be a sigma >= 0 [kg m^2] or one per moment "
+                         f"({f_Q.size - 1}), got {abs_sigma_inertia!r}")
+    sig[1:] = np.maximum(sig[1:], floor)
     return np.diag(sig**2)
 
 

@@ -83,3 +83,49 @@ def test_config_from_widths_and_replay_switch_at_the_target():
     assert got["trials"] == 1 and got["switched"] == 1
     # J is smallest at the target widths: the switch fires at or just before them
     assert 0.31 - 1e-9 <= got["switch_time_s_median"] <= 0.32 + 1e-9
+
+
+def test_reference_covariance_takes_one_floor_per_moment():
+    f_Q = rod_f_Q()
+    S = reference_covariance(f_Q, 0.005, 0.0, (1e-4, 2e-4, 3e-5))
+    assert np.sqrt(np.diag(S)) == pytest.approx([0.005 * f_Q[0], 1e-4, 2e-4, 3e-5])
+    # a scalar floor is the same for the three moments
+    S1 = reference_covariance(f_Q, 0.005, 0.0, 2e-4)
+    assert np.sqrt(np.diag(S1))[1:] == pytest.approx([2e-4] * 3)
+    with pytest.raises(ValueError, match="abs_sigma_inertia"):
+        reference_covariance(f_Q, 0.005, 0.0, (1e-4, 2e-4))
+    with pytest.raises(ValueError, match="abs_sigma_inertia"):
+        reference_covariance(f_Q, 0.005, 0.0, -1e-4)
+
+
+def test_per_moment_widths_follow_each_moments_own_target():
+    """The moments' target widths differ (here 1.8, 2.7, 3.2e-4 kg m^2): the derived
+    reference has each moment's own width, and an estimate at exactly those widths has
+    J_KL = 0, while the one-floor (median) reference penalises its narrow I3."""
+    phi = rod_phi_S(RigidTransform([0.0, 0.01, 0.15]))
+    base = np.diag([2e-3**2] + [5e-5**2] * 3 + [1.5e-4**2] * 6)
+    rows = [dict(held=True, trace=[dict(t=0.4, status=int(EstimateStatus.CONSISTENT),
+                                        phi=phi.tolist(), Sigma_phi=base.ravel().tolist(),
+                                        angle_error_deg=0.5)])]
+    med, _, _ = target_widths(rows)
+    per = config_from_widths(med)
+    one = config_from_widths(med, per_moment=False)
+    assert per["abs_sigma_inertia"] == pytest.approx(tuple(med[1:]))
+    assert one["abs_sigma_inertia"] == pytest.approx(np.median(med[1:]))
+    from benchmarks.inertial_tuning import features
+
+    f_o, S_o = features(rows[0]["trace"][0])
+    # with f_o = f_Q only the shapes differ: per-moment widths leave the features'
+    # correlations, one floor also the unequal widths
+    S_diag = np.diag(np.diag(S_o))
+    assert symmetric_kl(f_o, S_diag, f_o, _S_Q(SkldConfig(**per))) == pytest.approx(
+        0.0, abs=1e-9)
+    J_per = symmetric_kl(f_o, S_o, f_o, _S_Q(SkldConfig(**per)))
+    J_one = symmetric_kl(f_o, S_o, f_o, _S_Q(SkldConfig(**one)))
+    assert J_one > J_per + 0.05
+
+
+def test_default_reference_has_a_width_per_feature():
+    cfg = SkldConfig()
+    sig = np.sqrt(np.diag(_S_Q(cfg)))
+    assert sig.shape == (4,) and np.all(sig > 0.0)
