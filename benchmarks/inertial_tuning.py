@@ -28,12 +28,18 @@ from __future__ import annotations
 
 import argparse
 import json
+from dataclasses import replace
 
 import numpy as np
 
 from models.parts import PART_LIBRARY
 from systems.inertial.consistency import EstimateStatus
-from systems.inertial.skld import feature_distribution, reference_covariance, symmetric_kl
+from systems.inertial.skld import (
+    feature_distribution,
+    floor_at_reference,
+    reference_covariance,
+    symmetric_kl,
+)
 from systems.inertial.skld_system import SkldConfig
 
 ANGLE_OK_DEG = 1.0
@@ -88,7 +94,8 @@ def j_at_targets(rows: list[dict], cfg: SkldConfig, angle_ok_deg: float = ANGLE_
         p = target_point(r["trace"], angle_ok_deg) if r.get("held", True) else None
         if p is not None:
             f_o, S_o = features(p, cfg)
-            out.append(symmetric_kl(f_o, S_o, f_Q, S_Q))
+            out.append(symmetric_kl(
+                f_o, floor_at_reference(S_o, S_Q) if cfg.floor_estimate else S_o, f_Q, S_Q))
     return np.array(out)
 
 
@@ -118,7 +125,8 @@ def replay(rows: list[dict], cfg: SkldConfig) -> dict:
             if not _consistent(p):
                 continue
             f_o, S_o = features(p, cfg)
-            J = symmetric_kl(f_o, S_o, f_Q, S_Q)
+            J = symmetric_kl(f_o, floor_at_reference(S_o, S_Q) if cfg.floor_estimate else S_o,
+                             f_Q, S_Q)
             J_min = min(J_min, J)
             if J < cfg.threshold:
                 hit = dict(t=p["t"], angle_error_deg=p["angle_error_deg"], J=J)
@@ -160,7 +168,9 @@ def main(argv=None) -> None:
         J_at_targets_derived=[round(float(v), 2) for v in j_at_targets(rows[args.method],
                                                                        new)],
         replay_current={k: replay(v, current) for k, v in rows.items()},
-        replay_derived={k: replay(v, new) for k, v in rows.items()})))
+        replay_derived={k: replay(v, new) for k, v in rows.items()},
+        replay_derived_unfloored={k: replay(v, replace(new, floor_estimate=False))
+                                  for k, v in rows.items()})))
 
 
 if __name__ == "__main__":

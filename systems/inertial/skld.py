@@ -113,6 +113,19 @@ def reference_covariance(f_Q, rel_sigma_mass: float = 0.01, rel_sigma_inertia: f
     return np.diag(sig**2)
 
 
+def floor_at_reference(Sigma_fo, Sigma_fQ) -> np.ndarray:
+    """Sigma_fo with each feature's variance raised to at least the reference's (the
+    missing variance added on the diagonal: stays PSD, keeps the wider features and their
+    correlations).  The reference widths are the precision an estimate needs (the widths
+    at which its angle error is 1 deg on the tuning trials); an estimate more precise in
+    one feature (in some grasps one principal moment is excited far better, 7-8x narrower
+    than the reference on the tuning seed 0) is as good as one with the reference's
+    width, but Eq. 7's ``tr(Sigma_fo^-1 Sigma_fQ)`` would penalise it."""
+    So = np.asarray(Sigma_fo, dtype=float)
+    gap = np.clip(np.diag(np.asarray(Sigma_fQ, dtype=float)) - np.diag(So), 0.0, None)
+    return So + np.diag(gap)
+
+
 def symmetric_kl(f_o, Sigma_fo, f_Q, Sigma_fQ) -> float:
     """J_KL of Eq. 7 for two Gaussians N(f_o, Sigma_fo) and N(f_Q, Sigma_fQ)."""
     df = np.asarray(f_o, dtype=float) - np.asarray(f_Q, dtype=float)

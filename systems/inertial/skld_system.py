@@ -13,6 +13,7 @@ from systems.inertial.reference import rod_f_Q
 from systems.inertial.skld import (
     UnscentedParams,
     feature_distribution,
+    floor_at_reference,
     reference_covariance,
     symmetric_kl,
 )
@@ -42,12 +43,23 @@ class SkldConfig:
     # one switch the tuning trials at the same points (median 0.52 s, angle error mean
     # 0.43 deg): in the rig the switch comes with the first CONSISTENT estimate (the
     # observability bound on the inertia's std), J_KL is already below the threshold.
+    # Session 4 (tuning seed 0, 20 trials, 19 held; benchmarks.inertial_tuning): target
+    # widths per feature m 1.44 g, I1 3.7e-4, I2 2.1e-4, I3 3.1e-4 kg m^2 (each moment its
+    # own floor).  Per trial the moments' widths scatter 3-7x about those medians (p10 of
+    # I2: 5e-5): the grasp angle decides which moment the excitation observes best, and
+    # Eq. 7 penalised the one estimate's 7-8x narrower moment, J_KL 35..50 until 0.64 s
+    # with the angle already good.  So J_KL is evaluated with the estimate's variances
+    # floored at the reference's (skld.floor_at_reference: "at least as precise as the
+    # reference" is good enough); the mean term still catches a wrong estimate.  Seed 0
+    # replay: max switch 0.65 -> 0.55 s, angle error mean 0.79 -> 0.78 deg.
+    floor_estimate: bool = True  # False: Eq. 7 with Sigma_fo as estimated
     threshold: float = 25.0  # switch when J_KL falls below [-]
-    rel_sigma_mass: float = 0.0048  # Sigma_fQ: sigma of m relative to m_Q [-]
-    # the moments' relative part: the manufacturing tolerance (2 % of I3 = 1.8e-5 kg m^2),
-    # far below the floor, which sets all three moments' sigma
+    rel_sigma_mass: float = 0.0037  # Sigma_fQ: sigma of m relative to m_Q [-]
+    # the moments' relative part: the manufacturing tolerance (2 % of I3 = 2.2e-5 kg m^2),
+    # far below the floors, which set the moments' sigmas
     rel_sigma_inertia: float = 0.02  # Sigma_fQ: relative sigma of I1..I3 [-]
-    abs_sigma_inertia: float = 2.9e-4  # Sigma_fQ: floor of the moments' sigma [kg m^2]
+    # Sigma_fQ: floor of the moments' sigmas, one per moment I1, I2, I3 (or one) [kg m^2]
+    abs_sigma_inertia: float | tuple = (3.7e-4, 2.1e-4, 3.1e-4)
     rate_hz: float = FT_SENSOR.rate_hz  # evaluation rate [Hz]
     unscented: UnscentedParams = field(default_factory=UnscentedParams)
 
@@ -110,7 +122,8 @@ class SkldSwitch(LeafSystem):
     def evaluate(self, phi, Sigma_phi) -> tuple[float, np.ndarray, np.ndarray]:
         f_o, S_o = feature_distribution(phi, Sigma_phi, self._cfg.unscented)
         S_o = 0.5 * (S_o + S_o.T) + 1e-30 * np.eye(4)
-        return symmetric_kl(f_o, S_o, self._f_Q, self._S_Q), f_o, S_o
+        S_J = floor_at_reference(S_o, self._S_Q) if self._cfg.floor_estimate else S_o
+        return symmetric_kl(f_o, S_J, self._f_Q, self._S_Q), f_o, S_o
 
     def _evaluate_memo(self, phi, Sigma_flat):
         """``evaluate`` (inf / NaN when it fails), reused while the estimate is unchanged

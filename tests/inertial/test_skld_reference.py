@@ -1,9 +1,10 @@
 """The SKLD reference Sigma_fQ and threshold: their principle (benchmarks.inertial_tuning).
 
 Sigma_fQ holds the widths the estimate has when its angle error has come down to ~1 deg
-(measured on tuning trials): an estimate with those widths and no error must switch, one
-with the widths the cell's estimate reaches (a 16x narrower mass) must not, and the
-tuning code must find the target point and the config from a trace.
+(measured on tuning trials), one per feature: an estimate with those widths and no error
+must switch, a narrower one too (the estimate's variances are floored at the reference's),
+a wide or wrong one must not, and the tuning code must find the target point and the
+config from a trace.
 """
 
 import numpy as np
@@ -13,7 +14,7 @@ from pydrake.math import RigidTransform
 from benchmarks.inertial_tuning import config_from_widths, replay, target_point, target_widths
 from systems.inertial.consistency import EstimateStatus
 from systems.inertial.reference import rod_f_Q
-from systems.inertial.skld import reference_covariance, symmetric_kl
+from systems.inertial.skld import floor_at_reference, reference_covariance, symmetric_kl
 from systems.inertial.skld_system import SkldConfig
 from tests.inertial.helpers import rod_phi_S
 
@@ -34,12 +35,42 @@ def test_an_estimate_with_the_target_widths_and_no_error_switches():
         assert symmetric_kl(f_o, k**2 * S_Q, rod_f_Q(), S_Q) < cfg.threshold
 
 
-def test_a_16x_narrower_mass_does_not_switch():
+def test_a_narrower_estimate_is_as_good_as_the_reference_once_floored():
+    """Eq. 7 as printed penalises an estimate more precise than the reference (a 16x
+    narrower mass: J > threshold); floored at the reference's widths it switches, and a
+    narrow estimate whose mass is 6 reference sigmas off still does not."""
     cfg = SkldConfig()
     S_Q = _S_Q(cfg)
     S_o = S_Q.copy()
     S_o[0, 0] /= 16.0**2
+    S_o[3, 3] /= 8.0**2  # and a 8x narrower I3 (one tuning trial's)
     assert symmetric_kl(rod_f_Q(), S_o, rod_f_Q(), S_Q) > cfg.threshold
+    floored = floor_at_reference(S_o, S_Q)
+    assert np.diag(floored) == pytest.approx(np.diag(S_Q))
+    assert symmetric_kl(rod_f_Q(), floored, rod_f_Q(), S_Q) == pytest.approx(0.0, abs=1e-9)
+    f_o = rod_f_Q() + np.array([6.0 * np.sqrt(S_Q[0, 0]), 0.0, 0.0, 0.0])
+    assert symmetric_kl(f_o, floored, rod_f_Q(), S_Q) > cfg.threshold
+
+
+def test_floor_keeps_wider_features_and_correlations():
+    S_Q = np.diag([1.0, 1.0, 4.0])
+    S_o = np.array([[9.0, 0.5, 0.0], [0.5, 0.25, 0.1], [0.0, 0.1, 1.0]])
+    F = floor_at_reference(S_o, S_Q)
+    assert np.diag(F) == pytest.approx([9.0, 1.0, 4.0])
+    assert F - np.diag(np.diag(F)) == pytest.approx(S_o - np.diag(np.diag(S_o)))
+    assert np.linalg.eigvalsh(F)[0] > 0.0
+
+
+def test_the_switch_floors_the_estimate_by_default():
+    """SkldSwitch.evaluate on an exact rod estimate whose mass is known 16x better than
+    the reference: switches with the floor, not with Eq. 7 as printed."""
+    from systems.inertial.skld_system import SkldSwitch
+
+    phi = rod_phi_S(RigidTransform([0.0, 0.01, 0.15]))
+    Sigma = np.diag([(1e-4) ** 2] + [3e-5**2] * 3 + [1e-4**2] * 6)
+    J_floor, _, _ = SkldSwitch(SkldConfig()).evaluate(phi, Sigma)
+    J_eq7, _, _ = SkldSwitch(SkldConfig(floor_estimate=False)).evaluate(phi, Sigma)
+    assert J_floor < SkldConfig().threshold < J_eq7
 
 
 def test_a_wide_estimate_does_not_switch():
