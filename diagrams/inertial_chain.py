@@ -21,7 +21,7 @@ from models.parts import PART_LIBRARY
 from models.specs import GRIPPER
 from systems.faults.insert import insert_faults
 from systems.inertial.estimator_system import EstimatorConfig, InertialParameterEstimator
-from systems.inertial.pose import GraspType, ObjectModel
+from systems.inertial.pose import DisambiguationParams, GraspType, ObjectModel
 from systems.inertial.pose_system import InertialPose
 from systems.inertial.reference import rod_solid_points
 from systems.inertial.skld_system import SkldConfig, SkldSwitch
@@ -42,11 +42,18 @@ class InertialChain:
     jkl_threshold: float
 
 
+# where the grasp leaves the big-end bore's centre across the jaws (y_G), 1 sigma [m]: the
+# rig's value (benchmarks.inertial.BenchConfig.pose, tuning seeds 0 and 2); along the jaw
+# axis DisambiguationParams' default (0.15 mm, the coupled jaws centre the bore)
+CELL_POSE_PARAMS = DisambiguationParams(hole_offset_sigma_y=0.0012)
+
+
 def rod_object_model() -> ObjectModel:
-    """The piston rod's principal frame, solid points and bores (for disambiguation)."""
+    """The piston rod's principal frame, solid points, bores (for disambiguation) and mass
+    (enables the inner grasp's model fit, ``inner_refine.inner_pose_fit``)."""
     rod = PART_LIBRARY["piston_rod"]
     return ObjectModel.from_inertia(rod.p_OBcm, rod.I_BBcm_O, rod_solid_points(spacing=0.003),
-                                    point_volume=0.003**3,
+                                    mass=rod.mass, point_volume=0.003**3,
                                     hole_centers_O=[(0.0, 0.0, 0.0), (0.110, 0.0, 0.0)],
                                     hole_diameters=[0.036, 0.014])
 
@@ -89,7 +96,8 @@ def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, superv
     builder.Connect(est.Sigma_output, sw.Sigma_input)
     builder.Connect(est.status_output, sw.status_input)
     pose = builder.AddNamedSystem("inertial_pose", InertialPose(
-        rod_object_model(), GraspType.INNER, gripper=GRIPPER, X_SG=RigidTransform(GRIPPER.p_SG)))
+        rod_object_model(), GraspType.INNER, gripper=GRIPPER, X_SG=RigidTransform(GRIPPER.p_SG),
+        params=CELL_POSE_PARAMS))
     builder.Connect(est.phi_output, pose.phi_input)
     builder.Connect(est.Sigma_output, pose.Sigma_input)
     builder.Connect(est.status_output, pose.status_input)
