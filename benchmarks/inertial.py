@@ -473,7 +473,8 @@ def _report(cfg: BenchConfig, rows: dict, wall: float, n_trials: int) -> dict:
         hole_offset_sigma_y=cfg.pose.hole_offset_sigma_y, skld_threshold=cfg.skld.threshold,
         skld_reference=dict(rel_sigma_mass=cfg.skld.rel_sigma_mass,
                             rel_sigma_inertia=cfg.skld.rel_sigma_inertia,
-                            abs_sigma_inertia=cfg.skld.abs_sigma_inertia),
+                            abs_sigma_inertia=cfg.skld.abs_sigma_inertia,
+                            floor_estimate=cfg.skld.floor_estimate),
         # the goals over the held grasps (slipped grasps are reported under "slipped")
         goals_met={k: dict(
             angle_error_deg_mean=(b["held_only"]["angle_error_deg_mean"] is not None
