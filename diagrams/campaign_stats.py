@@ -71,8 +71,11 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
                                                  ("ok", "not_available"))
         k = sum(t["successes"] for t in ok)
     lo, hi = wilson_interval(k, n)
-    failures = _count([f for t in ok for f, s in zip(t["failure"], t["success"]) if not s
-                       and f] + [f"trial_{t['status']}" for t in trials if t["status"] != "ok"])
+    # by cause: the failure's name before its detail ("unreachable pose: pre-grasp ..." ->
+    # "unreachable pose"); trials.csv keeps the whole text
+    failures = _count([f.split(":", 1)[0] for t in ok
+                       for f, s in zip(t["failure"], t["success"]) if not s and f]
+                      + [f"trial_{t['status']}" for t in trials if t["status"] != "ok"])
     succ = [(t, i) for t in ok for i, s in enumerate(t["success"]) if s]
     by_pile: dict[str, dict] = {}
     for t in ok:

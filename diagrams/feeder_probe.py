@@ -36,6 +36,8 @@ def rpy(R):
 
 def main():
     p = make_parser()
+    p.prog = "python -m diagrams.feeder_probe"
+    p.description = __doc__
     p.add_argument("--log", default="feeder_probe.jsonl", help="JSON-lines output file")
     args = p.parse_args()
     options = options_from_args(args)

@@ -43,7 +43,7 @@ class SkldConfig:
     # one switch the tuning trials at the same points (median 0.52 s, angle error mean
     # 0.43 deg): in the rig the switch comes with the first CONSISTENT estimate (the
     # observability bound on the inertia's std), J_KL is already below the threshold.
-    # Session 4 (tuning seed 0, 20 trials, 19 held; benchmarks.inertial_tuning): target
+    # Later in session 3 (tuning seed 0, 20 trials, 19 held; benchmarks.inertial_tuning): target
     # widths per feature m 1.44 g, I1 3.7e-4, I2 2.1e-4, I3 3.1e-4 kg m^2 (each moment its
     # own floor).  Per trial the moments' widths scatter 3-7x about those medians (p10 of
     # I2: 5e-5): the grasp angle decides which moment the excitation observes best, and

@@ -117,3 +117,29 @@ def test_command_line_errors(tmp_path, capsys):
     (tmp_path / "trials.jsonl").write_text("")
     assert main(["--experiment", "bin-picking", "--trials", "1", "--out", str(tmp_path)]) == 2
     assert "--resume" in capsys.readouterr().err
+
+
+def test_failures_are_counted_by_cause_without_their_detail():
+    from diagrams.campaign_stats import aggregate
+
+    def trial(seed, failures):
+        n = len(failures)
+        return {"experiment": "unknown-objects", "seed": seed, "pile_type": "mix",
+                "planner": "matched-filter", "faults": "", "status": "ok", "error": "",
+                "wall_s": 1.0, "sim_time": 3.0, "end": "no_valid_pose", "attempts": n,
+                "successes": sum(1 for f in failures if not f),
+                "success": [not f for f in failures], "failure": failures,
+                "cycle_s": [3.5] * n, "planner_ms": [3.0] * n, "angle_error_deg": [None] * n,
+                "placement_error_mm": [None] * n, "placement_angle_error_deg": [None] * n,
+                "destination": ["drop_bin" if not f else "" for f in failures],
+                "accounting": {"bin": [], "feeder": [], "rejected": [], "gripper": [],
+                               "drop_bin": [f"p{seed}_{i}" for i, f in enumerate(failures)
+                                            if not f], "lost": [], "total": n},
+                "fault_events": [], "faults_wired": None, "pile_redrops": 0}
+
+    report = aggregate([trial(0, ["unreachable pose: pre-grasp pose at p_WG = [0.3, 0, 0.1]",
+                                  ""]),
+                        trial(1, ["unreachable pose: pre-grasp pose at p_WG = [0.4, 0, 0.1]",
+                                  "empty_grasp"])], "unknown-objects")
+    assert report["failures"] == {"unreachable pose": 2, "empty_grasp": 1}
+    assert report["attempts"] == 4 and report["successes"] == 1
