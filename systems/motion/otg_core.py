@@ -174,6 +174,17 @@ class OtgState:
                         -1, -1, OtgStatus.HOLDING, True)
 
 
+def _over_limit(quantity: str, x: np.ndarray, x_max: np.ndarray, limit: str, unit: str,
+                tol: float) -> str:
+    """'' if |x| <= x_max (+ tol) in every joint, else a message naming the first joint."""
+    bad = np.nonzero(np.abs(x) > x_max + tol)[0]
+    if not bad.size:
+        return ""
+    j = bad[0]
+    return (f"target {quantity} of J{j + 1} = {x[j]:.4g} {unit} exceeds "
+            f"{limit} = {x_max[j]:.4g} {unit}")
+
+
 def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9) -> str:
     """'' if ``target`` is acceptable, else a message naming the offending quantity."""
     if not isinstance(target, JointTarget):
@@ -183,11 +194,9 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
             return f"target {name} must be {N} finite floats"
     if not (isinstance(target.limit_scale, float | int) and 0.0 < target.limit_scale <= 1.0):
         return f"target limit_scale must be in (0, 1], got {target.limit_scale!r}"
-    bad = np.nonzero(np.abs(target.a) > limits.a_max + tol)[0]
-    if bad.size:
-        j = bad[0]
-        return (f"target acceleration of J{j + 1} = {target.a[j]:.4g} rad/s^2 exceeds "
-                f"a_max = {limits.a_max[j]:.4g} rad/s^2")
+    msg = _over_limit("acceleration", target.a, limits.a_max, "a_max", "rad/s^2", tol)
+    if msg:
+        return msg
     if target.path is not None:
         if not isinstance(target.path, JointPath):
             return "target path must be a JointPath"
@@ -197,11 +206,9 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
         bad = np.nonzero(np.any((q < limits.q_lower - tol) | (q > limits.q_upper + tol), axis=0))[0]
         if bad.size:
             return f"target path leaves the position limits of J{bad[0] + 1}"
-    bad = np.nonzero(np.abs(target.v) > limits.v_max + tol)[0]
-    if bad.size:
-        j = bad[0]
-        return (f"target velocity of J{j + 1} = {target.v[j]:.4g} rad/s exceeds "
-                f"v_max = {limits.v_max[j]:.4g} rad/s")
+    msg = _over_limit("velocity", target.v, limits.v_max, "v_max", "rad/s", tol)
+    if msg:
+        return msg
     if target.mode is TargetMode.POSITION:
         bad = np.nonzero((target.q < limits.q_lower - tol) | (target.q > limits.q_upper + tol))[0]
         if bad.size:
