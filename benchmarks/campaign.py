@@ -4,7 +4,11 @@ The same seeded trials (unknown objects, one small pile each, one pick) run thro
 ``diagrams.campaign.run_campaign`` with 1 and 2 local workers and through a local Ray with
 2 CPUs.  Trials per minute count the whole wall time, worker start-up (each spawned worker
 imports Drake once) included; ``speedup_2_workers`` = rate(2) / rate(1) (goal >= 1.8 on 2
-cores).  The machine is shared, so the numbers are provisional.
+cores).  ``busy_fraction`` = the trials' summed wall time / (workers x campaign wall time):
+what start-up (spawning workers, importing Drake, ~3-4 s per worker) and an uneven last
+round leave idle.  The default (12 trials of 3-part piles, one pick, 8 s simulated) is a
+small campaign's mix; ``--trials 4 --parts 1 --max-time 6`` (1-2 s trials) measures mostly
+start-up.  The machine is shared, so the numbers are provisional.
 """
 
 import os
@@ -29,17 +33,18 @@ def measure(seeds, settings, workers, ray_address=None) -> dict:
                               ray_address=ray_address, progress=False)
         wall = time.perf_counter() - t0
     per_trial = report["wall_s_per_trial"]
+    busy = per_trial["mean"] * report["trials"] / (workers * wall)
     return {"workers": workers, "trials": report["trials"], "wall_s": wall,
             "trials_per_minute": 60.0 * report["trials"] / wall,
-            "trial_wall_s_mean": per_trial["mean"],
+            "trial_wall_s_mean": per_trial["mean"], "busy_fraction": round(busy, 3),
             "trials_by_status": report["trials_by_status"]}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.campaign", description=__doc__)
-    ap.add_argument("--trials", type=int, default=4, help="trials per measurement (>= 2)")
-    ap.add_argument("--parts", type=int, default=1, help="parts per pile")
-    ap.add_argument("--max-time", type=float, default=6.0, help="simulated time per trial [s]")
+    ap.add_argument("--trials", type=int, default=12, help="trials per measurement (>= 2)")
+    ap.add_argument("--parts", type=int, default=3, help="parts per pile")
+    ap.add_argument("--max-time", type=float, default=8.0, help="simulated time per trial [s]")
     ap.add_argument("--no-ray", action="store_true", help="skip the Ray measurement")
     args = ap.parse_args(argv)
     if args.trials < 2 or args.parts < 1 or not args.max_time > 0:
