@@ -13,7 +13,12 @@ a shared machine):
     No Meshcat recording unless ``--record``.
   * ``cycle_s_median``: pick-to-pick cycle time, median over the successful picks of both
     modes (``CycleRecord.cycle_s``: start of an attempt to the next attempt's start).
-  * ``dead_time_s_median``: robot idle waiting for vision, median over all attempts.
+  * ``dead_time_s_median``: robot idle waiting for vision, median over all attempts;
+    ``dead_time_s_median_after_first`` leaves out each run's first attempt (its image
+    cannot be hidden behind any motion: the run starts with it, n/30 s + the planner
+    budget), i.e. the pipeline's steady state, and ``first_attempt_dead_time_s`` lists
+    those first waits.  With ``--quick`` (one pick per mode) there is usually no later
+    attempt: use the default (two picks per mode) for the steady state.
   * ``transfer_lengthening_pct``: how much longer the excited transfer (estimation
     trajectory with the cell's excitation, ``diagrams.station.cell_excitation``, fitted
     into the plain transfer by the OTG) is than the plain one, on the typical
@@ -152,6 +157,10 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
         "rtf_with_build": round(total_sim / total_wall, 3) if total_wall > 0 else None,
         "cycle_s_median": _median([x for r in rows.values() for x in r["cycle_s"]]),
         "dead_time_s_median": _median([x for r in rows.values() for x in r["dead_time_s"]]),
+        "dead_time_s_median_after_first": _median(
+            [x for r in rows.values() for x in r["dead_time_s"][1:]]),
+        "first_attempt_dead_time_s": [r["dead_time_s"][0] for r in rows.values()
+                                      if r["dead_time_s"]],
         "transfer_lengthening_pct": lengthening["transfer_lengthening_pct"],
         "transfer_planned_s": lengthening,
         "by_mode": {m: {"picks": r["summary"]["picks"], "attempts": r["summary"]["attempts"],
