@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import functools
 import math
-import threading
 import time
 
 import cv2
@@ -208,7 +207,6 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         container = Container(X_WC.rotation().matrix(), X_WC.translation().copy(),
                               np.asarray(params.container[0]), np.asarray(params.container[1]))
     scene = Scene(filled, valid, crop, gripper, params, radii, M_d, z_far, z_near, container)
-    rng = _seeded_rng(params.random_seed)
     debug = None
     if params.keep_debug:
         debug = PlanDebug(C, (wu0 + sc0 * k, wv0 + sr0 * k), k, kernel, M_d, (u0, v0, u1, v1))
@@ -232,7 +230,7 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         u = (cc + sc0 + du + 0.5) * k - 0.5  # crop pixel coordinates
         v = (rr + sr0 + dv + 0.5) * k - 0.5
         score = float(S[rr, cc])
-        ev = evaluate(scene, u, v, rng, want_patch=params.keep_debug)
+        ev = evaluate(scene, u, v, want_patch=params.keep_debug)
         if ev.verdict is Verdict.ACCEPTED and not (ru0 <= ev.u < ru1 and rv0 <= ev.v < rv1):
             ev.verdict = Verdict.OUTSIDE_ROI
         if ev.patch is not None and debug is not None:
@@ -272,24 +270,6 @@ def _valid_255(depth: np.ndarray) -> np.ndarray:
     """255 where a depth pixel is a surface (finite and > 0; NaN is never in range), else 0:
     one ``cv2.inRange`` instead of three numpy passes (depths below 1e-38 m count as 0)."""
     return cv2.inRange(depth, _TINY, _FLT_MAX)
-
-
-_RNG = threading.local()
-
-
-def _seeded_rng(seed: int) -> np.random.Generator:
-    """A generator in the state ``np.random.default_rng(seed)`` starts in: this thread's
-    generator reset to that state (creating one costs more than the rest of a plan's
-    bookkeeping together; resetting restores the identical stream)."""
-    states = getattr(_RNG, "states", None)
-    if states is None:
-        states = _RNG.states = {}
-        _RNG.generator = np.random.default_rng(seed)
-    state = states.get(seed)
-    if state is None:
-        state = states[seed] = np.random.default_rng(seed).bit_generator.state
-    _RNG.generator.bit_generator.state = state
-    return _RNG.generator
 
 
 @functools.lru_cache(maxsize=4)

@@ -309,8 +309,10 @@ def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid
     return _wrap_phi(float(angles[int(order[-1])]))
 
 
-def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
-             want_patch: bool) -> Evaluation:
+def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
+    """One hypothesis at crop pixel (u, v).  Its result depends on the scene and (u, v)
+    only, not on which hypotheses were evaluated before (the line fit's draws come from
+    ``params.random_seed`` and the number of points alone)."""
     g, p, k, intr = scene.gripper, scene.params, scene.radii, scene.intrinsics
     h_img, w_img = scene.depth.shape
     ui = min(max(int(round(u)), 0), w_img - 1)
@@ -420,7 +422,8 @@ def evaluate(scene: Scene, u: float, v: float, rng: np.random.Generator,
         skel[iv, iu] = True
     inlier_px = p.ransac_inlier_px * q
     if p.line_fit == "ransac":
-        point, direction = fit_line_ransac(pts, rng, p.ransac_iterations, inlier_px)
+        point, direction = fit_line_ransac(pts, p.random_seed, p.ransac_iterations,
+                                           inlier_px)
     else:
         point, direction = fit_line_lstsq(pts)
     if p.refine_phi:

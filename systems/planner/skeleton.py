@@ -7,6 +7,7 @@ looks the deletion decision up in a 256-entry table (vectorised, fast on small p
 
 from __future__ import annotations
 
+import functools
 import math
 
 import cv2
@@ -73,39 +74,68 @@ def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
 def fit_line_lstsq(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Total least squares line through (N, 2) points: (point, unit direction).
 
-    Closed form: the principal axis of the 2x2 scatter matrix."""
-    centre = np.ones(len(points)) @ points / len(points)  # the mean (pixel sums are exact)
-    d = points - centre
-    m = d.T @ d
-    sxx, syy, sxy = float(m[0, 0]), float(m[1, 1]), float(m[0, 1])
+    Closed form: the principal axis of the 2x2 scatter matrix, from the sums of the
+    coordinates and of their products (pixel coordinates are multiples of 1/2: these sums
+    are exact in float64, so the centred moments lose nothing)."""
+    n = len(points)
+    total = np.ones(n) @ points
+    m = points.T @ points
+    cx, cy = float(total[0]) / n, float(total[1]) / n
+    sxx = float(m[0, 0]) - cx * float(total[0])
+    syy = float(m[1, 1]) - cy * float(total[1])
+    sxy = float(m[0, 1]) - cx * float(total[1])
     theta = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
-    return centre, np.array([math.cos(theta), math.sin(theta)])
+    return np.array([cx, cy]), np.array([math.cos(theta), math.sin(theta)])
 
 
-def fit_line_ransac(points: np.ndarray, rng: np.random.Generator, iterations: int,
-                    inlier_distance: float, max_points: int = 200) -> tuple[np.ndarray, np.ndarray]:
+@functools.lru_cache(maxsize=1024)
+def ransac_samples(seed: int, n: int, iterations: int) -> np.ndarray:
+    """The index pairs (m, 2), i != j, that RANSAC draws from ``n`` points: ``iterations``
+    draws of a stream seeded by (seed, n) alone, so that a fit depends only on its own
+    points and the seed, never on what other fits drew before it (cached, read-only)."""
+    ij = np.random.default_rng([seed, n]).integers(0, n, size=(iterations, 2))
+    ij = np.ascontiguousarray(ij[ij[:, 0] != ij[:, 1]])
+    ij.setflags(write=False)
+    return ij
+
+
+@functools.lru_cache(maxsize=256)
+def _subsample(seed: int, n: int, max_points: int) -> np.ndarray:
+    """Sorted indices of ``max_points`` of ``n`` points, drawn from a stream of (seed, n)."""
+    keep = np.sort(np.random.default_rng([seed, n, max_points]).choice(n, max_points,
+                                                                       replace=False))
+    keep.setflags(write=False)
+    return keep
+
+
+def fit_line_ransac(points: np.ndarray, seed: int, iterations: int, inlier_distance: float,
+                    max_points: int = 200) -> tuple[np.ndarray, np.ndarray]:
     """RANSAC line (Fischler and Bolles) through (N, 2) points, refined by total least
-    squares on the inliers of the best sample: (point, unit direction).  More than
-    ``max_points`` points are subsampled (seeded) first."""
+    squares on the inliers of the best sample (the first of equal ones): (point, unit
+    direction).  The draws come from ``ransac_samples(seed, N, iterations)``, so a fit
+    depends on its points and the seed only.  More than ``max_points`` points are
+    subsampled (seeded the same way) first."""
     n = len(points)
     if n < 3:
         return fit_line_lstsq(points)
     if n > max_points:
-        points = points[rng.choice(n, max_points, replace=False)]
+        points = points[_subsample(seed, n, max_points)]
         n = max_points
-    ij = rng.integers(0, n, size=(iterations, 2))
-    ij = ij[ij[:, 0] != ij[:, 1]]
+    ij = ransac_samples(seed, n, iterations)
     if len(ij) == 0:
         return fit_line_lstsq(points)
     p_i = points[ij[:, 0]]
     d = points[ij[:, 1]] - p_i
-    # Distance of every point to every sample line (times its length) as one product:
-    # (p - p_i) x d = p . (d_y, -d_x) - (p_i x d).  Pixel coordinates are multiples of 1/2,
-    # so every term is exact in float64 and the test equals the one on differences.
-    normal = np.empty((2, len(ij)))
-    normal[0], normal[1] = d[:, 1], -d[:, 0]
-    distance = points @ normal  # (points, samples)
-    distance += p_i[:, 1] * d[:, 0] - p_i[:, 0] * d[:, 1]
+    # Distance of every point to every sample line (times its length) as one product of
+    # the homogeneous points (u, v, 1) with the lines (d_y, -d_x, p_i x d).  Pixel
+    # coordinates are multiples of 1/2, so every term is exact in float64.
+    lines = np.empty((3, len(ij)))
+    lines[0], lines[1] = d[:, 1], -d[:, 0]
+    lines[2] = p_i[:, 1] * d[:, 0] - p_i[:, 0] * d[:, 1]
+    homogeneous = np.empty((n, 3))
+    homogeneous[:, :2] = points
+    homogeneous[:, 2] = 1.0
+    distance = homogeneous @ lines  # (points, samples)
     np.abs(distance, out=distance)
     inliers = distance <= inlier_distance * np.hypot(d[:, 0], d[:, 1])
     chosen = points[inliers[:, int(inliers.view(np.uint8).sum(axis=0, dtype=np.intp).argmax())]]

@@ -136,7 +136,7 @@ class PlannerParams:
     # invalid rim and steep inner faces, which the palm's depth check cannot be trusted on).
     container: tuple[tuple[float, float, float], tuple[float, float, float]] | None = None
     keep_debug: bool = False  # keep C, kernel and patches in the result
-    random_seed: int = 0  # seeds RANSAC
+    random_seed: int = 0  # seeds RANSAC (each fit's draws: this seed and its point count)
 
     def __post_init__(self) -> None:
         if isinstance(self.mode, str):
@@ -154,6 +154,10 @@ class PlannerParams:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise PlannerInputError(f"{name} must be an int >= 1, got {value!r}")
+        if (not isinstance(self.random_seed, (int, np.integer)) or isinstance(self.random_seed, bool)
+                or self.random_seed < 0):
+            raise PlannerInputError(f"random_seed must be an int >= 0, got {self.random_seed!r}")
+        self.random_seed = int(self.random_seed)
         if self.line_fit not in ("ransac", "lstsq"):
             raise PlannerInputError(f"line_fit must be 'ransac' or 'lstsq', got {self.line_fit!r}")
         if not 0.0 <= self.min_valid_fraction <= 1.0:

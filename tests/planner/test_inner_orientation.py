@@ -8,7 +8,7 @@ import pytest
 
 from models.specs import GRIPPER, PISTON_ROD
 from systems.planner import GraspMode, PlannerInputError, PlannerParams, PlanStatus, plan
-from systems.planner.core import _seeded_rng, enclosed_depth, is_enclosed
+from systems.planner.core import enclosed_depth, is_enclosed
 from systems.planner.synthetic import rays
 from tests.planner.helpers import Z_FLOOR, angle_error
 
@@ -125,11 +125,3 @@ def test_is_enclosed_equals_the_grey_reconstruction():
         got = np.array([[is_enclosed(depth, r, c, threshold) for c in range(depth.shape[1])]
                         for r in range(depth.shape[0])])
         assert np.array_equal(got, expected), trial
-
-
-def test_seeded_rng_restarts_the_stream_of_default_rng():
-    expected = np.random.default_rng(7).integers(0, 100, 20)
-    first = _seeded_rng(7).integers(0, 100, 20)
-    _seeded_rng(3).integers(0, 100, 5)  # another seed in between
-    again = _seeded_rng(7).integers(0, 100, 20)
-    assert np.array_equal(first, expected) and np.array_equal(again, expected)

@@ -40,7 +40,7 @@ def test_line_fits_recover_direction(angle):
     pts = t[:, None] * d + rng.normal(scale=0.3, size=(30, 2)) + [30.0, 25.0]
     outliers = rng.uniform(0, 50, size=(8, 2))
     for point, direction in (fit_line_lstsq(pts),
-                             fit_line_ransac(np.vstack([pts, outliers]), rng, 64, 1.0)):
+                             fit_line_ransac(np.vstack([pts, outliers]), 7, 64, 1.0)):
         assert abs(float(direction @ d)) == pytest.approx(1.0, abs=1 - math.cos(math.radians(2)))
         rel = point - [30.0, 25.0]
         assert abs(rel[0] * d[1] - rel[1] * d[0]) < 1.0
@@ -49,8 +49,8 @@ def test_line_fits_recover_direction(angle):
 def test_ransac_is_deterministic_under_a_seed():
     rng_pts = np.random.default_rng(0)
     pts = rng_pts.uniform(0, 30, size=(25, 2))
-    a = fit_line_ransac(pts, np.random.default_rng(5), 32, 1.0)
-    b = fit_line_ransac(pts, np.random.default_rng(5), 32, 1.0)
+    a = fit_line_ransac(pts, 5, 32, 1.0)
+    b = fit_line_ransac(pts, 5, 32, 1.0)
     np.testing.assert_array_equal(a[1], b[1])
 
 
