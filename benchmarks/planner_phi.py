@@ -90,15 +90,19 @@ def main(argv=None) -> int:
                     pkg.plan(depth, intr, X_WC, GRIPPER, params)
         finally:
             core.evaluate = original
-        spreads, changed = [], 0
+        spreads, accepted, changed = [], [], 0
         for scene, u, v in captured:
             evs = [run(scene, u, v, s) for s in range(args.streams)]
             if len({e.verdict for e in evs}) > 1:
                 changed += 1
             phis = [e.phi for e in evs if math.isfinite(e.phi)]
             if len(phis) == len(evs):
-                spreads.append(max(abs(math.remainder(p - phis[0], math.pi)) for p in phis))
+                spread = max(abs(math.remainder(p - phis[0], math.pi)) for p in phis)
+                spreads.append(spread)
+                if all(e.verdict.value == "accepted" for e in evs):
+                    accepted.append(spread)
     deg = np.degrees(np.array(spreads))
+    acc = np.degrees(np.array(accepted))
     print(json.dumps({
         "ref": args.ref or "work tree", "streams": args.streams, "hypotheses": len(captured),
         "with_phi": len(spreads), "verdict_changed": changed,
@@ -106,6 +110,11 @@ def main(argv=None) -> int:
                            "max": float(deg.max()),
                            "above_1deg": int(np.sum(deg > 1.0)),
                            "above_5deg": int(np.sum(deg > 5.0))},
+        "accepted_in_every_stream": len(accepted),
+        "accepted_phi_spread_deg": {"median": float(np.median(acc)) if acc.size else None,
+                                    "p90": float(np.percentile(acc, 90)) if acc.size else None,
+                                    "max": float(acc.max()) if acc.size else None,
+                                    "above_5deg": int(np.sum(acc > 5.0))},
     }, indent=1))
     return 0
 

@@ -154,9 +154,9 @@ class PlannerParams:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise PlannerInputError(f"{name} must be an int >= 1, got {value!r}")
-        if (not isinstance(self.random_seed, (int, np.integer)) or isinstance(self.random_seed, bool)
-                or self.random_seed < 0):
-            raise PlannerInputError(f"random_seed must be an int >= 0, got {self.random_seed!r}")
+        seed = self.random_seed
+        if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+            raise PlannerInputError(f"random_seed must be an int >= 0, got {seed!r}")
         self.random_seed = int(self.random_seed)
         if self.line_fit not in ("ransac", "lstsq"):
             raise PlannerInputError(f"line_fit must be 'ransac' or 'lstsq', got {self.line_fit!r}")
