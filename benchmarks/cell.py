@@ -80,17 +80,19 @@ def transfer_lengthening() -> dict:
 
 
 def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
-             record: bool, out=None, last: dict | None = None) -> dict:
+             record: bool, out=None, last: dict | None = None,
+             overrides: dict | None = None) -> dict:
     """One ``run_cell``; the records, the summary and the wall times.  ``last`` (if
-    given) is kept up to date with the latest progress report (t, phase, picks)."""
+    given) is kept up to date with the latest progress report (t, phase, picks);
+    ``overrides`` replace CellOptions fields (``--set``)."""
     options = CellOptions(pile=PileConfig(pile_type=MODES[mode], n_parts=n_parts,
                                           random_seed=seed),
-                          mode=mode, cycles=cycles, random_seed=seed)
-    first: list[tuple[float, float]] = []
+                          mode=mode, cycles=cycles, random_seed=seed, **(overrides or {}))
+    first: list[tuple[float, float, float]] = []
 
     def progress(t, state):
         if not first:
-            first.append((t, time.perf_counter()))
+            first.append((t, time.perf_counter(), time.process_time()))
         if last is not None:
             last.update(t=round(t, 3), phase=state.phase.value, vision=state.vision.value,
                         picks=state.successes, attempts=len(state.records))
@@ -98,8 +100,10 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
     t0 = time.perf_counter()
     result = run_cell(options, out, max_time=max_time, progress=progress, record=record)
     wall = time.perf_counter() - t0
-    t_first, w_first = first[0] if first else (0.0, t0)
+    cpu_end = time.process_time()
+    t_first, w_first, c_first = first[0] if first else (0.0, t0, cpu_end)
     loop_wall = max(t0 + wall - w_first, 1e-9)
+    loop_cpu = max(cpu_end - c_first, 1e-9)
     cycles_done = list(result.state.records)
     summary = summarize(cycles_done, result.sim_time)
     transfers = [p.duration for c in cycles_done for p in c.phases if p.name == "transfer"]
@@ -116,6 +120,8 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
         "sim_time_s": round(result.sim_time, 3), "wall_s": round(wall, 1),
         "loop_sim_s": result.sim_time - t_first, "loop_wall_s": loop_wall,
         "rtf": round((result.sim_time - t_first) / loop_wall, 3),
+        "loop_cpu_s": loop_cpu,
+        "cpu_rtf": round((result.sim_time - t_first) / loop_cpu, 3),
         "summary": summary,
         "cycle_s": [round(c.cycle_s, 3) for c in cycles_done if c.success],
         "dead_time_s": [round(c.dead_time_s, 3) for c in cycles_done],
@@ -132,13 +138,14 @@ def _median(values):
 
 
 def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0,
-        record: bool = False, modes=tuple(MODES)) -> dict:
+        record: bool = False, modes=tuple(MODES), overrides: dict | None = None) -> dict:
     load_before = [round(x, 2) for x in os.getloadavg()]
     rows, errors = {}, {}
     for mode in modes:
         last: dict = {}
         try:
-            rows[mode] = run_mode(mode, n_parts, cycles, max_time, seed, record, last=last)
+            rows[mode] = run_mode(mode, n_parts, cycles, max_time, seed, record, last=last,
+                                  overrides=overrides)
         except Exception as error:  # noqa: BLE001 -- reported, never hidden
             errors[mode] = {"error": f"{type(error).__name__}: {error}",
                             "last_progress": last,
@@ -147,14 +154,17 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
                   file=sys.stderr)
     loop_sim = sum(r["loop_sim_s"] for r in rows.values())
     loop_wall = sum(r["loop_wall_s"] for r in rows.values())
+    loop_cpu = sum(r["loop_cpu_s"] for r in rows.values())
     total_sim = sum(r["sim_time_s"] for r in rows.values())
     total_wall = sum(r["wall_s"] for r in rows.values())
     for r in rows.values():
         r["loop_sim_s"], r["loop_wall_s"] = round(r["loop_sim_s"], 3), round(r["loop_wall_s"], 1)
+        r["loop_cpu_s"] = round(r["loop_cpu_s"], 1)
     lengthening = transfer_lengthening()
     return {
         "rtf": round(loop_sim / loop_wall, 3) if loop_wall > 0 else None,
         "rtf_with_build": round(total_sim / total_wall, 3) if total_wall > 0 else None,
+        "cpu_rtf": round(loop_sim / loop_cpu, 3) if loop_cpu > 0 else None,
         "cycle_s_median": _median([x for r in rows.values() for x in r["cycle_s"]]),
         "dead_time_s_median": _median([x for r in rows.values() for x in r["dead_time_s"]]),
         "dead_time_s_median_after_first": _median(
@@ -173,11 +183,41 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
         "errors": errors,
         "settings": {"n_parts": n_parts, "cycles": cycles, "max_time_s": max_time,
                      "random_seed": seed, "meshcat_recording": record,
+                     "cell_options": dict(overrides or {}),
                      "piles": {m: MODES[m] for m in modes}},
         "machine": {"nproc": os.cpu_count(), "load_average_before": load_before,
                     "load_average_after": [round(x, 2) for x in os.getloadavg()],
                     "note": "shared machine, timings provisional"},
     }
+
+
+SETTABLE = {"bool": bool, "float | None": float}  # CellOptions field types --set accepts
+
+
+def parse_overrides(items) -> dict:
+    """``["lazy_render=false", "rigid_part_resolution_hint=0.02"]`` -> CellOptions field
+    values: boolean fields (true|false) and optional floats (a number or none); a
+    ValueError naming the item otherwise."""
+    from dataclasses import fields
+
+    kinds = {f.name: SETTABLE[str(f.type)] for f in fields(CellOptions)
+             if str(f.type) in SETTABLE}
+    out = {}
+    for item in items:
+        name, _, value = item.partition("=")
+        kind = kinds.get(name)
+        try:
+            if kind is bool and value.lower() in ("true", "false"):
+                out[name] = value.lower() == "true"
+                continue
+            if kind is float:
+                out[name] = None if value.lower() == "none" else float(value)
+                continue
+        except ValueError:
+            pass
+        raise ValueError(f"--set expects FIELD=VALUE with FIELD one of {sorted(kinds)} "
+                         f"(true|false, or a number|none), got {item!r}")
+    return out
 
 
 def main(argv=None) -> int:
@@ -193,13 +233,21 @@ def main(argv=None) -> int:
     ap.add_argument("--record", action="store_true", help="also record Meshcat")
     ap.add_argument("--quick", action="store_true",
                     help="1 pick per mode, 3 parts, 30 s budget")
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="set a CellOptions field (e.g. lazy_render=false, "
+                         "rigid_part_resolution_hint=0.02), for side-by-side runs; "
+                         "repeatable")
     args = ap.parse_args(argv)
+    try:
+        overrides = parse_overrides(args.set)
+    except ValueError as error:
+        ap.error(str(error))
     if args.parts < 1 or args.cycles < 1 or not args.max_time > 0:
         ap.error("--parts and --cycles must be >= 1 and --max-time > 0")
     n_parts, cycles, max_time = ((3, 1, 30.0) if args.quick
                                  else (args.parts, args.cycles, args.max_time))
     out = run(n_parts, cycles, max_time, args.seed, args.record,
-              tuple(args.mode) if args.mode else tuple(MODES))
+              tuple(args.mode) if args.mode else tuple(MODES), overrides)
     print(json.dumps(out))
     return 1 if out["errors"] else 0
 

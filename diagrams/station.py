@@ -29,6 +29,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from diagrams.cell_models import add_cell_models
 from diagrams.kinect import KinectChain, KinectConfig, add_kinect
 from diagrams.pile import Pile, PileConfig, generate_pile, part_body
+from diagrams.render_scene import add_render_scene
 from diagrams.robot_plant import RobotModel
 from diagrams.sleep import PartSleeper, SleepConfig
 from models.bins import bin_interior_bounds
@@ -36,6 +37,7 @@ from models.specs import GRIPPER
 from systems.faults import FaultConfig
 from systems.faults.insert import insert_faults
 from systems.gripper.pneumatic import PneumaticGripper
+from systems.kinect.meshes import make_meshes_renderable
 from systems.motion.arm_control import ArmControlConfig, add_arm_controller, prepare_arm_pd
 from systems.motion.excitation import ExcitationParams, estimation_excitation
 from systems.motion.gripper_driver import GripperDriver
@@ -67,6 +69,10 @@ class CellOptions:
     # jaw pads (a stable grasp).  False keeps the parts' own (compliant) properties.
     rigid_parts: bool = True
     sleep: SleepConfig = field(default_factory=SleepConfig)  # see diagrams.sleep
+    # The Kinect renders a render-only SceneGraph posed only when it renders (see
+    # diagrams.render_scene; the same images).  False: one SceneGraph whose renderer is
+    # posed at every plant step (~0.8 ms per 2 ms step).
+    lazy_render: bool = True
     # Sinusoids in J4..J6 during the transfer (known mode); None: the default excitation
     # scaled to the hand joints' limits (systems.motion.excitation.default_excitation).
     excitation: ExcitationParams | None = None
@@ -178,7 +184,12 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
             j.set_default_translation(GRIPPER.opening_min / 2)
 
     # vision: Kinect chain and Algorithm 1
-    kinect = add_kinect(builder, plant, scene_graph, options.kinect)
+    render_sg = scene_graph
+    if options.lazy_render:
+        make_meshes_renderable(scene_graph, plant.get_source_id())
+        render_sg = add_render_scene(builder, plant, scene_graph,
+                                     options.kinect.renderer_name).scene_graph
+    kinect = add_kinect(builder, plant, render_sg, options.kinect)
     intrinsics = CameraIntrinsics(kinect.intrinsics.fx, kinect.intrinsics.fy,
                                   kinect.intrinsics.cx, kinect.intrinsics.cy,
                                   kinect.intrinsics.width, kinect.intrinsics.height)
