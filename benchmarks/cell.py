@@ -40,6 +40,7 @@ import os
 import sys
 import time
 import traceback
+from dataclasses import asdict, is_dataclass
 
 import numpy as np
 
@@ -183,7 +184,8 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
         "errors": errors,
         "settings": {"n_parts": n_parts, "cycles": cycles, "max_time_s": max_time,
                      "random_seed": seed, "meshcat_recording": record,
-                     "cell_options": dict(overrides or {}),
+                     "cell_options": {k: (asdict(v) if is_dataclass(v) else v)
+                                      for k, v in (overrides or {}).items()},
                      "piles": {m: MODES[m] for m in modes}},
         "machine": {"nproc": os.cpu_count(), "load_average_before": load_before,
                     "load_average_after": [round(x, 2) for x in os.getloadavg()],
@@ -191,32 +193,31 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
     }
 
 
-SETTABLE = {"bool": bool, "float | None": float}  # CellOptions field types --set accepts
-
-
 def parse_overrides(items) -> dict:
-    """``["lazy_render=false", "rigid_part_resolution_hint=0.02"]`` -> CellOptions field
-    values: boolean fields (true|false) and optional floats (a number or none); a
+    """``["lazy_render=false", "sleep.rest_time=0.1"]`` -> CellOptions keyword values:
+    boolean fields (true|false) and the numeric fields of ``sleep`` (SleepConfig); a
     ValueError naming the item otherwise."""
-    from dataclasses import fields
+    from dataclasses import fields, replace
 
-    kinds = {f.name: SETTABLE[str(f.type)] for f in fields(CellOptions)
-             if str(f.type) in SETTABLE}
-    out = {}
+    from diagrams.sleep import SleepConfig
+
+    booleans = sorted(f.name for f in fields(CellOptions) if str(f.type) == "bool")
+    sleep_fields = sorted(f.name for f in fields(SleepConfig) if str(f.type) == "float")
+    out: dict = {}
     for item in items:
         name, _, value = item.partition("=")
-        kind = kinds.get(name)
         try:
-            if kind is bool and value.lower() in ("true", "false"):
+            if name in booleans and value.lower() in ("true", "false"):
                 out[name] = value.lower() == "true"
                 continue
-            if kind is float:
-                out[name] = None if value.lower() == "none" else float(value)
+            if name.startswith("sleep.") and name[6:] in sleep_fields:
+                out["sleep"] = replace(out.get("sleep", SleepConfig()),
+                                       **{name[6:]: float(value)})
                 continue
         except ValueError:
             pass
-        raise ValueError(f"--set expects FIELD=VALUE with FIELD one of {sorted(kinds)} "
-                         f"(true|false, or a number|none), got {item!r}")
+        raise ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, or "
+                         f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}; got {item!r}")
     return out
 
 
@@ -235,8 +236,7 @@ def main(argv=None) -> int:
                     help="1 pick per mode, 3 parts, 30 s budget")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="set a CellOptions field (e.g. lazy_render=false, "
-                         "rigid_part_resolution_hint=0.02), for side-by-side runs; "
-                         "repeatable")
+                         "sleep.rest_time=0.1), for side-by-side runs; repeatable")
     args = ap.parse_args(argv)
     try:
         overrides = parse_overrides(args.set)
