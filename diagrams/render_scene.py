@@ -2,8 +2,9 @@
 
 SceneGraph updates the poses of every dynamic perception geometry in every render engine
 whenever its pose cache is evaluated, i.e. at every plant step (the plant's contact query
-evaluates it).  With RenderEngineVtk that costs ~20 us per dynamic perception geometry
-(three VTK pipelines each): ~0.8 ms per 2 ms step in the cell, a third of real time.
+evaluates it).  With RenderEngineVtk that cost ~20 us per dynamic perception geometry
+(measured in the cell: 0.93 ms of pose update per 2 ms step with ~40 of them, 0.08 ms
+without a renderer).
 
 ``add_render_scene`` adds a second SceneGraph that holds copies of the plant's perception
 geometry only (same shapes, poses in their frames and perception properties; anchored
