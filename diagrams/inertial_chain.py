@@ -18,7 +18,7 @@ from pydrake.systems.primitives import Demultiplexer, MatrixGain, Saturation
 
 from diagrams.robot_plant import RobotModel
 from models.parts import PART_LIBRARY
-from models.specs import GRIPPER
+from models.specs import GRIPPER, PISTON_ROD
 from systems.faults.insert import insert_faults
 from systems.inertial.estimator_system import EstimatorConfig, InertialParameterEstimator
 from systems.inertial.pose import DisambiguationParams, GraspType, ObjectModel
@@ -44,8 +44,14 @@ class InertialChain:
 
 # where the grasp leaves the big-end bore's centre across the jaws (y_G), 1 sigma [m]: the
 # rig's value (benchmarks.inertial.BenchConfig.pose, tuning seeds 0 and 2); along the jaw
-# axis DisambiguationParams' default (0.15 mm, the coupled jaws centre the bore)
-CELL_POSE_PARAMS = DisambiguationParams(hole_offset_sigma_y=0.0012)
+# axis DisambiguationParams' default (0.15 mm, the coupled jaws centre the bore).  The
+# planned grasp's depth puts the big bore's centre (the ring's mid-plane) half the ring's
+# thickness beyond the surface the jaws entered: the model fit then also estimates the
+# rod's tilt in the jaws (seeds 5, 13, 20, 27 of the campaign, the true centre within
+# 1 mm of that depth, rods tilted up to 20 deg; the principal-axis elevation used before
+# was 30-46 deg off and misplaced them)
+CELL_POSE_PARAMS = DisambiguationParams(hole_offset_sigma_y=0.0012,
+                                        hole_face_offset=PISTON_ROD.ring_thickness / 2)
 
 
 def rod_object_model() -> ObjectModel:
@@ -102,6 +108,7 @@ def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, superv
     builder.Connect(est.Sigma_output, pose.Sigma_input)
     builder.Connect(est.status_output, pose.status_input)
     builder.Connect(opening.get_output_port(), pose.jaw_opening_input)
+    builder.Connect(supervisor.jaw_insertion_port, pose.jaw_insertion_input)
     adapter = builder.AddNamedSystem("estimate_adapter", EstimateAdapter())
     builder.Connect(sw.J_output, adapter.J_port)
     builder.Connect(sw.switch_output, adapter.switch_port)

@@ -138,13 +138,19 @@ def _rz(theta: float) -> np.ndarray:
 
 def _unit_phi_S(X, flip, R_SG, p_SG, u_OC, I_unit_O):
     """phi (in S) of the object with unit mass, (N, 10), for the rows of X (N, >= 4) =
-    [theta, hole centre in G (3), ...]."""
+    [theta, hole centre in G (3), mass, (tilt about x_G)]: R_GO = Rx(tilt) Rz(theta) flip."""
     X = np.atleast_2d(X)
     c, s = np.cos(X[:, 0]), np.sin(X[:, 0])
     Rz = np.zeros((len(X), 3, 3))
     Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
-    R_SO = R_SG @ Rz @ flip  # (N, 3, 3)
-    c_S = p_SG + (X[:, 1:4] + (Rz @ (flip @ u_OC))) @ R_SG.T
+    R_GO = Rz @ flip
+    if X.shape[1] > 5:
+        ca, sa = np.cos(X[:, 5]), np.sin(X[:, 5])
+        Rx = np.zeros((len(X), 3, 3))
+        Rx[:, 0, 0], Rx[:, 1, 1], Rx[:, 1, 2], Rx[:, 2, 1], Rx[:, 2, 2] = 1.0, ca, -sa, sa, ca
+        R_GO = Rx @ R_GO
+    R_SO = R_SG @ R_GO  # (N, 3, 3)
+    c_S = p_SG + (X[:, 1:4] + (R_GO @ u_OC)) @ R_SG.T
     I_S = R_SO @ I_unit_O @ np.transpose(R_SO, (0, 2, 1))
     cc = np.einsum("ni,ni->n", c_S, c_S)
     I_S = I_S + cc[:, None, None] * np.eye(3) - c_S[:, :, None] * c_S[:, None, :]
@@ -152,9 +158,15 @@ def _unit_phi_S(X, flip, R_SG, p_SG, u_OC, I_unit_O):
                             I_S[:, 1, 1], I_S[:, 1, 2], I_S[:, 2, 2]])
 
 
+def _rx(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
 def inner_pose_fit(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTransform, p_OC,
                    I_C_O_unit, hole_O, sigma_hole_x: float, sigma_hole_y: float | None,
-                   n_grid: int = 72):
+                   n_grid: int = 72, hole_z: float | None = None, sigma_hole_z: float = 0.0015,
+                   sigma_tilt: float = 0.35):
     """Candidates [(X_GO, angle sigma [rad], chi2)] of the model fit to (phi-hat, Sigma-phi).
 
     The object is the known model (COM ``p_OC``, inertia about the COM per unit mass
@@ -173,6 +185,14 @@ def inner_pose_fit(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTransform, p
     deg uncertain, tuning seed 2).  A grid over theta (each point: Gauss-Newton on p_G
     and m), then Gauss-Newton on all five from the two best local minima; sorted by
     chi2 (the minimised cost), the angle sigma from the Gauss-Newton normal matrix.
+
+    With ``hole_z`` [m] (where the hole centre is along z_G, from how far the jaws went
+    into the hole: ``sigma_hole_z``, 1 sigma) the object may also be tilted in the jaws
+    about the jaw axis x_G (R_GO = Rx(tilt) Rz(theta) flip, a weak prior ``sigma_tilt``
+    [rad] on the tilt): a rod grasped where it lay on others pivots about the jaws' contact
+    line.  Without the depth the tilt and the hole's z trade off against each other
+    through the first moments (the principal axes alone leave the tilt 30-45 deg off in
+    the cell's short transfer), so it stays 0.
     """
     phi = np.asarray(phi, dtype=float)
     S = np.asarray(Sigma_phi, dtype=float)
@@ -187,13 +207,23 @@ def inner_pose_fit(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTransform, p
     u_OC = np.asarray(p_OC, dtype=float) - hole_O
     I_unit = np.asarray(I_C_O_unit, dtype=float)
     prior = np.array([1.0 / sigma_hole_x, 0.0 if sigma_hole_y is None else 1.0 / sigma_hole_y])
+    tilted = hole_z is not None
+    if tilted and not (np.isfinite(hole_z) and sigma_hole_z > 0.0 and sigma_tilt > 0.0):
+        raise ValueError("inner_pose_fit: hole_z [m] must be finite and sigma_hole_z [m], "
+                         f"sigma_tilt [rad] > 0, got {hole_z!r}, {sigma_hole_z!r}, "
+                         f"{sigma_tilt!r}")
     m0 = float(phi[0])
     p_GC = X_GS @ (phi[1:4] / m0)
-    steps = np.array([1e-6, 1e-7, 1e-7, 1e-7, 1e-7])
+    steps = np.array([1e-6, 1e-7, 1e-7, 1e-7, 1e-7, 1e-6])
+    all_idx = [0, 1, 2, 3, 4, 5] if tilted else [0, 1, 2, 3, 4]
 
-    def resid(X):  # (N, 5) -> (N, 12) whitened residuals and the hole priors
+    def resid(X):  # (N, 6) -> (N, 12 + priors) whitened residuals and the hole priors
         e = phi - X[:, 4:5] * _unit_phi_S(X, flip, R_SG, p_SG, u_OC, I_unit)
-        return np.concatenate([e @ L.T, prior * X[:, 1:3]], axis=1)
+        parts = [e @ L.T, prior * X[:, 1:3]]
+        if tilted:
+            parts.append(np.column_stack([(X[:, 3] - hole_z) / sigma_hole_z,
+                                          X[:, 5] / sigma_tilt]))
+        return np.concatenate(parts, axis=1)
 
     def jacobian(X, r, idx):
         J = np.empty((len(X), r.shape[1], len(idx)))
@@ -228,17 +258,18 @@ def inner_pose_fit(X_GO: RigidTransform, phi, Sigma_phi, X_GS: RigidTransform, p
     c, s = np.cos(th), np.sin(th)
     v = flip @ u_OC
     X0 = np.column_stack([th, p_GC[0] - (c * v[0] - s * v[1]), p_GC[1] - (s * v[0] + c * v[1]),
-                          np.full(n_grid, p_GC[2] - v[2]), np.full(n_grid, m0)])
+                          np.full(n_grid, p_GC[2] - v[2]), np.full(n_grid, m0),
+                          np.zeros(n_grid)])
     Xg, C = gauss_newton(X0, [1, 2, 3, 4], 3)
     minima = [i for i in range(n_grid) if C[i] <= C[i - 1] and C[i] <= C[(i + 1) % n_grid]]
     best = sorted(minima, key=lambda k: C[k])[:2]
-    Xb, Cb = gauss_newton(Xg[best].copy(), [0, 1, 2, 3, 4], 8)
+    Xb, Cb = gauss_newton(Xg[best].copy(), all_idx, 8 if not tilted else 12)
     rb = resid(Xb)
-    Jb = jacobian(Xb, rb, [0, 1, 2, 3, 4])
+    Jb = jacobian(Xb, rb, all_idx)
     out = []
     for x, cost, J in zip(Xb, Cb, Jb):
         var = float(np.linalg.pinv(J.T @ J)[0, 0])
-        R_new = _rz(x[0]) @ flip
+        R_new = _rx(x[5]) @ _rz(x[0]) @ flip
         X = RigidTransform(RotationMatrix(R_new), x[1:4] - R_new @ hole_O)
         out.append((X, float(np.sqrt(max(var, 0.0))), float(cost)))
     return sorted(out, key=lambda t: t[2])

@@ -140,6 +140,15 @@ class DisambiguationParams:
     # separation [-] of the model fit's two candidates' chi2 above which the fit alone
     # decides between them (9: 3 sigma); closer ones go to the gripper geometry
     fit_chi2_margin: float = 9.0
+    # inner grasps with the model's inertia and the jaws' insertion depth d (the pose
+    # system's optional ``jaw_insertion`` input): the hole centre lies at z_G = -d +
+    # hole_face_offset [m] (the entry face's distance from the hole centre along its axis,
+    # the piston rod: half its ring thickness), 1 sigma hole_depth_sigma [m], and the fit
+    # then also estimates the object's tilt about the jaw axis (prior 1 sigma tilt_sigma
+    # [rad]).  None: no depth prior, the tilt stays 0 (inner_refine.inner_pose_fit)
+    hole_face_offset: float | None = None
+    hole_depth_sigma: float = 0.0015
+    tilt_sigma: float = 0.35
 
 
 @dataclass(frozen=True)
@@ -151,6 +160,7 @@ class PoseResult:
     chosen: int  # index into M_SET
     confidence: float  # [0, 1]
     angle_sigma: float = float("nan")  # std of the angle about the approach axis [rad]
+    tilt_fitted: bool = False  # X_GO carries the model fit's tilt about the jaw axis
 
 
 def _jaw_and_palm_boxes_G(geo: GraspGeometry):
@@ -224,14 +234,25 @@ def _hole_for_opening(model: ObjectModel, geo: GraspGeometry, X_GO: RigidTransfo
     return min(holes, key=lambda h: np.linalg.norm((X_GO @ h)[:2]))
 
 
-def _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params):
+def _hole_depth_prior(params, jaw_insertion):
+    """z_G of the hole centre from the jaws' insertion depth [m], or None."""
+    if params.hole_face_offset is None or jaw_insertion is None \
+            or not np.isfinite(jaw_insertion):
+        return None
+    return -float(jaw_insertion) + params.hole_face_offset
+
+
+def _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params, jaw_insertion=None):
     """The jaw-constraint candidate the gripper geometry accepts best (with the model's
     inertia: the model fit's best candidate, the geometry deciding close calls)."""
     hole = _hole_for_opening(model, geo, X_GO)
     if model.I_C_O_unit is not None:
+        hole_z = _hole_depth_prior(params, jaw_insertion)
         fits = inner_pose_fit(X_GO, phi, Sigma_phi, X_GS, model.X_OP.translation(),
                               model.I_C_O_unit, hole, params.hole_offset_sigma_x,
-                              params.hole_offset_sigma_y)
+                              params.hole_offset_sigma_y, hole_z=hole_z,
+                              sigma_hole_z=params.hole_depth_sigma,
+                              sigma_tilt=params.tilt_sigma)
         if not fits:
             return X_GO, float("nan"), False
         if len(fits) == 1 or fits[1][2] - fits[0][2] > params.fit_chi2_margin:
@@ -265,11 +286,13 @@ def _snap_inner(X_GO: RigidTransform, p_GC: np.ndarray, p_OC: np.ndarray) -> Rig
 def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
                         X_SG: RigidTransform | None = None, clue_points_G=None,
                         params: DisambiguationParams = DisambiguationParams(),
-                        Sigma_phi=None) -> PoseResult:
+                        Sigma_phi=None, jaw_insertion: float | None = None) -> PoseResult:
     """Hypotheses, disambiguation and the chosen G_P_O for an object estimate phi (in S).
 
     With ``Sigma_phi`` and a model with holes, an INNER grasp's angle is refined with the
-    jaw-centring constraint (:mod:`.inner_refine`)."""
+    jaw-centring constraint (:mod:`.inner_refine`); with ``jaw_insertion`` [m] (how far
+    the jaw tips went beyond the surface the depth image saw) and
+    ``params.hole_face_offset`` also its tilt about the jaw axis."""
     X_SG = X_SG if X_SG is not None else RigidTransform(GRIPPER.p_SG)
     X_GS = X_SG.inverse()
     X_PO = model.X_OP.inverse()
@@ -313,16 +336,21 @@ def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
         confidence = min(confidence, 0.5)
     X_GO = hyps[chosen]
     sigma = float("nan")
+    tilt = False
     if geo.grasp_type == GraspType.INNER:
         X_GO = _snap_inner(X_GO, (X_GS @ pose_hypotheses(phi)[0]).translation(),
                            model.X_OP.translation())
         if Sigma_phi is not None and model.hole_centers_O:
-            X_GO, sigma, unique = _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params)
+            X_GO, sigma, unique = _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params,
+                                                jaw_insertion)
+            tilt = model.I_C_O_unit is not None and np.isfinite(sigma) \
+                and _hole_depth_prior(params, jaw_insertion) is not None
             if unique and status == PoseStatus.AMBIGUOUS:
                 status, confidence = PoseStatus.UNIQUE, max(confidence, 0.5)
             elif not unique and status == PoseStatus.UNIQUE:
                 status, confidence = PoseStatus.AMBIGUOUS, min(confidence, 0.5)
-    return PoseResult(status, X_GO, tuple(hyps), costs, chosen, confidence, float(sigma))
+    return PoseResult(status, X_GO, tuple(hyps), costs, chosen, confidence, float(sigma),
+                      tilt_fitted=bool(tilt))
 
 
 def angle_about_approach(X_GO_a: RigidTransform, X_GO_b: RigidTransform) -> float:

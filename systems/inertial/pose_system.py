@@ -70,6 +70,8 @@ class InertialPose(LeafSystem):
         self.Sigma_input = self.DeclareVectorInputPort("Sigma_phi", 100)
         self.status_input = self.DeclareVectorInputPort("status", 1)
         self.jaw_opening_input = self.DeclareVectorInputPort("jaw_opening", 1)
+        # optional: the jaws' insertion depth beyond the planned surface [m] (NaN: unknown)
+        self.jaw_insertion_input = self.DeclareVectorInputPort("jaw_insertion", 1)
         self.clue_input = self.DeclareAbstractInputPort(
             "clue_points_G", AbstractValue.Make(np.zeros((0, 2))))
         self._cache = self.DeclareCacheEntry(
@@ -107,5 +109,7 @@ class InertialPose(LeafSystem):
             clue = clue if len(clue) else None
         Sigma = (self.Sigma_input.Eval(context).reshape(10, 10)
                  if self.Sigma_input.HasValue(context) else None)
+        insertion = (float(self.jaw_insertion_input.Eval(context)[0])
+                     if self.jaw_insertion_input.HasValue(context) else None)
         value.set_value(estimate_grasp_pose(self.phi_input.Eval(context), self._model, geo,
-                                            self._X_SG, clue, self._params, Sigma))
+                                            self._X_SG, clue, self._params, Sigma, insertion))

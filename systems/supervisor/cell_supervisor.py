@@ -50,6 +50,8 @@ def with_estimated_pitch(result, p_OC: np.ndarray | None = None) -> np.ndarray:
     ``canonical_X_GO`` then levels the rod about that axis."""
     X = result.X_GO.GetAsMatrix4()
     hyps = result.hypotheses_X_GO
+    if getattr(result, "tilt_fitted", False):  # the model fit's own tilt (with the depth)
+        return X
     if not hyps or not 0 <= result.chosen < len(hyps):
         return X
     u_raw = hyps[result.chosen].rotation().matrix()[:, 0]
@@ -177,6 +179,7 @@ class CellSupervisor(LeafSystem):
                                      lambda s: float(s.estimation_active), st)
         self.reset_port = self._vec("estimation_reset", lambda s: float(s.estimation_reset), st)
         self.estimator_mode_port = self._vec("estimator_mode", estimator_mode, st)
+        self.jaw_insertion_port = self._vec("jaw_insertion", lambda s: s.jaw_insertion, st)
         self.done_port = self._vec("done", lambda s: float(s.end is not EndReason.RUNNING), st)
         self.status_port = self.DeclareAbstractOutputPort(
             "status", lambda: AbstractValue.Make(init), self._calc_status, st)

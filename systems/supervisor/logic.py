@@ -20,7 +20,7 @@ from typing import Protocol
 import numpy as np
 
 from models.bins import INSIDE_MARGIN, drop_bin_interior_bounds, inside_box
-from models.specs import LAYOUT
+from models.specs import GRIPPER, LAYOUT
 from systems.motion import primitives as prim
 from systems.motion.gripper_driver import GripperState
 from systems.motion.ik import UnreachablePoseError
@@ -275,7 +275,9 @@ class CycleLogic:
         preshape = [] if s.gripper_close == (self.cfg.grasp == "inner") else [
             Step(Phase.APPROACH, gripper_close=self.cfg.grasp == "inner", wait=False)]
         steps1, seq = self._targets(s, pre, Phase.APPROACH)
-        s = replace(s, pregrasp_seq=seq, wrench_ref=None, drop_shift=None)
+        insertion = min(pose.approach_depth - self.pcfg.depth_clearance, GRIPPER.jaw_size[2])
+        s = replace(s, pregrasp_seq=seq, wrench_ref=None, drop_shift=None,
+                    jaw_insertion=float(insertion))
         s2 = replace(s, seq=seq)
         steps2, _ = self._targets(s2, down, Phase.APPROACH)
         cycle = replace(s.cycle, planner_ms=1e3 * float(plan.total_s),
@@ -496,7 +498,9 @@ class CycleLogic:
         err = (yaw_est - yaw_true + math.pi) % (2 * math.pi) - math.pi
         return replace(s, cycle=replace(
             s.cycle, angle_est_deg=math.degrees(yaw_est), angle_true_deg=math.degrees(yaw_true),
-            angle_error_deg=abs(math.degrees(err))))
+            angle_error_deg=abs(math.degrees(err)),
+            p_GO_est_mm=tuple(float(v) for v in 1e3 * np.asarray(X_GO)[:3, 3]),
+            p_GO_true_mm=tuple(float(v) for v in 1e3 * np.asarray(X_true)[:3, 3])))
 
     # ---------------------------------------------------------------- the step
     def step(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:

@@ -60,6 +60,10 @@ class CycleRecord:
     transfer_drift_mm: float = math.nan
     preplace_offset_mm: float = math.nan
     preplace_yaw_error_deg: float = math.nan
+    # the part's origin (the piston rod: the big bore's centre) in G at the estimate [mm],
+    # estimated and true (ground truth, log): how far the grasp left the bore off the jaws
+    p_GO_est_mm: tuple[float, ...] = ()
+    p_GO_true_mm: tuple[float, ...] = ()
     placement_error_mm: float = math.nan  # final part position vs its target
     placement_angle_error_deg: float = math.nan
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"

@@ -181,6 +181,9 @@ class SupervisorState:
     # the F/T wrench (force, torque in S) at rest at the pre-grasp pose (the OTG target
     # seq that ends there), and the held part's COM offset from G (horizontal, W) it gives
     pregrasp_seq: int = -1
+    # how far the jaw tips go beyond the planned pose's reference point (the surface the
+    # depth image saw) along z_G [m] (inner grasps: the depth prior of the hole's centre)
+    jaw_insertion: float = math.nan
     wrench_ref: np.ndarray | None = None
     drop_shift: np.ndarray | None = None
     f_ref: np.ndarray | None = None  # F/T force at the approach start, for collisions
