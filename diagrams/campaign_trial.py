@@ -119,6 +119,13 @@ def _fill(out: dict, run, experiment: str) -> None:
     out["angle_error_deg"] = [_finite(r.angle_error_deg) for r in records]
     out["placement_error_mm"] = [_finite(r.placement_error_mm) for r in records]
     out["placement_angle_error_deg"] = [_finite(r.placement_angle_error_deg) for r in records]
+    # known mode, per attempt (ground truth, diagnosis): the grasp in the jaws at the
+    # estimate and the part against its target at the top of the place descent
+    out["grasp_log"] = [{k: _finite(v) if isinstance(v, float) else list(v) for k, v in (
+        ("angle_true_deg", r.angle_true_deg), ("p_GO_est_mm", r.p_GO_est_mm),
+        ("p_GO_true_mm", r.p_GO_true_mm), ("preplace_offset_mm", r.preplace_offset_mm),
+        ("preplace_yaw_error_deg", r.preplace_yaw_error_deg),
+        ("transfer_drift_mm", r.transfer_drift_mm))} for r in records]
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])
     out["pile_redrops"] = int(getattr(run, "pile_redrops", 0))
