@@ -103,3 +103,27 @@ def test_estimate_grasp_pose_uses_the_jaw_insertion_and_the_supervisor_keeps_its
     res0 = estimate_grasp_pose(phi, model, geo, X_SG, params=params, Sigma_phi=SIGMA)
     assert not res0.tilt_fitted and abs(_elevation_deg(res0.X_GO)) < 1e-9
     assert isinstance(res0, PoseResult)
+
+
+def test_the_pose_system_takes_the_jaw_insertion_from_its_port():
+    from systems.inertial.estimator_system import EstimateStatus
+    from systems.inertial.pose_system import InertialPose
+
+    model = ObjectModel.from_inertia(ROD.p_OC, ROD.I_C_O, rod_solid_points(spacing=0.003),
+                                     0.003**3, mass=ROD.mass,
+                                     hole_centers_O=[(0, 0, 0), (0.110, 0, 0)],
+                                     hole_diameters=[0.036, 0.014])
+    params = DisambiguationParams(hole_offset_sigma_y=0.0012, hole_face_offset=0.010)
+    sys = InertialPose(model, GraspType.INNER, X_SG=X_SG, params=params)
+    ctx = sys.CreateDefaultContext()
+    X_GO = _tilted(np.radians(80.0), np.radians(12.0), hole=(0.0, 0.0003, -0.009))
+    sys.phi_input.FixValue(ctx, rod_phi_S(X_SG @ X_GO))
+    sys.Sigma_input.FixValue(ctx, SIGMA.ravel())
+    sys.status_input.FixValue(ctx, [float(EstimateStatus.CONSISTENT)])
+    sys.jaw_opening_input.FixValue(ctx, [0.036 - 2 * GRIPPER.jaw_size[0]])
+    assert not sys.pose_result_output.Eval(ctx).tilt_fitted  # port unconnected: level fit
+    sys.jaw_insertion_input.FixValue(ctx, [float("nan")])  # nothing planned: level fit
+    assert not sys.pose_result_output.Eval(ctx).tilt_fitted
+    sys.jaw_insertion_input.FixValue(ctx, [0.019])
+    res = sys.pose_result_output.Eval(ctx)
+    assert res.tilt_fitted and abs(_elevation_deg(res.X_GO) - _elevation_deg(X_GO)) < 1.0
