@@ -26,6 +26,7 @@ from pydrake.geometry import (
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
+from diagrams import outer_grasp
 from diagrams.cell_models import add_cell_models
 from diagrams.kinect import KinectChain, KinectConfig, add_kinect
 from diagrams.pile import Pile, PileConfig, generate_pile, part_body
@@ -205,8 +206,10 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                                           AntipodalParams(random_seed=options.random_seed),
                                           kinect.X_WC_value)
     else:
-        planner_system = GripperPosePlanner(intrinsics, GRIPPER, params, kinect.X_WC_value,
-                                            keep_debug=False)
+        # outer grasps are planned with a margin around the jaws (diagrams.outer_grasp)
+        planner_system = GripperPosePlanner(intrinsics, GRIPPER if inner else
+                                            outer_grasp.planning_gripper(GRIPPER), params,
+                                            kinect.X_WC_value, keep_debug=False)
     planner = builder.AddNamedSystem("gripper_pose_planner", planner_system)
     builder.Connect(kinect.X_WC, planner.get_X_WC_input_port())
 
@@ -216,7 +219,8 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                         for m in instances}, int(robot.gripper_frame.body().index()), X_BG)
     excitation = options.excitation or cell_excitation(arm.otg.limits)
     sup = builder.AddNamedSystem("cell_supervisor", CellSupervisor(
-        sup_cfg, truth, int(robot.ft_weld.index()), excitation))
+        sup_cfg, truth, int(robot.ft_weld.index()), excitation,
+        primitive_config=None if inner else outer_grasp.outer_primitive_config()))
     builder.Connect(sup.target_port, arm.target_input)
     builder.Connect(arm.q_desired, sup.q_port)
     builder.Connect(arm.status, sup.otg_port)

@@ -129,11 +129,13 @@ class CellSupervisor(LeafSystem):
         ft_joint_index: index of the F/T weld joint in the reaction-force list.
         excitation: ExcitationParams of the estimation trajectory (known mode).
         period: update period [s] (the 2 ms control cycle).
+        targets: where parts go (None: the feeder and the drop bin of the layout).
+        primitive_config: the motion primitives' PrimitiveConfig (None: its defaults).
     """
 
     def __init__(self, config: SupervisorConfig, truth: PlantTruth, ft_joint_index: int,
                  excitation=None, period: float = 0.002,
-                 targets: Targets | None = None):
+                 targets: Targets | None = None, primitive_config=None):
         super().__init__()
         from models.fixtures.feeder import X_WO_feeder
 
@@ -144,7 +146,7 @@ class CellSupervisor(LeafSystem):
             targets = Targets(X_WO_feeder().GetAsMatrix4(),
                               np.array([x, y, LAYOUT.bin_floor_top_z + config.drop_height]),
                               p_OC=np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float))
-        self._logic = CycleLogic(config, targets, excitation)
+        self._logic = CycleLogic(config, targets, excitation, primitive_config)
         self._truth = truth
         self._ft_index = int(ft_joint_index)
         q0 = np.asarray(config.home_q, dtype=float)
