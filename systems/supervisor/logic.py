@@ -52,6 +52,13 @@ LIFT_LINE_TOL = 0.005  # deviation of G allowed while lifting straight up [m]
 # centre, G moved by at most DROP_SHIFT_MAX; a load change below DROP_MIN_LOAD is noise.
 DROP_SHIFT_MAX = 0.09  # [m]
 DROP_MIN_LOAD = 0.1  # [N]
+# A part whose centre of mass (the same F/T estimate) lies this far from G is held near
+# its end: it pivots in the jaws and slips when the transfer brakes (unknown-objects
+# campaign: a piston rod held 96 mm from its big bore, 0.3 N m on the pads, slipped as the
+# transfer decelerated over the drop bin).  Its transfer runs at PIVOT_TRANSFER_SCALE of
+# the transfer's limits.
+PIVOT_OFFSET = 0.04  # (assumed) [m]
+PIVOT_TRANSFER_SCALE = 0.5  # (assumed) [-]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6).
 ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.TRANSFER, Phase.PLACE, Phase.RELEASE,
@@ -305,7 +312,12 @@ class CycleLogic:
             if s.drop_shift is not None:  # the part's COM over the drop point
                 X_WG[:2, 3] -= s.drop_shift
             X_WO, dest = None, "drop_bin"
-        transfer = prim.transfer(X_WG, inp.q, None, self.pcfg)
+        pcfg = self.pcfg
+        if X_WO is None and s.drop_shift is not None \
+                and float(np.linalg.norm(s.drop_shift)) > PIVOT_OFFSET:
+            pcfg = replace(pcfg, transfer_limit_scale=pcfg.transfer_limit_scale
+                           * PIVOT_TRANSFER_SCALE)  # held near its end: carry it gently
+        transfer = prim.transfer(X_WG, inp.q, None, pcfg)
         steps, seq = self._targets(s, transfer, Phase.TRANSFER)
         s2 = replace(s, seq=seq)
         down, _ = self._targets(s2, prim.place(X_WG, transfer.q_end, self.pcfg), Phase.PLACE)
