@@ -68,15 +68,16 @@ def planning_gripper(spec: GripperSpec, margins: OuterGraspMargins | None = None
 class OuterMotion:
     """How the arm moves a part held by an outer grasp (friction on two 12 x 14 mm pads).
 
-    The paper's RX60 was slowed by a pneumatic load limiter (SPEC: 8 s pick-to-pick, pure
-    robot motion); the cell's default primitives take 0.8 of the joint limits along the
-    lines and 0.7 for the transfer (3.5 s cycles).  A part held near its end or on a
-    rounded face slips under those accelerations (session 3: 11 of 36 failures slipped in
-    the depart or the transfer).  These values lift and carry it more gently."""
+    The defaults are the cell's default primitives (0.7 of the RX60's limits for the
+    transfer, 0.8 along the lines, the depart left at 0.5 m/s).  Measured on the
+    unknown-objects campaign, seeds 0-21 (results/u2/README.md): a gentler set (0.4,
+    0.25 m/s, 0.5) did not reduce the slips and raised the failures from 7 of 61 attempts
+    to 11 of 53 (toys: 4 failures where main had none), so it is not the default; the
+    values stay here to be tuned per cell."""
 
-    transfer_limit_scale: float = 0.4  # (assumed) share of the RX60's v, a, j [-]
-    depart_speed: float = 0.25  # (assumed) G's speed up at the top of the depart [m/s]
-    blend_share: float = 0.5  # (assumed) share of the line limits (approach, depart) [-]
+    transfer_limit_scale: float = 0.7  # share of the RX60's v, a, j in the transfer [-]
+    depart_speed: float = 0.5  # G's speed up at the top of the depart [m/s]
+    blend_share: float = 0.8  # share of the line limits (approach, depart) [-]
 
 
 DEFAULT_MOTION = OuterMotion()

@@ -80,13 +80,14 @@ def test_neighbour_just_outside_the_jaw_strip_blocks_the_margin_jaws(intrinsics,
     assert bool(at) is not blocked
 
 
-def test_outer_motion_is_gentler_than_the_default_primitives():
+def test_outer_motion_sets_the_primitives_it_names():
     from systems.motion.primitives import PrimitiveConfig
 
-    default, outer = PrimitiveConfig(), outer_primitive_config(OuterMotion())
-    assert outer.transfer_limit_scale < default.transfer_limit_scale
-    assert outer.depart_speed < default.depart_speed
-    assert outer.blend_share < default.blend_share
+    default = PrimitiveConfig()
+    assert outer_primitive_config(OuterMotion()) == default  # the defaults: unchanged
+    gentle = outer_primitive_config(OuterMotion(0.4, 0.25, 0.5))
+    assert (gentle.transfer_limit_scale, gentle.depart_speed, gentle.blend_share) == \
+        (0.4, 0.25, 0.5)
     # everything else (heights, tolerances) as the defaults
-    assert outer.depart_height == default.depart_height
-    assert outer.line_tol == default.line_tol
+    assert gentle.depart_height == default.depart_height
+    assert gentle.line_tol == default.line_tol
