@@ -35,8 +35,11 @@ class OuterGraspMarginError(ValueError):
 
 @dataclass(frozen=True)
 class OuterGraspMargins:
-    margin_x: float = 0.003  # (assumed) jaw inner face moved inwards along G_x [m]
-    margin_y: float = 0.003  # (assumed) jaw widened on both sides along G_y [m]
+    # 0: the exact jaws (main's planning).  3 mm / 3 mm removed 6 of the 7 collisions of
+    # the targeted seeds but did not raise the 30-trial success and made a lone piston
+    # rod (tests/campaign/test_runner_faults.py, seed 0) slip in the transfer: opt-in only
+    margin_x: float = 0.0  # (assumed) jaw inner face moved inwards along G_x [m]
+    margin_y: float = 0.0  # (assumed) jaw widened on both sides along G_y [m]
 
     def validate(self, spec: GripperSpec) -> None:
         for name in ("margin_x", "margin_y"):
