@@ -20,11 +20,15 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import importlib  # noqa: E402
 import json  # noqa: E402
+import math  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
+import time  # noqa: E402
+from collections import Counter  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
@@ -64,6 +68,16 @@ def main(argv=None) -> int:
                     help="grasp mode (inner: the rod frames only, the cell's epsilon_p_inner)")
     ap.add_argument("--container", action="store_true",
                     help="the bin's interior as params.container, as the cell plans")
+    ap.add_argument("--per-hypothesis", action="store_true",
+                    help="time evaluate() alone: every hypothesis this tree's plan() "
+                         "evaluates on the frames, evaluated by both versions on the same "
+                         "scene, alternating, least CPU time of --best-of runs; verdict "
+                         "changes and the Phi differences of hypotheses both accept")
+    ap.add_argument("--phi-streams", type=int, default=8,
+                    help="with --per-hypothesis: the reference's Phi spread over this many "
+                         "random streams of its line fit (seeds 0 .. N-1) splits the Phi "
+                         "differences into hypotheses whose Phi the image decides (spread "
+                         "<= 3 deg) and the others")
     args = ap.parse_args(argv)
     cv2.setNumThreads(1)
     files = sorted(OUT.glob("frames_piston_rods_*.npz" if args.mode == "inner"
@@ -84,6 +98,9 @@ def main(argv=None) -> int:
 
     with tempfile.TemporaryDirectory() as tmp:
         ref = load_reference(args.ref, Path(tmp))
+        if args.per_hypothesis:
+            print(json.dumps(per_hypothesis(new, ref, files, args, extra), indent=1))
+            return 0
         times = {"new": [], "ref": []}
         corr = {"new": [], "ref": []}
         worst = {"u": 0.0, "v": 0.0, "phi": 0.0, "d_a": 0.0, "X_WG": 0.0}
@@ -143,6 +160,108 @@ def main(argv=None) -> int:
                   f"{os.cpu_count()} cores shared with other jobs",
     }, indent=1))
     return 0
+
+
+def _as_reference_scene(scene, ref):
+    """The reference's Scene of the same frame data: its own PlannerParams (and so its own
+    GraspMode enum) with the fields it knows; the other members are shared."""
+    ref_evaluate = sys.modules[ref.__name__ + ".evaluate"]
+    fields = {f.name for f in dataclasses.fields(ref.PlannerParams)}
+    values = {n: getattr(scene.params, n) for n in fields if hasattr(scene.params, n)}
+    values["mode"] = ref.GraspMode(scene.params.mode.value)
+    params = ref.PlannerParams(**values)
+    members = {f.name: getattr(scene, f.name) for f in dataclasses.fields(ref_evaluate.Scene)
+               if f.init and hasattr(scene, f.name)}
+    members["params"] = params
+    return ref_evaluate.Scene(**members)
+
+
+def per_hypothesis(new, ref, files, args, extra) -> dict:
+    """evaluate() of both versions on the scenes and hypotheses of this tree's plan()."""
+    from systems.planner.roi import bin_roi
+
+    core = sys.modules[new.__name__ + ".core"]
+    new_evaluate = sys.modules[new.__name__ + ".evaluate"].evaluate
+    ref_evaluate = sys.modules[ref.__name__ + ".evaluate"].evaluate
+    captured = []
+
+    def capture(scene, u, v, *rest, **kw):
+        captured.append((scene, u, v))
+        return new_evaluate(scene, u, v, *rest, **kw)
+
+    core.evaluate = capture
+    try:
+        for path in files:
+            data = np.load(path)
+            k = data["intrinsics"]
+            X_WC = RigidTransform(data["X_WC"])
+            intr = new.CameraIntrinsics(*map(float, k[:4]), int(k[4]), int(k[5]))
+            params = new.PlannerParams(mode=new.GraspMode(args.mode), roi=bin_roi(X_WC, intr),
+                                       **extra)
+            for depth in data["depth"]:
+                new.plan(depth, intr, X_WC, GRIPPER, params)
+    finally:
+        core.evaluate = new_evaluate
+    times = {"new": [], "ref": []}
+    verdicts = {"new": [], "ref": []}
+    dphi, ref_spread = [], []
+    for i, (scene, u, v) in enumerate(captured):
+        scenes = {"new": scene, "ref": _as_reference_scene(scene, ref)}
+        funcs = {"new": new_evaluate, "ref": ref_evaluate}
+        order = ("new", "ref") if i % 2 == 0 else ("ref", "new")
+        best = dict.fromkeys(order, np.inf)
+        out = {}
+        for _ in range(args.best_of):
+            for n in order:
+                c0 = time.thread_time()
+                out[n] = funcs[n](scenes[n], u, v, False)
+                best[n] = min(best[n], time.thread_time() - c0)
+        for n in order:
+            times[n].append(best[n])
+            verdicts[n].append(out[n].verdict.value)
+        if out["new"].verdict.value == out["ref"].verdict.value == "accepted":
+            dphi.append(abs(math.remainder(out["new"].phi - out["ref"].phi, math.pi)))
+            spread = 0.0
+            for seed in range(1, args.phi_streams):
+                other = ref_evaluate(dataclasses.replace(scenes["ref"], params=dataclasses.replace(
+                    scenes["ref"].params, random_seed=seed)), u, v, False)
+                spread = max(spread, abs(math.remainder(other.phi - out["ref"].phi, math.pi))
+                             if math.isfinite(other.phi) else math.pi / 2)
+            ref_spread.append(spread)
+    mean = {n: 1e6 * float(np.mean(t)) for n, t in times.items()}
+    by_verdict = {}
+    for verdict in sorted(set(verdicts["ref"])):
+        idx = [i for i, x in enumerate(verdicts["ref"]) if x == verdict]
+        by_verdict[verdict] = {"count": len(idx), **{
+            f"{n}_mean_us": 1e6 * float(np.mean([times[n][i] for i in idx])) for n in times}}
+    changes = Counter(f"{a} -> {b}" for a, b in zip(verdicts["ref"], verdicts["new"]) if a != b)
+    deg = np.degrees(np.array(dphi)) if dphi else np.zeros(1)
+    spread = np.degrees(np.array(ref_spread)) if ref_spread else np.zeros(1)
+
+    def distribution(x):
+        if not x.size:
+            return None
+        return {"count": int(x.size), "median": float(np.median(x)),
+                "p75": float(np.percentile(x, 75)), "p90": float(np.percentile(x, 90)),
+                "max": float(x.max()), "within_3deg": int(np.sum(x <= 3.0)),
+                "above_45deg": int(np.sum(x > 45.0))}
+
+    return {
+        "ref": args.ref, "best_of": args.best_of, "mode": args.mode,
+        "container": args.container, "hypotheses": len(captured),
+        "mean_us": mean, "median_us": {n: 1e6 * float(np.median(t)) for n, t in times.items()},
+        "ratio_ref_over_new": mean["ref"] / mean["new"],
+        "by_ref_verdict": by_verdict,
+        "verdicts": {n: dict(Counter(v).most_common()) for n, v in verdicts.items()},
+        "verdict_changes": dict(changes.most_common()),
+        "accepted_by_both": len(dphi),
+        "phi_difference_deg": distribution(deg),
+        "phi_difference_deg_where_ref_stable": distribution(deg[spread <= 3.0]),
+        "phi_difference_deg_where_ref_unstable": distribution(deg[spread > 3.0]),
+        "ref_phi_spread_deg": distribution(spread),
+        "timing": "CPU time of evaluate() alone (time.thread_time), one cv2 thread; "
+                  f"{os.cpu_count()} cores shared with other jobs",
+    }
 
 
 if __name__ == "__main__":
