@@ -335,8 +335,8 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
     Y = scene.v_offset[v0:v1] * D / intr.fy
     xc, yc = (u - intr.cx) * z0 / intr.fx, (v - intr.cy) * z0 / intr.fy
     dX, dY = X - xc, Y - yc  # relative to the hypothesis (xc, yc: moved by the centring)
-    r = np.hypot(dX, dY)
-    ring = valid & (r >= k.annulus_in) & (r < k.annulus_out)
+    r2 = dX * dX + dY * dY  # squared distance to the hypothesis [m^2] (np.hypot costs 8x)
+    ring = valid & (r2 >= k.annulus_in ** 2) & (r2 < k.annulus_out ** 2)
     if np.count_nonzero(ring) < 3:
         return Evaluation(Verdict.NO_DATA)
     outer = p.mode is GraspMode.OUTER

@@ -8,7 +8,6 @@ looks the deletion decision up in a 256-entry table (vectorised, fast on small p
 from __future__ import annotations
 
 import functools
-import math
 
 import cv2
 import numpy as np
@@ -74,18 +73,15 @@ def skeletonize(binary: np.ndarray, max_iterations: int = 100) -> np.ndarray:
 def fit_line_lstsq(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Total least squares line through (N, 2) points: (point, unit direction).
 
-    Closed form: the principal axis of the 2x2 scatter matrix, from the sums of the
-    coordinates and of their products (pixel coordinates are multiples of 1/2: these sums
-    are exact in float64, so the centred moments lose nothing)."""
-    n = len(points)
-    total = np.ones(n) @ points
-    m = points.T @ points
-    cx, cy = float(total[0]) / n, float(total[1]) / n
-    sxx = float(m[0, 0]) - cx * float(total[0])
-    syy = float(m[1, 1]) - cy * float(total[1])
-    sxy = float(m[0, 1]) - cx * float(total[1])
-    theta = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
-    return np.array([cx, cy]), np.array([math.cos(theta), math.sin(theta)])
+    ``cv2.fitLine`` (DIST_L2: the principal axis of the scatter matrix, accumulated in
+    double precision) on the points as float32, which holds pixel coordinates (multiples of
+    1/2) exactly; one C call instead of a dozen numpy ones.  Fewer than two points: the
+    point itself and the direction C_x."""
+    if len(points) < 2:
+        return np.array(points[0], dtype=float), np.array([1.0, 0.0])
+    vx, vy, x0, y0 = cv2.fitLine(points.astype(np.float32), cv2.DIST_L2, 0, 0.01,
+                                 0.01).ravel().tolist()
+    return np.array([x0, y0]), np.array([vx, vy])
 
 
 @functools.lru_cache(maxsize=1024)
@@ -124,21 +120,20 @@ def fit_line_ransac(points: np.ndarray, seed: int, iterations: int, inlier_dista
     ij = ransac_samples(seed, n, iterations)
     if len(ij) == 0:
         return fit_line_lstsq(points)
-    p_i = points[ij[:, 0]]
-    d = points[ij[:, 1]] - p_i
-    # Distance of every point to every sample line (times its length) as one product of
-    # the homogeneous points (u, v, 1) with the lines (d_y, -d_x, p_i x d).  Pixel
-    # coordinates are multiples of 1/2, so every term is exact in float64.
-    lines = np.empty((3, len(ij)))
-    lines[0], lines[1] = d[:, 1], -d[:, 0]
-    lines[2] = p_i[:, 1] * d[:, 0] - p_i[:, 0] * d[:, 1]
-    homogeneous = np.empty((n, 3))
-    homogeneous[:, :2] = points
-    homogeneous[:, 2] = 1.0
-    distance = homogeneous @ lines  # (points, samples)
-    np.abs(distance, out=distance)
-    inliers = distance <= inlier_distance * np.hypot(d[:, 0], d[:, 1])
+    pair = points[ij]  # (m, 2, 2): the two points of every sample
+    d = pair[:, 1] - pair[:, 0]
+    normal = d @ _ROT  # (d_y, -d_x)
+    # Distance of every point to every sample line (times its length): one product, minus
+    # each line's offset.  Pixel coordinates are multiples of 1/2, so every term is exact
+    # in float64 (the squares too), and so is the inlier test.
+    distance = points @ normal.T  # (points, samples)
+    distance -= np.einsum("ij,ij->i", normal, pair[:, 0])
+    np.square(distance, out=distance)
+    inliers = distance <= (inlier_distance * inlier_distance) * np.einsum("ij,ij->i", d, d)
     chosen = points[inliers[:, int(inliers.view(np.uint8).sum(axis=0, dtype=np.intp).argmax())]]
     if len(chosen) < 2:
         return fit_line_lstsq(points)
     return fit_line_lstsq(chosen)
+
+
+_ROT = np.array([[0.0, -1.0], [1.0, 0.0]])  # d @ _ROT = (d_y, -d_x)

@@ -96,3 +96,54 @@ def test_skeleton_equals_the_pixelwise_definition_on_random_patches():
         if i % 2:
             img = cv2.dilate(img.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
         np.testing.assert_array_equal(skeletonize(img), _zhang_suen_reference(img))
+
+
+def _tls_reference(points: np.ndarray):
+    """Total least squares by the eigenvectors of the centred scatter matrix (numpy)."""
+    centre = points.mean(axis=0)
+    w, v = np.linalg.eigh(np.cov((points - centre).T))
+    return centre, v[:, int(np.argmax(w))]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_lstsq_line_is_the_principal_axis(seed):
+    """fit_line_lstsq (cv2.fitLine) = the scatter matrix's principal axis through the
+    centroid, on half-pixel coordinates such as the skeleton's (its direction is returned
+    in float32: within 0.03 deg even for these near-isotropic clouds)."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 80))
+    pts = rng.integers(0, 120, size=(n, 2)) * 0.5 + rng.integers(0, 2) * 0.25
+    point, direction = fit_line_lstsq(pts)
+    centre, axis = _tls_reference(pts)
+    np.testing.assert_allclose(point, centre, atol=1e-4)
+    assert abs(float(direction @ axis)) == pytest.approx(1.0, abs=1e-7)
+    assert float(np.hypot(*direction)) == pytest.approx(1.0, abs=1e-6)
+    # A single point: itself, some unit direction (no exception).
+    p1, d1 = fit_line_lstsq(pts[:1])
+    np.testing.assert_array_equal(p1, pts[0])
+    assert float(np.hypot(*d1)) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_ransac_consensus_is_the_best_sample_by_brute_force(seed):
+    """The vectorised RANSAC picks the first sample with the most inliers (distance to the
+    line through its two points <= inlier_distance) and fits its inliers, as a plain loop
+    over the same draws does."""
+    from systems.planner.skeleton import ransac_samples
+
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.integers(8, 150))
+    pts = rng.integers(0, 60, size=(n, 2)).astype(float)
+    t = rng.uniform(-15, 15, n // 2)
+    pts[:n // 2] = np.round(np.column_stack([30 + t, 30 + 0.4 * t]))  # a line, half the points
+    best, best_count = None, -1
+    for i, j in ransac_samples(3, n, 48):
+        d = pts[j] - pts[i]
+        dist = np.abs(d[1] * (pts[:, 0] - pts[i, 0]) - d[0] * (pts[:, 1] - pts[i, 1]))
+        inliers = dist <= 1.5 * np.hypot(*d)
+        if inliers.sum() > best_count:
+            best, best_count = inliers, int(inliers.sum())
+    expected = fit_line_lstsq(pts[best])
+    point, direction = fit_line_ransac(pts, 3, 48, 1.5)
+    np.testing.assert_allclose(point, expected[0], atol=1e-9)
+    np.testing.assert_allclose(direction, expected[1], atol=1e-9)
