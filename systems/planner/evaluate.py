@@ -137,16 +137,17 @@ def _inscribed_centre(mask: np.ndarray) -> tuple[float, float]:
     return float(cols.mean()), float(rows.mean())
 
 
-def _depth_edges(D: np.ndarray, jump: float) -> np.ndarray:
-    """Pixels with a 4-neighbour more than ``jump`` [m] nearer or farther."""
-    edges = np.zeros(D.shape, dtype=bool)
-    dx = cv2.absdiff(D[:, 1:], D[:, :-1]) > jump
-    dy = cv2.absdiff(D[1:, :], D[:-1, :]) > jump
-    edges[:, 1:] |= dx
-    edges[:, :-1] |= dx
-    edges[1:, :] |= dy
-    edges[:-1, :] |= dy
-    return edges
+def _no_depth_edge(D: np.ndarray, jump: float) -> np.ndarray:
+    """Pixels without a 4-neighbour more than ``jump`` [m] nearer or farther: the largest
+    and the smallest value of the pixel's 4-neighbourhood (a cross-shaped dilation and
+    erosion; the image's border adds nothing) within ``jump`` of it.  (Float subtraction
+    is monotonic, so this is exactly the pairwise test.)"""
+    smooth = cv2.dilate(D, _CROSS) - D <= jump
+    smooth &= D - cv2.erode(D, _CROSS) <= jump
+    return smooth
+
+
+_CROSS = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
 
 
 def _extent(values: np.ndarray) -> tuple[float, float]:
@@ -353,7 +354,7 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
     thr = 0.5 * (z0 + z_s)
     if outer:  # the object's level: +- half the step (excludes taller neighbours), cut
         # at depth jumps so that touching parts at other heights are not merged with it
-        structure = valid & (D < thr) & (D > z0 - 0.5 * step) & ~_depth_edges(D, p.edge_jump)
+        structure = valid & (D < thr) & (D > z0 - 0.5 * step) & _no_depth_edge(D, p.edge_jump)
     else:
         structure = D > thr
     found = _component_and_box(structure, vi - v0, ui - u0)

@@ -147,3 +147,23 @@ def test_ransac_consensus_is_the_best_sample_by_brute_force(seed):
     point, direction = fit_line_ransac(pts, 3, 48, 1.5)
     np.testing.assert_allclose(point, expected[0], atol=1e-9)
     np.testing.assert_allclose(direction, expected[1], atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_depth_edges_by_morphology_equal_the_pairwise_test(seed):
+    """_no_depth_edge: no 4-neighbour more than the jump nearer or farther, pixel by pixel."""
+    from systems.planner.evaluate import _no_depth_edge
+
+    rng = np.random.default_rng(seed)
+    D = (1.0 + 0.004 * rng.integers(0, 4, size=(23, 31))).astype(np.float32)
+    jump = 0.008
+    expected = np.ones(D.shape, bool)
+    for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+        for r in range(D.shape[0]):
+            for c in range(D.shape[1]):
+                rr, cc = r + dr, c + dc
+                if 0 <= rr < D.shape[0] and 0 <= cc < D.shape[1]:
+                    if abs(float(D[rr, cc]) - float(D[r, c])) > jump:
+                        expected[r, c] = False
+    np.testing.assert_array_equal(_no_depth_edge(D, jump), expected)
+    assert not expected.all() and expected.any()
