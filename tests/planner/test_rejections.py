@@ -6,7 +6,7 @@ import pytest
 from models.specs import GRIPPER
 from systems.planner import PlannerParams, PlanStatus, Verdict, plan
 from systems.planner.roi import bin_roi
-from systems.planner.synthetic import Box, kinect_noise, render
+from systems.planner.synthetic import Box, LyingCylinder, kinect_noise, render
 from tests.planner.helpers import Z_FLOOR, bin_walls
 
 
@@ -92,3 +92,15 @@ def test_roi_restricts_hypotheses(intrinsics, X_WC):
     assert result.status is PlanStatus.FOUND and len(result.poses) == 1
     assert result.best.p_CG[0] == pytest.approx(0.06, abs=0.002)
     assert all(h.u >= roi[0] for h in result.hypotheses)
+
+
+@pytest.mark.parametrize("diameter", [0.060, 0.062, 0.064, 0.072])
+def test_outer_grasp_never_wider_than_the_open_jaws(intrinsics, diameter):
+    # A lying cylinder nearly as wide as the 65 mm opening: where the jaw strip cuts it
+    # obliquely it reaches the open jaws' inner faces.  The object between the jaws at the
+    # tips' depth must fit the opening (the measured band stops at the jaws' inner faces, so
+    # a width above the opening means the jaws would land on it).
+    cyl = LyingCylinder(0.0, 0.0, diameter / 2, 0.10, 0.3, Z_FLOOR - diameter / 2)
+    result = plan(render([cyl], intrinsics, Z_FLOOR), intrinsics)
+    assert result.hypotheses  # judged, not skipped
+    assert all(p.width <= GRIPPER.opening_max for p in result.poses)
