@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import enum
 import functools
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
@@ -219,21 +220,28 @@ class InertialParameterEstimator(LeafSystem):
             cfg = self._cfg
             # (before the sensors' first sample their outputs are zero: not a reading)
             reading = bool(np.any(y_raw != 0.0) and np.any(accel != 0.0))
-            still = (reading and np.linalg.norm(a_e) < cfg.still_accel
-                     and np.linalg.norm(w_e) < cfg.still_omega
-                     and np.linalg.norm(al_e) < cfg.still_alpha)
+            # (|x| as np.linalg.norm computes it for a real vector: sqrt(x . x))
+            still = (reading and math.sqrt(a_e.dot(a_e)) < cfg.still_accel
+                     and math.sqrt(w_e.dot(w_e)) < cfg.still_omega
+                     and math.sqrt(al_e.dot(al_e)) < cfg.still_alpha)
             if st.mode != EstimatorMode.CALIBRATE:  # a new calibration window
-                st = replace(st, calib_sum=np.zeros(12), calib_n=0, still_sum=np.zeros(12),
-                             still_n=0)
-            st = replace(st, mode=mode)
+                calib_sum, calib_n, still_sum, still_n = np.zeros(12), 0, np.zeros(12), 0
+            else:
+                calib_sum, calib_n, still_sum, still_n = (st.calib_sum, st.calib_n,
+                                                          st.still_sum, st.still_n)
             if reading:
-                st = replace(st, calib_sum=st.calib_sum + sample, calib_n=st.calib_n + 1)
+                calib_sum, calib_n = calib_sum + sample, calib_n + 1
             if still:
-                st = replace(st, still_sum=st.still_sum + sample, still_n=st.still_n + 1)
-            if st.still_n >= cfg.min_still_samples:
-                st = replace(st, offsets=st.still_sum / st.still_n, offsets_still=True)
-            elif not st.offsets_still and st.calib_n > 0:
-                st = replace(st, offsets=st.calib_sum / st.calib_n)
+                still_sum, still_n = still_sum + sample, still_n + 1
+            offsets, offsets_still = st.offsets, st.offsets_still
+            if still_n >= cfg.min_still_samples:
+                offsets, offsets_still = still_sum / still_n, True
+            elif not offsets_still and calib_n > 0:
+                offsets = calib_sum / calib_n
+            # one replace (each costs a dataclass __init__)
+            st = replace(st, mode=mode, calib_sum=calib_sum, calib_n=calib_n,
+                         still_sum=still_sum, still_n=still_n, offsets=offsets,
+                         offsets_still=offsets_still)
         elif mode == EstimatorMode.ESTIMATE:
             w = gyro - st.offsets[6:9]
             acc = accel - st.offsets[9:12]

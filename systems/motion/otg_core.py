@@ -254,6 +254,7 @@ def _release_ruckig_objects() -> None:
     until then, and nanobind would otherwise print leak warnings)."""
     for planner in list(_PLANNERS):
         planner._cache.clear()
+        planner._last = None
         planner._otg = None
         planner._otg1 = None
 
@@ -277,6 +278,10 @@ class OtgPlanner:
         self._otg = Ruckig(N, self.dt)
         self._cache: OrderedDict[bytes, tuple[Trajectory, Result]] = OrderedDict()
         self._cache_size = cache_size
+        # (origin, target, entry) of the last _plan call: a motion samples the same plan at
+        # every cycle with the very same (immutable) origin array and target, so an
+        # identity check skips building the cache key (~15 us a cycle)
+        self._last: tuple | None = None
         _PLANNERS.add(self)
 
     def _hand_limits(self, exc: ExcitationParams | None):
@@ -409,6 +414,15 @@ class OtgPlanner:
         return done(best)
 
     def _plan(self, origin: np.ndarray, target: JointTarget):
+        last = self._last
+        if last is not None and last[0] is origin and last[1] is target \
+                and not origin.flags.writeable:
+            return last[2]
+        entry = self._plan_keyed(origin, target)
+        self._last = (origin, target, entry)
+        return entry
+
+    def _plan_keyed(self, origin: np.ndarray, target: JointTarget):
         exc = target.excitation
         key = (origin.tobytes() + target.q.tobytes() + target.v.tobytes() + target.a.tobytes()
                + target.mode.value.encode() + repr(exc).encode() + bytes([target.straight])

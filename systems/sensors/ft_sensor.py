@@ -74,6 +74,8 @@ class ForceTorqueSensor(LeafSystem):
         self._j = int(ft_joint_index)
         self._spec = spec
         self._sigma = ft_sigmas(spec)
+        self._range = np.concatenate([spec.force_range, spec.torque_range])
+        self._offsets: dict[int, np.ndarray] = {}  # seed -> ft_offset (a constant per seed)
         self._seed_param = self.DeclareNumericParameter(BasicVector([float(random_seed)]))
         self.reaction_forces_input = self.DeclareAbstractInputPort(
             "reaction_forces", self._model_value())
@@ -100,8 +102,14 @@ class ForceTorqueSensor(LeafSystem):
         k = int(x[12])
         seed = int(context.get_numeric_parameter(self._seed_param).value()[0])
         F = self.reaction_forces_input.Eval(context)[self._j]
-        true = np.concatenate([F.translational(), F.rotational()])
-        r = ft_measurement(true, ft_offset(seed, self._spec),
-                           self._sigma * normal(seed, STREAM_FT, k, 6), self._spec)
-        discrete_state.get_mutable_vector(self._state).SetFromVector(
-            np.concatenate([r.wrench, r.saturated.astype(float), [k + 1]]))
+        offset = self._offsets.get(seed)
+        if offset is None:
+            offset = self._offsets[seed] = ft_offset(seed, self._spec)
+        # ft_measurement's arithmetic, without its per-call allocations
+        raw = np.concatenate([F.translational(), F.rotational()]) + offset \
+            + self._sigma * normal(seed, STREAM_FT, k, 6)
+        x = np.empty(13)
+        np.clip(raw, -self._range, self._range, out=x[:6])
+        x[6:12] = np.abs(raw) > self._range
+        x[12] = k + 1
+        discrete_state.get_mutable_vector(self._state).SetFromVector(x)
