@@ -161,6 +161,9 @@ class PoseResult:
     confidence: float  # [0, 1]
     angle_sigma: float = float("nan")  # std of the angle about the approach axis [rad]
     tilt_fitted: bool = False  # X_GO carries the model fit's tilt about the jaw axis
+    # the inner grasp's model fit: its minimised cost (chi^2 of phi-hat and the jaw priors
+    # at the chosen candidate; NaN without the fit), see inner_refine.inner_pose_fit
+    fit_chi2: float = float("nan")
 
 
 def _jaw_and_palm_boxes_G(geo: GraspGeometry):
@@ -244,7 +247,8 @@ def _hole_depth_prior(params, jaw_insertion):
 
 def _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params, jaw_insertion=None):
     """The jaw-constraint candidate the gripper geometry accepts best (with the model's
-    inertia: the model fit's best candidate, the geometry deciding close calls)."""
+    inertia: the model fit's best candidate, the geometry deciding close calls), as
+    (X_GO, angle sigma, unique, the fit's chi^2 or NaN)."""
     hole = _hole_for_opening(model, geo, X_GO)
     if model.I_C_O_unit is not None:
         hole_z = _hole_depth_prior(params, jaw_insertion)
@@ -254,23 +258,25 @@ def _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params, jaw_insertion=
                               sigma_hole_z=params.hole_depth_sigma,
                               sigma_tilt=params.tilt_sigma)
         if not fits:
-            return X_GO, float("nan"), False
+            return X_GO, float("nan"), False, float("nan")
         if len(fits) == 1 or fits[1][2] - fits[0][2] > params.fit_chi2_margin:
-            return fits[0][0], fits[0][1], True
+            return fits[0][0], fits[0][1], True, fits[0][2]
         cands = [(X, s) for X, s, _ in fits]
+        chi2 = [c for _, _, c in fits]
     else:
         cands = inner_angle_candidates(X_GO, phi, Sigma_phi, X_GS, model.X_OP.translation(),
                                        hole, sigma_hole_y=params.hole_offset_sigma_y)
     if not cands:
-        return X_GO, float("nan"), False
+        return X_GO, float("nan"), False, float("nan")
     costs = [geometric_cost((X @ model.points_O.T).T, model.point_volume, geo,
                             params.contact_tolerance) for X, _ in cands]
     i = int(np.argmin(costs))
     X_i, sig_i = cands[i]
+    c_i = chi2[i] if model.I_C_O_unit is not None else float("nan")
     if len(cands) == 2 and abs(costs[1] - costs[0]) < params.ambiguity_margin and \
             abs(angle_about_approach(cands[0][0], cands[1][0])) > 3.0 * sig_i:
-        return X_i, sig_i, False
-    return X_i, sig_i, True
+        return X_i, sig_i, False, c_i
+    return X_i, sig_i, True, c_i
 
 
 def _snap_inner(X_GO: RigidTransform, p_GC: np.ndarray, p_OC: np.ndarray) -> RigidTransform:
@@ -335,14 +341,14 @@ def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
     if status == PoseStatus.AMBIGUOUS:
         confidence = min(confidence, 0.5)
     X_GO = hyps[chosen]
-    sigma = float("nan")
+    sigma = chi2 = float("nan")
     tilt = False
     if geo.grasp_type == GraspType.INNER:
         X_GO = _snap_inner(X_GO, (X_GS @ pose_hypotheses(phi)[0]).translation(),
                            model.X_OP.translation())
         if Sigma_phi is not None and model.hole_centers_O:
-            X_GO, sigma, unique = _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo, params,
-                                                jaw_insertion)
+            X_GO, sigma, unique, chi2 = _refine_inner(X_GO, phi, Sigma_phi, X_GS, model, geo,
+                                                      params, jaw_insertion)
             tilt = model.I_C_O_unit is not None and np.isfinite(sigma) \
                 and _hole_depth_prior(params, jaw_insertion) is not None
             if unique and status == PoseStatus.AMBIGUOUS:
@@ -350,7 +356,7 @@ def estimate_grasp_pose(phi, model: ObjectModel, geo: GraspGeometry,
             elif not unique and status == PoseStatus.UNIQUE:
                 status, confidence = PoseStatus.AMBIGUOUS, min(confidence, 0.5)
     return PoseResult(status, X_GO, tuple(hyps), costs, chosen, confidence, float(sigma),
-                      tilt_fitted=bool(tilt))
+                      tilt_fitted=bool(tilt), fit_chi2=float(chi2))
 
 
 def angle_about_approach(X_GO_a: RigidTransform, X_GO_b: RigidTransform) -> float:

@@ -216,6 +216,10 @@ class CellSupervisor(LeafSystem):
         return self.pose_port.Eval(context).status.name if self.pose_port.HasValue(context) \
             else ""
 
+    def _pose_chi2(self, context) -> float:
+        return float(self.pose_port.Eval(context).fit_chi2) if self.pose_port.HasValue(context) \
+            else float("nan")
+
     def _calc_grasp_plan(self, context, output):
         output.set_value(context.get_abstract_state(self._state).get_value().grasp_plan)
 
@@ -240,5 +244,6 @@ class CellSupervisor(LeafSystem):
             plan=self.plan_port.Eval(context), estimate=estimate, f_S=f_S,
             arm_in_view=lambda: arm_in_view(q), truth=self._truth,
             X_GO=lambda: self._chosen_pose(context),
-            pose_status=lambda: self._pose_status(context), tau_S=tau_S)
+            pose_status=lambda: self._pose_status(context),
+            pose_chi2=lambda: self._pose_chi2(context), tau_S=tau_S)
         state.get_mutable_abstract_state(self._state).set_value(self._logic.step(s, inputs))

@@ -92,6 +92,8 @@ class SupervisorInputs:
     X_GO: Callable[[], np.ndarray | None] = lambda: None
     # the status name of that pose (PoseStatus), for the log
     pose_status: Callable[[], str] = lambda: ""
+    # that pose's model-fit chi^2 (PoseResult.fit_chi2; NaN: no fit), for the switch's gate
+    pose_chi2: Callable[[], float] = lambda: math.nan
     tau_S: np.ndarray | None = None  # F/T torque on the tool about So, in S [N m]
 
 
@@ -365,8 +367,9 @@ class CycleLogic:
             X_GO = inp.X_GO() if est.consistent else None
             if X_GO is None:
                 s = replace(s, cycle=replace(s.cycle, failure="no_estimate"))
-            else:
+            else:  # placed with the last estimate: logged as such, counted in the report
                 s = self._log_angle(s, inp, X_GO)
+                s = replace(s, cycle=replace(s.cycle, estimate_gate="transfer_end"))
             s = replace(s, estimation_active=False, estimation_pending=False)
             try:
                 steps, s = self._place_steps(s, inp, X_GO)
@@ -449,8 +452,12 @@ class CycleLogic:
                 cyc = replace(cyc, features_trace=[*cyc.features_trace,
                                                    (t, *est.features, *est.features_std)])
             s = replace(s, cycle=cyc)
+            s = self._trace_angle(s, inp)
         ready = (est.switch and est.consistent
                  and t - s.transfer_t0 >= self.cfg.min_switch_time)
+        if ready and math.isfinite(self.cfg.max_fit_chi2):
+            chi2 = inp.pose_chi2()  # the gate: keep estimating while the fit disagrees
+            ready = math.isfinite(chi2) and chi2 <= self.cfg.max_fit_chi2
         if not ready:
             if t - s.transfer_t0 > self.cfg.estimation_timeout:
                 s = replace(s, estimation_active=False)
@@ -458,7 +465,8 @@ class CycleLogic:
         X_GO = inp.X_GO()
         if X_GO is None:  # no pose hypothesis survived the disambiguation: keep estimating
             return s
-        s = replace(s, cycle=replace(s.cycle, switch_time_s=t - s.transfer_t0))
+        s = replace(s, cycle=replace(s.cycle, switch_time_s=t - s.transfer_t0,
+                                     estimate_gate="passed"))
         s = self._log_angle(s, inp, X_GO)
         s = replace(s, switched=True, X_GO_est=X_GO, estimation_active=False)
         try:
@@ -498,9 +506,27 @@ class CycleLogic:
             preplace_offset_mm=1e3 * float(np.linalg.norm(X_WO[:2, 3] - T[:2, 3])),
             preplace_yaw_error_deg=abs(math.degrees(math.atan2(R[1, 0], R[0, 0])))))
 
+    def _trace_angle(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        """Diagnosis (cfg.angle_trace_period > 0, ground truth): the angle error the pose
+        would have now, with the fit's chi^2 and J_KL, every period of the transfer."""
+        period = self.cfg.angle_trace_period
+        trace = s.cycle.angle_trace
+        if not period > 0.0 or not s.grasped_part or \
+                (trace and inp.t - s.transfer_t0 - trace[-1][0] < period - 1e-9):
+            return s
+        X_GO = inp.X_GO() if inp.estimate.consistent else None
+        if X_GO is None:
+            return s
+        err = yaw_of(canonical_X_GO(X_GO)) - yaw_of(canonical_X_GO(
+            inp.truth.X_GO(s.grasped_part)))
+        err = abs(math.degrees((err + math.pi) % (2 * math.pi) - math.pi))
+        row = (inp.t - s.transfer_t0, err, float(inp.pose_chi2()), float(inp.estimate.J_KL))
+        return replace(s, cycle=replace(s.cycle, angle_trace=[*trace, row]))
+
     def _log_angle(self, s: SupervisorState, inp: SupervisorInputs, X_GO: np.ndarray):
         """The estimated and the true grasp angle about the approach axis (for the log)."""
-        s = replace(s, cycle=replace(s.cycle, pose_status=inp.pose_status()))
+        s = replace(s, cycle=replace(s.cycle, pose_status=inp.pose_status(),
+                                     fit_chi2=float(inp.pose_chi2())))
         if not s.grasped_part:
             return s
         X_true = inp.truth.X_GO(s.grasped_part)

@@ -48,6 +48,13 @@ class CycleRecord:
     # InertialPose's status of the pose placed with ("UNIQUE", "RESOLVED_BY_IMAGE": the
     # depth-image clue decided, "AMBIGUOUS"; "" if none was used)
     pose_status: str = ""
+    fit_chi2: float = math.nan  # that pose's model-fit chi^2 (PoseResult.fit_chi2)
+    # how the estimate was taken: "passed" (the switch and its gate), "transfer_end" (the
+    # transfer ended first: placed with the last estimate), "" (none)
+    estimate_gate: str = ""
+    # diagnosis (SupervisorConfig.angle_trace_period): (t - transfer start [s], angle
+    # error [deg], fit chi^2, J_KL) during the transfer
+    angle_trace: list = field(default_factory=list)
     # how far the part turned / moved in the jaws between the estimate and the release
     # (ground truth): placement errors that the estimate cannot explain
     grasp_drift_deg: float = math.nan

@@ -64,6 +64,13 @@ class SupervisorConfig:
     collision_force: float = 25.0  # |F/T force change| on approach that counts as a hit
     estimation_timeout: float = 3.0  # longest estimation trajectory before giving up
     min_switch_time: float = 0.1  # earliest switch after the transfer start
+    # the switch's consistency gate: wait (keep estimating) while the inner grasp's model
+    # fit has a chi^2 above this (inf: no gate); placed with the last estimate at the
+    # transfer's end otherwise (CycleRecord.estimate_gate "transfer_end")
+    max_fit_chi2: float = math.inf
+    # diagnosis: log the pose's angle error (ground truth), chi^2 and J_KL this often
+    # during the transfer (CycleRecord.angle_trace; 0: off, the pose fit costs ms)
+    angle_trace_period: float = 0.0
     # the estimator starts this long after the transfer start: while the part leaves the
     # pile it may still drag or carry a neighbour (the F/T then reads forces no inertial
     # model of the part explains)
