@@ -125,7 +125,8 @@ def _fill(out: dict, run, experiment: str) -> None:
         ("angle_true_deg", r.angle_true_deg), ("p_GO_est_mm", r.p_GO_est_mm),
         ("p_GO_true_mm", r.p_GO_true_mm), ("preplace_offset_mm", r.preplace_offset_mm),
         ("preplace_yaw_error_deg", r.preplace_yaw_error_deg),
-        ("transfer_drift_mm", r.transfer_drift_mm))} for r in records]
+        ("transfer_drift_mm", r.transfer_drift_mm), ("switch_time_s", r.switch_time_s),
+        ("fit_chi2", r.fit_chi2))} | {"estimate_gate": r.estimate_gate} for r in records]
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])
     out["pile_redrops"] = int(getattr(run, "pile_redrops", 0))

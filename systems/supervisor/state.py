@@ -63,7 +63,13 @@ class SupervisorConfig:
     release_time: float = 0.15  # wait after the release command
     collision_force: float = 25.0  # |F/T force change| on approach that counts as a hit
     estimation_timeout: float = 3.0  # longest estimation trajectory before giving up
-    min_switch_time: float = 0.1  # earliest switch after the transfer start
+    # earliest switch after the transfer start.  The SKLD switch alone fires at 0.3-0.5 s
+    # of the ~0.95 s excited transfer, where the cell's grasp angle is still 1-3 deg off
+    # (bin picking, seeds 0-12, the angle error of the pose every 0.04 s against the
+    # truth, benchmarks.binpick_switch --trace: mean 1.37 deg at the switch, 1.04 / 0.83 /
+    # 0.91 with a floor of 0.7 / 0.8 s / the whole transfer; the chi^2 gate moved it by
+    # < 0.1 deg).  0.8 s keeps most of the gain and ~0.15 s of the transfer's end.
+    min_switch_time: float = 0.8
     # the switch's consistency gate: wait (keep estimating) while the inner grasp's model
     # fit has a chi^2 above this (inf: no gate); placed with the last estimate at the
     # transfer's end otherwise (CycleRecord.estimate_gate "transfer_end")
