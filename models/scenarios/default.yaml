@@ -1,10 +1,10 @@
 # The paper's bin-picking experiment (Sec. IV-B): a bin of piston rods (Fig. 8a), picked
 # with inner grasps, grasp pose estimated from inertial parameters, placed in the feeder.
 name: default
-# seed 1 with 6 rods shows the whole cycle: 5 attempts, 2 rods seated in the feeder, 3
-# placed but not seated (taken to the reject shelf); with 8 rods (seed 0) the first rod
-# slips in the transfer and no valid pose remains.  Statistics over many seeds:
-# `python -m diagrams.campaign --experiment bin-picking` (results/session2/).
+# seed 1 with 6 rods shows the whole cycle: 2 attempts, 2 rods seated in the feeder
+# (session 4; earlier sessions also placed rods that did not seat, taken to the reject
+# shelf).  Statistics over many seeds:
+# `python -m diagrams.campaign --experiment bin-picking` (results/session4/).
 random_seed: 1          # seeds every random source (pile, sensor noise, ...)
 mode: known             # known object: inertial pose estimation and feeder placement
 grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
