@@ -176,18 +176,17 @@ def _as_reference_scene(scene, ref):
     return ref_evaluate.Scene(**members)
 
 
-def per_hypothesis(new, ref, files, args, extra) -> dict:
-    """evaluate() of both versions on the scenes and hypotheses of this tree's plan()."""
-    from systems.planner.roi import bin_roi
-
-    core = sys.modules[new.__name__ + ".core"]
-    new_evaluate = sys.modules[new.__name__ + ".evaluate"].evaluate
-    ref_evaluate = sys.modules[ref.__name__ + ".evaluate"].evaluate
+def capture_scenes(pkg, files, params_for, frames: int | None = None) -> list:
+    """(scene, u, v) of every ``evaluate()`` call ``pkg.plan`` makes on the frames of
+    ``files`` (the first ``frames`` of each; all for None); ``params_for(X_WC, intrinsics)``
+    gives the PlannerParams of a file."""
+    core = sys.modules[pkg.__name__ + ".core"]
+    original = core.evaluate
     captured = []
 
     def capture(scene, u, v, *rest, **kw):
         captured.append((scene, u, v))
-        return new_evaluate(scene, u, v, *rest, **kw)
+        return original(scene, u, v, *rest, **kw)
 
     core.evaluate = capture
     try:
@@ -195,13 +194,23 @@ def per_hypothesis(new, ref, files, args, extra) -> dict:
             data = np.load(path)
             k = data["intrinsics"]
             X_WC = RigidTransform(data["X_WC"])
-            intr = new.CameraIntrinsics(*map(float, k[:4]), int(k[4]), int(k[5]))
-            params = new.PlannerParams(mode=new.GraspMode(args.mode), roi=bin_roi(X_WC, intr),
-                                       **extra)
-            for depth in data["depth"]:
-                new.plan(depth, intr, X_WC, GRIPPER, params)
+            intr = pkg.CameraIntrinsics(*map(float, k[:4]), int(k[4]), int(k[5]))
+            params = params_for(X_WC, intr)
+            for depth in data["depth"][:frames]:
+                pkg.plan(depth, intr, X_WC, GRIPPER, params)
     finally:
-        core.evaluate = new_evaluate
+        core.evaluate = original
+    return captured
+
+
+def per_hypothesis(new, ref, files, args, extra) -> dict:
+    """evaluate() of both versions on the scenes and hypotheses of this tree's plan()."""
+    from systems.planner.roi import bin_roi
+
+    new_evaluate = sys.modules[new.__name__ + ".evaluate"].evaluate
+    ref_evaluate = sys.modules[ref.__name__ + ".evaluate"].evaluate
+    captured = capture_scenes(new, files, lambda X_WC, intr: new.PlannerParams(
+        mode=new.GraspMode(args.mode), roi=bin_roi(X_WC, intr), **extra))
     times = {"new": [], "ref": []}
     verdicts = {"new": [], "ref": []}
     dphi, ref_spread = [], []

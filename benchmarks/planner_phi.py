@@ -27,10 +27,8 @@ from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
-from pydrake.math import RigidTransform  # noqa: E402
 
 from benchmarks.planner import OUT  # noqa: E402
-from models.specs import GRIPPER  # noqa: E402
 
 
 def _evaluator(evaluate_module):
@@ -66,30 +64,14 @@ def main(argv=None) -> int:
             from benchmarks.planner_ab import load_reference
 
             pkg = load_reference(args.ref, Path(tmp))
-        core = sys.modules[pkg.__name__ + ".core"]
         evaluate_module = sys.modules[pkg.__name__ + ".evaluate"]
+        from benchmarks.planner_ab import capture_scenes
         from systems.planner.roi import bin_roi
 
         run = _evaluator(evaluate_module)
-        captured = []
-        original = core.evaluate
-
-        def capture(scene, u, v, *rest, **kw):
-            captured.append((scene, u, v))
-            return original(scene, u, v, *rest, **kw)
-
-        core.evaluate = capture
-        try:
-            for path in files:
-                data = np.load(path)
-                k = data["intrinsics"]
-                X_WC = RigidTransform(data["X_WC"])
-                intr = pkg.CameraIntrinsics(*map(float, k[:4]), int(k[4]), int(k[5]))
-                params = pkg.PlannerParams(roi=bin_roi(X_WC, intr))
-                for depth in data["depth"][:args.frames_per_file]:
-                    pkg.plan(depth, intr, X_WC, GRIPPER, params)
-        finally:
-            core.evaluate = original
+        captured = capture_scenes(
+            pkg, files, lambda X_WC, intr: pkg.PlannerParams(roi=bin_roi(X_WC, intr)),
+            args.frames_per_file)
         spreads, accepted, changed = [], [], 0
         for scene, u, v in captured:
             evs = [run(scene, u, v, s) for s in range(args.streams)]
