@@ -1,9 +1,14 @@
 """Shared helpers of the inertial tests: random physical bodies and random motions."""
 
 import numpy as np
-from pydrake.math import RotationMatrix
+from pydrake.math import RigidTransform, RotationMatrix
 
+from models.specs import GRIPPER
 from systems.inertial.data_matrix import phi_from_parts
+
+X_SG = RigidTransform(GRIPPER.p_SG)  # the gripper frame G in the F/T sensor frame S
+# a tight estimate covariance of phi (m, m c, inertia): the pose fits' tests
+TIGHT_SIGMA_PHI = np.diag(np.array([1e-3] + [1e-5] * 3 + [1e-6] * 6) ** 2)
 
 
 def random_rotation(rng) -> np.ndarray:

@@ -16,11 +16,10 @@ from systems.inertial.pose import (
     estimate_grasp_pose,
 )
 from systems.inertial.reference import rod_mass_properties, rod_solid_points
-from tests.inertial.helpers import rod_phi_S
+from tests.inertial.helpers import TIGHT_SIGMA_PHI, X_SG, rod_phi_S
 
-X_SG = RigidTransform(GRIPPER.p_SG)
 ROD = rod_mass_properties()
-SIGMA = np.diag(np.array([1e-3] + [1e-5] * 3 + [1e-6] * 6) ** 2)
+SIGMA = TIGHT_SIGMA_PHI
 GEO = GraspGeometry(0.036 - 2 * GRIPPER.jaw_size[0], GraspType.INNER)
 PARAMS = DisambiguationParams(hole_offset_sigma_y=0.0012)
 

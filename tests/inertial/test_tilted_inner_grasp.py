@@ -25,11 +25,10 @@ from systems.inertial.pose import (
 )
 from systems.inertial.reference import rod_mass_properties, rod_solid_points
 from systems.supervisor.cell_supervisor import with_estimated_pitch
-from tests.inertial.helpers import rod_phi_S
+from tests.inertial.helpers import TIGHT_SIGMA_PHI, X_SG, rod_phi_S
 
-X_SG = RigidTransform(GRIPPER.p_SG)
 ROD = rod_mass_properties()
-SIGMA = np.diag(np.array([1e-3] + [1e-5] * 3 + [1e-6] * 6) ** 2)
+SIGMA = TIGHT_SIGMA_PHI
 
 
 def _tilted(theta, tilt, hole=(0.0001, -0.0008, -0.014)):
