@@ -67,6 +67,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--rigid-bins", action="store_true",
                    help="rigid bins as before session 5 (CellOptions.compliant_bins = False: "
                    "parts resting on a bin touch it at one point and may spin)")
+    p.add_argument("--gripper", type=Path,
+                   help="YAML of your gripper's GripperSpec fields (models/specs.py); every "
+                        "worker uses it (on a Ray cluster the file must exist on each node)")
     p.add_argument("--resume", action="store_true", help="continue the campaign in --out")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
@@ -97,9 +100,18 @@ def write_outputs(out: Path, experiment: str) -> dict:
     return report
 
 
+def _gripper_dict() -> dict:
+    import dataclasses
+
+    from models.specs import GRIPPER
+
+    return dataclasses.asdict(GRIPPER)
+
+
 def _config(args, planner: str, settings: TrialSettings) -> dict:
     return {"experiment": args.experiment, "planner": planner, "first_seed": args.seed,
-            "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__}}
+            "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
+            "gripper": _gripper_dict()}
 
 
 def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out: Path,
@@ -118,6 +130,14 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
         if old.get("experiment") != experiment or old.get("settings") != config["settings"]:
             raise CampaignError(f"--resume: {out} holds a different campaign "
                                 f"({old.get('experiment')}, {old.get('settings')})")
+        import dataclasses
+
+        from models.specs import GripperSpec
+
+        default = dataclasses.asdict(GripperSpec())  # campaigns before --gripper
+        if old.get("gripper", default) != config.get("gripper", default):
+            raise CampaignError(f"--resume: {out} was run with another gripper "
+                                f"({old.get('gripper', default)}); pass the same --gripper")
     elif not resume and (out / TRIALS_FILE).exists():
         raise CampaignError(f"{out} already holds a campaign: pass --resume or a new --out")
     cfg_path.write_text(json.dumps(config, indent=2))
@@ -158,6 +178,11 @@ def compare(reports: dict[str, dict]) -> dict:
 
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
+    from diagrams.user_gripper import rerun_with_gripper
+
+    code = rerun_with_gripper(args.gripper, "diagrams.campaign", argv)
+    if code is not None:
+        return code
     planners = PLANNERS if args.planner == "both" else (args.planner,)
     seeds = list(range(args.seed, args.seed + args.trials))
     reports = {}

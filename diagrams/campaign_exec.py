@@ -112,16 +112,22 @@ def run_local(tasks: list[Task], workers: int, on_result: Callable[[dict], None]
 def init_ray(address: str | None, workers: int):
     import ray
 
+    from models.gripper.user import GRIPPER_ENV
+
+    # a user's gripper (diagrams.user_gripper) reaches the Ray workers as their environment
+    runtime_env = ({"env_vars": {GRIPPER_ENV: os.environ[GRIPPER_ENV]}}
+                   if os.environ.get(GRIPPER_ENV) else None)
     if not ray.is_initialized():
         if address:
             try:
-                ray.init(address=address, log_to_driver=False)
+                ray.init(address=address, log_to_driver=False, runtime_env=runtime_env)
             except Exception as error:  # noqa: BLE001 - ConnectionError, ValueError, ...
                 raise CampaignError(f"--ray-address {address!r}: cannot connect to a Ray "
                                     f"cluster there ({type(error).__name__}: {error})") \
                     from None
         else:
-            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+            ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
+                     runtime_env=runtime_env)
     return ray
 
 

@@ -72,12 +72,21 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-time", type=float, default=120.0,
                    help="simulated-time budget of the run [s]")
     p.add_argument("--no-recording", action="store_true", help="skip recording.html")
+    p.add_argument("--gripper", type=Path,
+                   help="YAML of your gripper's GripperSpec fields (models/specs.py; e.g. "
+                        "models/gripper/examples/long_jaws.yaml); default: the cell's")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
+    from diagrams.user_gripper import rerun_with_gripper
+
+    code = rerun_with_gripper(args.gripper, "diagrams.cell", argv)
+    if code is not None:
+        return code
     from diagrams.cell_run import options_from_args, run_cell
+    from models.specs import GRIPPER
 
     try:
         options = options_from_args(args)
@@ -108,6 +117,7 @@ def main(argv: list[str] | None = None) -> int:
                   wall_s=wall, real_time_factor=result.sim_time / wall if wall > 0 else None,
                   parts_accounted=result.accounting)
     summary = {"scenario": args.scenario, "options": result.options_dict,
+               "gripper": dataclasses.asdict(GRIPPER),
                "cycles": [c.to_json() for c in cycles], "totals": totals}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False))
     plot_timeline(cycles, args.out / "timeline.png")

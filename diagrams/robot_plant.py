@@ -30,7 +30,7 @@ from pydrake.multibody.tree import (
 import models
 from diagrams.plant_config import cell_plant_config
 from models.fixtures.layout import add_fixture_models
-from models.specs import GRIPPER, LAYOUT, CellLayout
+from models.specs import GRIPPER, LAYOUT, CellLayout, GripperSpec
 
 RX60_URL = models.package_url("rx60/rx60.sdf")
 GRIPPER_URL = models.package_url("gripper/gripper.sdf")
@@ -77,7 +77,12 @@ def add_robot(plant: MultibodyPlant, parser: Parser) -> RobotModel:
     """
     models.add_package(parser.package_map())
     (rx60,) = parser.AddModels(url=RX60_URL)
-    (gripper,) = parser.AddModels(url=GRIPPER_URL)
+    if GRIPPER == GripperSpec():  # the committed model (a test keeps it current)
+        (gripper,) = parser.AddModels(url=GRIPPER_URL)
+    else:  # a user's gripper (models.gripper.user, BINCELL_GRIPPER): generated from its spec
+        from models.gripper.generate import gripper_sdf  # noqa: PLC0415
+
+        (gripper,) = parser.AddModelsFromString(gripper_sdf(GRIPPER), "sdf")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", rx60), RigidTransform())
     flange = plant.GetFrameByName("flange", rx60)
     plant.WeldFrames(flange, plant.GetFrameByName("sensor_mount", gripper), RigidTransform())

@@ -11,6 +11,7 @@ optional MeshcatVisualizer.  Returns a ``Cell`` with the diagram and handles.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -101,8 +102,30 @@ class CellOptions:
             raise CellOptionsError("planner 'antipodal' plans outer grasps only; the known "
                                    "mode grasps the rods' bores from inside: use mode "
                                    "'unknown'")
+        if self.mode == "known":
+            check_inner_grasp_fits(GRIPPER)
         self.pile.validate()
         self.kinect.validate()
+
+
+def check_inner_grasp_fits(gripper) -> None:
+    """Raise CellOptionsError unless ``gripper``'s closed jaws fit the piston rod's big-end
+    bore and its open jaws reach the bore's wall (the known mode's inner grasp)."""
+    from models.specs import PISTON_ROD  # noqa: PLC0415
+
+    jx, jy, _ = gripper.jaw_size
+    closed = math.hypot(gripper.opening_min + 2.0 * jx, jy)
+    if closed >= PISTON_ROD.big_end_bore:
+        raise CellOptionsError(
+            f"the gripper's closed jaws ({1e3 * closed:.1f} mm across the diagonal of "
+            f"opening_min + 2 jaw_size[0] by jaw_size[1]) do not fit the rod's "
+            f"{1e3 * PISTON_ROD.big_end_bore:.0f} mm big-end bore: the known mode's inner "
+            "grasp needs them smaller (or use mode 'unknown')")
+    if gripper.opening_max + 2.0 * jx <= PISTON_ROD.big_end_bore:
+        raise CellOptionsError(
+            f"the gripper's open jaws (opening_max + 2 jaw_size[0] = "
+            f"{1e3 * (gripper.opening_max + 2.0 * jx):.1f} mm) do not reach the rod's "
+            f"{1e3 * PISTON_ROD.big_end_bore:.0f} mm big-end bore wall (known mode)")
 
 
 @dataclass
