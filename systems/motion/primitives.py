@@ -320,11 +320,21 @@ def depart(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
     return vertical("depart", X_WG_now, q_now, cfg.depart_height, cfg, cfg.depart_speed)
 
 
-def retreat(X_WG_now, q_now, cfg: PrimitiveConfig | None = None) -> Primitive:
+def retreat(X_WG_now, q_now, cfg: PrimitiveConfig | None = None,
+            along_tool: bool = False) -> Primitive:
     """Straight up from the release pose; leaves the top moving up (``retreat_speed``):
-    the OTG brakes if the next approach does not follow at once."""
+    the OTG brakes if the next approach does not follow at once.  With ``along_tool`` the
+    line runs back along -z_G (``retreat_height`` long) instead of world +z: jaws released
+    in a hole they entered tilted (a feeder place that levels a rod held tilted) come out
+    along their own axis; straight up, their cross-section in the hole's plane would move
+    sideways by tan(tilt) per metre and drag the part up with them."""
     cfg = _cfg(cfg)
-    return vertical("retreat", X_WG_now, q_now, cfg.retreat_height, cfg, cfg.retreat_speed)
+    if not along_tool:
+        return vertical("retreat", X_WG_now, q_now, cfg.retreat_height, cfg,
+                        cfg.retreat_speed)
+    X_back = np.array(X_WG_now, dtype=float)
+    X_back[:3, 3] -= cfg.retreat_height * X_back[:3, 2]
+    return _line_primitive("retreat", X_WG_now, X_back, q_now, cfg, v_end=cfg.retreat_speed)
 
 
 def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,

@@ -393,7 +393,9 @@ class CycleLogic:
             return self._enter(s, t, Phase.RELEASE,
                                [Step(Phase.RELEASE, gripper_close=cfg.grasp == "inner")])
         if s.phase is Phase.RELEASE:
-            steps, _ = self._targets(s, prim.retreat(fk_gripper(inp.q), inp.q, self.pcfg_lift),
+            # inner grasps: the jaws leave the bore along their axis (a tilted place: B6)
+            steps, _ = self._targets(s, prim.retreat(fk_gripper(inp.q), inp.q, self.pcfg_lift,
+                                                     along_tool=cfg.grasp == "inner"),
                                      Phase.RETREAT)
             return self._enter(s, t, Phase.RETREAT, steps)
         if s.phase is Phase.RETREAT:
