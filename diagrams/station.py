@@ -11,6 +11,7 @@ optional MeshcatVisualizer.  Returns a ``Cell`` with the diagram and handles.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -36,7 +37,7 @@ from diagrams.render_scene import add_render_scene
 from diagrams.robot_plant import RobotModel
 from diagrams.sleep import PartSleeper, Seat, SleepConfig
 from models.bins import bin_interior_bounds
-from models.specs import GRIPPER
+from models.specs import GRIPPER, PISTON_ROD, GripperSpec
 from systems.faults import FaultConfig
 from systems.faults.insert import insert_faults
 from systems.gripper.pneumatic import PneumaticGripper
@@ -55,6 +56,30 @@ from systems.supervisor.truth import PlantTruth
 
 class CellOptionsError(ValueError):
     """A cell option is out of range or of the wrong form."""
+
+
+# Inner grasps (known mode) open the jaws against the known rod's big-end bore: a "hole"
+# whose wall lies farther along the jaw axis than the bore's radius plus this margin on
+# either side is a gap between parts, not the bore (with the full 65 mm opening the walls
+# may stand 44.5 mm out: the jaws then open against two parts, or find nothing to hold,
+# as on seed 9's first attempt of session 5, empty_grasp).  The margin covers a pixel
+# (~2 mm at the bin), the centring error and the wall pixels' edge.
+INNER_WALL_MARGIN = 0.006  # (assumed) [m]
+
+
+def inner_planning_gripper(spec: GripperSpec, bore: float = PISTON_ROD.big_end_bore,
+                           margin: float = INNER_WALL_MARGIN) -> GripperSpec:
+    """``spec`` as Algorithm 1 plans inner grasps into the known part's bore: its
+    ``opening_max`` (for inner grasps the reach, opening_max / 2 + jaw_x, within which a
+    wall must stand on both sides of the closed jaws) is the opening that grips a bore of
+    diameter ``bore`` [m] widened by ``margin`` [m] on each side, at most the gripper's
+    own.  (The inner kernel, the footprints and the wall checks use the closed jaws only.)"""
+    opening = min(bore - 2.0 * spec.jaw_size[0] + 2.0 * margin, spec.opening_max)
+    if not (margin >= 0.0 and opening > spec.opening_min):
+        raise CellOptionsError(f"inner planning opening must exceed opening_min = "
+                               f"{spec.opening_min} m with a margin >= 0, got {opening} m "
+                               f"from bore {bore} m and margin {margin} m")
+    return dataclasses.replace(spec, opening_max=opening)
 
 
 @dataclass
@@ -271,9 +296,11 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                                           AntipodalParams(random_seed=options.random_seed),
                                           kinect.X_WC_value)
     else:
-        # outer grasps are planned with a margin around the jaws (diagrams.outer_grasp)
-        planner_system = GripperPosePlanner(intrinsics, GRIPPER if inner else
-                                            outer_grasp.planning_gripper(GRIPPER), params,
+        # outer grasps are planned with a margin around the jaws (diagrams.outer_grasp),
+        # inner ones for the known rod's bore (inner_planning_gripper)
+        planning = inner_planning_gripper(GRIPPER) if inner else \
+            outer_grasp.planning_gripper(GRIPPER)
+        planner_system = GripperPosePlanner(intrinsics, planning, params,
                                             kinect.X_WC_value, keep_debug=False)
     planner = builder.AddNamedSystem("gripper_pose_planner", planner_system)
     builder.Connect(kinect.X_WC, planner.get_X_WC_input_port())
