@@ -60,10 +60,11 @@ class CellOptionsError(ValueError):
 
 # Inner grasps (known mode) open the jaws against the known rod's big-end bore: a "hole"
 # whose wall lies farther along the jaw axis than the bore's radius plus this margin on
-# either side is a gap between parts, not the bore (with the full 65 mm opening the walls
-# may stand 44.5 mm out: the jaws then open against two parts, or find nothing to hold,
-# as on seed 9's first attempt of session 5, empty_grasp).  The margin covers a pixel
-# (~2 mm at the bin), the centring error and the wall pixels' edge.
+# either side is not the bore.  With the full 65 mm opening the walls may stand 44.5 mm
+# out: on seed 9's first attempt (session 5, empty_grasp) the only walls above the jaw
+# tips were a neighbour's shank, the tips stopped 0.9 mm above a rod's ring without
+# entering its bore and the jaws opened into the air to the stroke's end.  The margin
+# covers a pixel (~2 mm at the bin), the centring error and the wall pixels' edge.
 INNER_WALL_MARGIN = 0.006  # (assumed) [m]
 
 
