@@ -2,9 +2,9 @@
 # with inner grasps, grasp pose estimated from inertial parameters, placed in the feeder.
 name: default
 # seed 1 with 6 rods shows the whole cycle: 2 attempts, 2 rods seated in the feeder
-# (session 4; earlier sessions also placed rods that did not seat, taken to the reject
-# shelf).  Statistics over many seeds:
-# `python -m diagrams.campaign --experiment bin-picking` (results/session4/).
+# 0.73 / 0.79 mm from the defined pose (session 6, at c6ab6bd; session 5 needed 3 attempts
+# and misplaced one rod).  Statistics over many seeds:
+# `python -m diagrams.campaign --experiment bin-picking` (results/session6/).
 random_seed: 1          # seeds every random source (pile, sensor noise, ...)
 mode: known             # known object: inertial pose estimation and feeder placement
 grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
