@@ -361,7 +361,9 @@ class CycleLogic:
             if inp.gripper in EMPTY:
                 return self._fail(s, t, "slip_on_depart", inp.q)
             s = self._identify_held_part(s, inp)
-            s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp))
+            s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp),
+                        depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),
+                                         inp.truth.part_positions()))
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
                 X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
@@ -389,6 +391,7 @@ class CycleLogic:
                 steps, s = self._place_steps(s, inp, None)
             return replace(s, queue=tuple(steps), active=None)
         if s.phase is Phase.PLACE:
+            s = self._confirm_held_part(s, inp)
             s = self._log_drift(s, inp)
             return self._enter(s, t, Phase.RELEASE,
                                [Step(Phase.RELEASE, gripper_close=cfg.grasp == "inner")])
@@ -419,6 +422,25 @@ class CycleLogic:
         part = held_part(before, inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0)
         s = replace(s, grasp_snapshot=None)
         if not part:
+            return s
+        return replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
+
+    def _confirm_held_part(self, s: SupervisorState, inp: SupervisorInputs):
+        """Over the drop bin, before the release: the part that moved with G during the
+        transfer (ground truth, for the log and the drop-bin check only).  The depart's
+        choice can be a neighbour the depart flung up further than the held part rose
+        (unknown objects, session 5, seed 64 attempt 0: a rod thrown up 0.15 m was checked
+        and counted missed while the held rod lay in the drop bin); it fell back into the
+        bin, so it did not come along.  Kept if no part moved with G (nothing to replace
+        it with)."""
+        if s.depart_snapshot is None:
+            return s
+        p_WG0, before = s.depart_snapshot
+        s = replace(s, depart_snapshot=None)
+        if s.place_target is not None:  # the feeder (known mode): left as it was
+            return s
+        part = held_part(before, inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0)
+        if not part or part == s.grasped_part:
             return s
         return replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
 

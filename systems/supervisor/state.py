@@ -191,6 +191,10 @@ class SupervisorState:
     # (p_WG [m], {part: origin in W [m]}) at the grasp: the held part is the one that rises
     # with G during the depart (ground truth, for the log only)
     grasp_snapshot: tuple | None = None
+    # the same at the depart's end: the part carried to the drop bin is the one that moves
+    # with G during the transfer (a neighbour flung up by the depart can rise further
+    # with G than the held part and be taken for it; it falls back into the bin)
+    depart_snapshot: tuple | None = None
     # the F/T wrench (force, torque in S) at rest at the pre-grasp pose (the OTG target
     # seq that ends there), and the held part's COM offset from G (horizontal, W) it gives
     pregrasp_seq: int = -1
