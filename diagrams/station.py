@@ -68,6 +68,12 @@ class CellOptionsError(ValueError):
 INNER_WALL_MARGIN = 0.006  # (assumed) [m]
 
 
+# Inner grasps need the jaw tips epsilon_p_inner into the rim beside both jaws, measured
+# from the top of the wall there (PlannerParams.inner_rim_depth), not from the annulus'
+# reference height: seed 43's first attempt (B6) held a tilted rod with the tips 2.7 mm in.
+INNER_RIM_DEPTH = True
+
+
 def inner_planning_gripper(spec: GripperSpec, bore: float = PISTON_ROD.big_end_bore,
                            margin: float = INNER_WALL_MARGIN) -> GripperSpec:
     """``spec`` as Algorithm 1 plans inner grasps into the known part's bore: its
@@ -289,6 +295,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                            epsilon_p=GRIPPER.epsilon_p_inner if inner else GRIPPER.epsilon_p,
                            roi=bin_roi(kinect.X_WC_value, intrinsics),
                            container=tuple(tuple(c) for c in bin_interior_bounds()),
+                           inner_rim_depth=inner and INNER_RIM_DEPTH,
                            random_seed=options.random_seed)
     if options.planner == "antipodal":
         from systems.planner.antipodal_system import AntipodalParams, AntipodalPlanner

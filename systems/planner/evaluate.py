@@ -263,6 +263,21 @@ def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_li
     return float(D[palm].min()), n_valid / n
 
 
+def _rim_depth(D: np.ndarray, valid: np.ndarray, xg: np.ndarray, strip: np.ndarray,
+               z_tips: float, hi: float, reach: float) -> float | None:
+    """Inner grasps: the depth of the top of the wall beside the closed jaws, on the side
+    where it lies lower (the jaw that enters the wall less): per side, the highest wall
+    pixel (above the tips, depth < ``z_tips``) in the jaws' strip between their outer face
+    |x_G| = ``hi`` and ``reach``; None if a side has none (the tips stay above it)."""
+    wall = valid & strip & (D < z_tips)
+    tops = []
+    for side in (wall & (xg > hi) & (xg <= reach), wall & (xg < -hi) & (xg >= -reach)):
+        if not side.any():
+            return None
+        tops.append(float(D[side].min()))
+    return max(tops)
+
+
 def _inner_phi(phi0: float, dX: np.ndarray, dY: np.ndarray, D: np.ndarray, valid: np.ndarray,
                g: GripperSpec, p: PlannerParams, z_ref: float, px: float) -> float:
     """Inner grasps: the jaw angle, of ``p.inner_phi_candidates`` angles phi0 + i pi / n
@@ -562,6 +577,12 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
                     return Evaluation(patch=patch_dbg, verdict=Verdict.WALL_COLLISION,
                                       phi=phi, d_a=d_a)
                 d = d_wall
+    if not outer and p.inner_rim_depth:  # the tips epsilon_p into the wall on both sides
+        d_rim = _rim_depth(D, valid, xg, strip, z_ref + d - p.depth_tolerance,
+                           g.opening_min / 2.0 + jaw_x, g.opening_max / 2.0 + jaw_x)
+        if d_rim is None or z_ref + d - d_rim <= p.epsilon_p:
+            return Evaluation(patch=patch_dbg, verdict=Verdict.APPROACH_TOO_SHALLOW, phi=phi,
+                              d_a=d_a)
     clearance = float("nan")
     if not outer:  # closed jaws' rectangle to the nearest wall pixel (edge: half a pixel out)
         wall = valid & (D < z_ref + d - p.depth_tolerance)

@@ -121,6 +121,10 @@ class PlannerParams:
     # Inner grasps: jaw angles tried (pi / n apart, from the skeleton's normal); the one
     # whose closed jaws reach deepest into the hole is taken (1 = the skeleton's normal)
     inner_phi_candidates: int = 12
+    # Inner grasps: epsilon_p measured from the top of the wall beside each closed jaw (the
+    # lower side's), not from z_ref (the annulus' 25 % quantile: on a tilted ring or next to
+    # a taller neighbour it lies above the rim the jaws enter; results/b7/README.md)
+    inner_rim_depth: bool = False
     skeleton_downsample: int = 1  # (assumed) skeleton at 1/q resolution (2: paper-like 20-30 px)
     ransac_iterations: int = 48  # (assumed)
     ransac_inlier_px: float = 1.0  # (assumed) inlier distance to the line [skeleton px]
