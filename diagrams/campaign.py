@@ -20,6 +20,7 @@ named faults of ``systems.faults`` (rates optional).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -28,6 +29,7 @@ from pathlib import Path
 from diagrams.campaign_stats import aggregate, write_csv, write_plots
 from diagrams.campaign_trial import EXPERIMENTS, PLANNERS, CampaignError, TrialSettings
 from diagrams.cell import int_at_least
+from models.specs import GRIPPER, GripperSpec
 
 CONFIG_FILE, TRIALS_FILE = "campaign.json", "trials.jsonl"
 
@@ -100,18 +102,10 @@ def write_outputs(out: Path, experiment: str) -> dict:
     return report
 
 
-def _gripper_dict() -> dict:
-    import dataclasses
-
-    from models.specs import GRIPPER
-
-    return dataclasses.asdict(GRIPPER)
-
-
 def _config(args, planner: str, settings: TrialSettings) -> dict:
     return {"experiment": args.experiment, "planner": planner, "first_seed": args.seed,
             "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
-            "gripper": _gripper_dict()}
+            "gripper": dataclasses.asdict(GRIPPER)}
 
 
 def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out: Path,
@@ -130,10 +124,6 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
         if old.get("experiment") != experiment or old.get("settings") != config["settings"]:
             raise CampaignError(f"--resume: {out} holds a different campaign "
                                 f"({old.get('experiment')}, {old.get('settings')})")
-        import dataclasses
-
-        from models.specs import GripperSpec
-
         default = dataclasses.asdict(GripperSpec())  # campaigns before --gripper
         if old.get("gripper", default) != config.get("gripper", default):
             raise CampaignError(f"--resume: {out} was run with another gripper "

@@ -140,11 +140,9 @@ class CellOptions:
         self.kinect.validate()
 
 
-def check_inner_grasp_fits(gripper) -> None:
+def check_inner_grasp_fits(gripper: GripperSpec) -> None:
     """Raise CellOptionsError unless ``gripper``'s closed jaws fit the piston rod's big-end
     bore and its open jaws reach the bore's wall (the known mode's inner grasp)."""
-    from models.specs import PISTON_ROD  # noqa: PLC0415
-
     jx, jy, _ = gripper.jaw_size
     closed = math.hypot(gripper.opening_min + 2.0 * jx, jy)
     if closed >= PISTON_ROD.big_end_bore:

@@ -361,9 +361,10 @@ class CycleLogic:
             if inp.gripper in EMPTY:
                 return self._fail(s, t, "slip_on_depart", inp.q)
             s = self._identify_held_part(s, inp)
-            s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp),
-                        depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),
-                                         inp.truth.part_positions()))
+            s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp))
+            if cfg.mode != "known":  # the drop-bin place confirms the carried part with it
+                s = replace(s, depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),
+                                                inp.truth.part_positions()))
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
                 X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
@@ -433,12 +434,10 @@ class CycleLogic:
         and counted missed while the held rod lay in the drop bin); it fell back into the
         bin, so it did not come along.  Kept if no part moved with G (nothing to replace
         it with)."""
-        if s.depart_snapshot is None:
+        if s.depart_snapshot is None:  # the feeder (known mode): left as it was
             return s
         p_WG0, before = s.depart_snapshot
         s = replace(s, depart_snapshot=None)
-        if s.place_target is not None:  # the feeder (known mode): left as it was
-            return s
         part = held_part(before, inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0)
         if not part or part == s.grasped_part:
             return s
