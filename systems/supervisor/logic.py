@@ -3,8 +3,9 @@
 Two lanes run side by side.  Vision: an acquisition of n frames starts as soon as no gripper
 pose is pending and the arm is out of the camera's view of the bin; the plan is requested
 when the frames are in and becomes available only after the planner's measured processing
-time has passed in simulated time.  Robot: approach -> grasp -> depart -> transfer (the
-estimation trajectory in known mode, cut off by the SKLD switch) -> place -> release ->
+time has passed in simulated time; a plan that found no pose while the arm is still away
+is dropped and the next image taken at once.  Robot: approach -> grasp -> depart -> transfer
+(the estimation trajectory in known mode, cut off by the SKLD switch) -> place -> release ->
 retreat, then the next pose if it is ready; every moment it waits is dead time.  Failed
 grasps (collision on approach, nothing between the jaws, slip on depart or transfer) are
 detected from the gripper and F/T signals, logged, and retried at once with a new pose.
@@ -216,7 +217,7 @@ class CycleLogic:
         if s.vision in (VisionPhase.PLANNING, VisionPhase.READY):
             s = replace(s, plan=None, vision=VisionPhase.IDLE)
         s = replace(s, cycle=cycle, estimation_active=False, estimation_pending=False,
-                    consecutive_failures=s.consecutive_failures + 1)
+                    early_no_pose=0, consecutive_failures=s.consecutive_failures + 1)
         return self._enter(s, t, Phase.ABORT, steps)
 
     def _close_cycle(self, s: SupervisorState, t: float, then: Phase) -> SupervisorState:
@@ -256,8 +257,23 @@ class CycleLogic:
                             latency_overruns=s.latency_overruns + int(overrun))
             if t >= s.plan_ready_t:
                 rec = PhaseRecord("plan", s.vision_t0, t, "vision")
-                return replace(s, vision=VisionPhase.READY, phases=s.phases + (rec,))
+                s = replace(s, vision=VisionPhase.READY, phases=s.phases + (rec,))
+                return self._drop_no_pose_early(s, inp)
         return s
+
+    def _drop_no_pose_early(self, s: SupervisorState, inp: SupervisorInputs):
+        """A plan that found no pose while the robot is busy elsewhere (carrying, placing,
+        retreating: the arm is out of the view) is dropped at once, so the next image is
+        taken now, while the motion still hides it, instead of when the robot asks for a
+        pose (that wait was dead time: session 6, a retry image after the retreat).  At most
+        ``max_retries`` are dropped before the robot takes one; they count as failures when
+        it does, so a run ends ``no_valid_pose`` after as many images as before.  Kept for
+        the robot when the bin is empty (it ends the run with that reason)."""
+        if s.plan is None or s.plan.status is PlanStatus.FOUND \
+                or s.phase in (Phase.START, Phase.WAIT_PLAN) \
+                or s.early_no_pose >= self.cfg.max_retries or inp.truth.parts_in_bin() == 0:
+            return s
+        return replace(s, plan=None, vision=VisionPhase.IDLE, early_no_pose=s.early_no_pose + 1)
 
     # ---------------------------------------------------------------- robot lane
     def _active_done(self, s: SupervisorState, inp: SupervisorInputs) -> tuple[bool, str]:
@@ -273,7 +289,8 @@ class CycleLogic:
 
     def _start_pick(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t, plan = inp.t, s.plan
-        s = replace(s, plan=None, vision=VisionPhase.IDLE)
+        s = replace(s, plan=None, vision=VisionPhase.IDLE, early_no_pose=0,
+                    consecutive_failures=s.consecutive_failures + s.early_no_pose)
         if plan.status is not PlanStatus.FOUND:
             if inp.truth.parts_in_bin() == 0:
                 return self._finish(s, t, EndReason.BIN_EMPTY)

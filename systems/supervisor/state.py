@@ -185,6 +185,10 @@ class SupervisorState:
     records: tuple[CycleRecord, ...] = ()
     phases: tuple[PhaseRecord, ...] = ()
     consecutive_failures: int = 0
+    # images whose plan found no pose while the robot was busy elsewhere (carrying,
+    # placing, retreating): dropped at once for a new image, counted as failures when
+    # the robot next takes a plan
+    early_no_pose: int = 0
     successes: int = 0
     end: EndReason = EndReason.RUNNING
     grasped_part: str = ""

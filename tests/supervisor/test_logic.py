@@ -67,6 +67,8 @@ class FakeCell:
     """Executes the supervisor's outputs ideally."""
 
     empty_grasps: int = 0  # the first attempts close on nothing
+    no_pose_from: int = 10**9  # plan requests from this one on find no pose ...
+    no_pose_until: int = 10**9  # ... up to (not including) this one
 
     def __post_init__(self):
         self.q = np.array(SupervisorConfig().home_q)
@@ -108,6 +110,9 @@ class FakeCell:
         if s.plan_request != self.plan_req:
             self.plan_req = s.plan_request
             self.plan = replace(_pose(), request_seq=s.plan_request)
+            if self.no_pose_from <= s.plan_request < self.no_pose_until:
+                self.plan = BestPose(PlanStatus.NO_CANDIDATE, None, s.plan_request,
+                                     PLANNER_S, 0.002, 0.002)
         q = self.q.copy()
         return SupervisorInputs(t=t, q=q, otg=otg, gripper=grip,
                                 kinect_seq=self.kinect_seq, plan=self.plan,
@@ -157,6 +162,33 @@ def test_too_many_failures_end_with_no_valid_pose():
              FakeCell(empty_grasps=10))
     assert s.end is EndReason.NO_VALID_POSE
     assert len(s.records) == 2 and not any(c.success for c in s.records)
+
+
+def test_no_pose_plan_during_the_transfer_is_retried_while_the_arm_is_away():
+    """Plan 2 (the image taken while the first part is carried) finds nothing: a new image
+    is taken at once, behind the same motion, so the second attempt waits for nothing
+    (session 6's benchmark: it waited 0.186 s, the retry image after the retreat)."""
+    cell = FakeCell(no_pose_from=2, no_pose_until=3)
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=2), cell)
+    assert s.end is EndReason.CYCLES_DONE
+    assert [c.success for c in s.records] == [True, True]
+    assert cell.plan_req == 4  # 1st pick, dropped, its replacement, taken during the 2nd
+    plans = [p for p in s.phases if p.resource == "vision" and p.name == "plan"]
+    retreat = next(p for p in s.records[0].phases if p.name == "retreat")
+    assert plans[2].t_end < retreat.t_end  # the retry was ready before the robot asked
+    assert s.records[1].dead_time_s == pytest.approx(0.0, abs=DT)
+
+
+def test_no_pose_images_while_busy_still_end_the_run_after_max_retries():
+    """After the first pick no image finds a pose: the run ends no_valid_pose after the
+    same max_retries + 1 images as when each one waited for the robot."""
+    for max_retries in (0, 1, 3):
+        cell = FakeCell(no_pose_from=2)
+        s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=3,
+                                  max_retries=max_retries), cell)
+        assert s.end is EndReason.NO_VALID_POSE
+        assert [c.success for c in s.records] == [True]
+        assert cell.plan_req == 1 + max_retries + 1
 
 
 def test_home_pose_is_out_of_view_and_pick_pose_in_view():
