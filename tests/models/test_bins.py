@@ -26,9 +26,9 @@ from models.bins.generate import (
 from models.specs import LAYOUT
 
 
-def test_committed_sdfs_are_generated_from_layout():
-    assert BIN_SDF.read_text() == bin_sdf(bin_geometry(LAYOUT))
-    assert DROP_BIN_SDF.read_text() == bin_sdf(drop_bin_geometry(LAYOUT))
+def test_committed_sdfs_are_generated_from_layout(same_text):
+    assert same_text(BIN_SDF.read_text(), bin_sdf(bin_geometry(LAYOUT)))
+    assert same_text(DROP_BIN_SDF.read_text(), bin_sdf(drop_bin_geometry(LAYOUT)))
 
 
 def test_interior_bounds_follow_layout():

@@ -51,37 +51,18 @@ def add_test_rod(plant):
     return body
 
 
-# numpy's vectorised sin/cos differ in the last bit between CPUs (e.g. AVX-512 on an Intel
-# Xeon against AVX2 on an AMD EPYC: pin.obj's normals 1 ulp apart): numbers may differ by
-# this much, every other token must be the same
-FIXTURE_NUMBER_TOL = 1e-12  # [m] or [-]
-
-
-def _same_text(committed: str, fresh: str) -> bool:
-    a, b = committed.split(), fresh.split()
-    if len(a) != len(b):
-        return False
-    for x, y in zip(a, b):
-        if x == y:
-            continue
-        try:
-            if abs(float(x) - float(y)) > FIXTURE_NUMBER_TOL:
-                return False
-        except ValueError:
-            return False
-    return True
-
-
-def test_committed_fixture_files_equal_a_fresh_generation():
+def test_committed_fixture_files_equal_a_fresh_generation(same_text):
     for name, text in generate.default_files().items():
-        assert _same_text((generate.FIXTURES_DIR / name).read_text(), text), name
+        assert same_text((generate.FIXTURES_DIR / name).read_text(), text), name
 
 
-def test_fixture_comparison_sees_a_changed_number_or_word():
-    assert _same_text("v 0.1 0.2\nf 1 2 3", "v 0.1000000000000001 0.2\nf 1 2 3")
-    assert not _same_text("v 0.1 0.2", "v 0.1001 0.2")
-    assert not _same_text("v 0.1 0.2", "vn 0.1 0.2")
-    assert not _same_text("v 0.1 0.2", "v 0.1 0.2 0.3")
+def test_generated_text_comparison_sees_a_changed_number_or_word(same_text):
+    assert same_text("v 0.1 0.2\nf 1 2 3", "v 0.1000000000000001 0.2\nf 1 2 3")
+    assert same_text("<pose>0 0 0.5</pose>", "<pose>-2.35580991e-19 0 0.5</pose>")
+    assert not same_text("v 0.1 0.2", "v 0.1001 0.2")
+    assert not same_text("v 0.1 0.2", "vn 0.1 0.2")
+    assert not same_text("v 0.1 0.2", "v 0.1 0.2 0.3")
+    assert not same_text("<mass>1</mass>", "<mass>1</masses>")
 
 
 def top_of_geometry_in_world(plant, inspector, context, instance, name):

@@ -78,7 +78,7 @@ def _drake_composite(design, density) -> SpatialInertia:
 
 
 @pytest.mark.parametrize("design", all_designs(), ids=lambda d: d.name)
-def test_mass_properties_match_drake_and_loaded_plant(design):
+def test_mass_properties_match_drake_and_loaded_plant(design, same_text):
     spec = PART_LIBRARY[design.name]
     M = _drake_composite(design, spec.density)
     assert M.get_mass() == pytest.approx(spec.mass, rel=1e-9)
@@ -86,7 +86,7 @@ def test_mass_properties_match_drake_and_loaded_plant(design):
     I_cm = M.Shift(M.get_com()).CalcRotationalInertia().CopyToFullMatrix3()
     np.testing.assert_allclose(I_cm, spec.I_BBcm_O, rtol=1e-7, atol=1e-13)
     # The committed SDF is the generator's output and loads with the same inertia.
-    assert spec.sdf.read_text() == part_sdf(design)
+    assert same_text(spec.sdf.read_text(), part_sdf(design))
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
     (instance,) = Parser(plant).AddModels(str(spec.sdf))
@@ -213,10 +213,10 @@ def test_user_part_errors_name_the_file(tmp_path):
 
 
 @pytest.mark.parametrize("design", [d for d in all_designs() if d.visual_obj], ids=lambda d: d.name)
-def test_round_parts_have_round_closed_visual_meshes(design):
+def test_round_parts_have_round_closed_visual_meshes(design, same_text):
     spec = PART_LIBRARY[design.name]
     obj = obj_path(design.name)
-    assert obj.read_text() == part_obj(design)
+    assert same_text(obj.read_text(), part_obj(design))
     V, F = visual_mesh(design)
     # 48-gon rings: the inscribed polygon loses at most 1 - sin(2 pi/48)/(2 pi/48) = 0.29 %.
     assert signed_volume(V, F) * spec.density == pytest.approx(spec.mass, rel=3e-3)

@@ -35,9 +35,9 @@ def robot_plant():
     return plant, robot
 
 
-def test_committed_sdfs_equal_a_fresh_generation():
-    assert SDF_PATH.read_text() == rx60_sdf()
-    assert GRIPPER_SDF.read_text() == gripper_sdf()
+def test_committed_sdfs_equal_a_fresh_generation(same_text):
+    assert same_text(SDF_PATH.read_text(), rx60_sdf())
+    assert same_text(GRIPPER_SDF.read_text(), gripper_sdf())
 
 
 def test_shape_rejects_unknown_kind():
