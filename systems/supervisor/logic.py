@@ -379,9 +379,10 @@ class CycleLogic:
                 return self._fail(s, t, "slip_on_depart", inp.q)
             s = self._identify_held_part(s, inp)
             s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp))
-            if cfg.mode != "known":  # the drop-bin place confirms the carried part with it
-                s = replace(s, depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),
-                                                inp.truth.part_positions()))
+            # a drop-bin place confirms the carried part with it (known mode too: a rod
+            # without an estimate or a reachable place pose goes to the drop bin)
+            s = replace(s, depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),
+                                            inp.truth.part_positions()))
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
                 X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
@@ -451,8 +452,8 @@ class CycleLogic:
         and counted missed while the held rod lay in the drop bin); it fell back into the
         bin, so it did not come along.  Kept if no part moved with G (nothing to replace
         it with)."""
-        if s.depart_snapshot is None:  # the feeder (known mode): left as it was
-            return s
+        if s.depart_snapshot is None or s.place_target is not None:  # the feeder: as it was
+            return replace(s, depart_snapshot=None)
         p_WG0, before = s.depart_snapshot
         s = replace(s, depart_snapshot=None)
         part = held_part(before, inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0)

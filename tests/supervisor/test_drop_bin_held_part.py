@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from models.fixtures.feeder import X_WO_feeder
 from models.specs import LAYOUT
 from systems.motion.kinematics import fk_gripper
 from systems.supervisor.logic import CycleLogic, Targets
@@ -57,10 +58,10 @@ class FlungNeighbourTruth:
         return X
 
 
-def _run(cell, truth, t_end=30.0):
+def _run(cell, truth, t_end=30.0, mode="unknown"):
     x, y = LAYOUT.drop_bin_center_xy
-    logic = CycleLogic(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1),
-                       Targets(np.eye(4), np.array([x, y, 0.13])))
+    logic = CycleLogic(SupervisorConfig(mode=mode, grasp="outer", max_cycles=1),
+                       Targets(X_WO_feeder().GetAsMatrix4(), np.array([x, y, 0.13])))
     s, t = SupervisorState(), 0.0
     while t < t_end and s.end is EndReason.RUNNING:
         s = logic.step(s, cell.inputs(t, s, truth))
@@ -75,3 +76,15 @@ def test_the_part_carried_to_the_drop_bin_is_checked_not_a_flung_neighbour():
     assert rec.part == "A", rec.part
     assert rec.success and rec.failure == "" and rec.destination == "drop_bin"
     assert s.end is EndReason.CYCLES_DONE
+
+
+def test_known_mode_without_an_estimate_checks_the_part_it_dropped():
+    """Known mode sends a rod whose estimate never became consistent to the drop bin; the
+    check there must look at that rod too (session 6's clean-up took the depart snapshot
+    only in unknown mode: this machine's benchmark then logged missed_drop_bin for a rod
+    lying in the drop bin)."""
+    cell = FakeCell()
+    s = _run(cell, FlungNeighbourTruth(cell), mode="known")
+    rec = s.records[0]
+    assert rec.destination == "drop_bin" and rec.part == "A", (rec.destination, rec.part)
+    assert not rec.success and rec.failure == "no_estimate", rec.failure
