@@ -29,6 +29,7 @@ from pathlib import Path
 from diagrams.campaign_stats import aggregate, write_csv, write_plots
 from diagrams.campaign_trial import EXPERIMENTS, PLANNERS, CampaignError, TrialSettings
 from diagrams.cell import int_at_least
+from diagrams.provenance import differences, environment
 from models.specs import GRIPPER, GripperSpec
 
 CONFIG_FILE, TRIALS_FILE = "campaign.json", "trials.jsonl"
@@ -128,9 +129,15 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
         if old.get("gripper", default) != config.get("gripper", default):
             raise CampaignError(f"--resume: {out} was run with another gripper "
                                 f"({old.get('gripper', default)}); pass the same --gripper")
+        changed = differences(old.get("environment"), environment())
+        if changed:  # the trials stay valid, but the same seed need not give the same run
+            print(f"warning: --resume on another machine or packages than {out} was started "
+                  f"on ({'; '.join(changed)}): seeds done here may differ from a run there",
+                  file=sys.stderr)
+            config = {**config, "environment_started": old.get("environment")}
     elif not resume and (out / TRIALS_FILE).exists():
         raise CampaignError(f"{out} already holds a campaign: pass --resume or a new --out")
-    cfg_path.write_text(json.dumps(config, indent=2))
+    cfg_path.write_text(json.dumps({**config, "environment": environment()}, indent=2))
     done = {t["seed"] for t in load_trials(out)}
     tasks = [(experiment, s, settings) for s in seeds if s not in done]
     from tqdm import tqdm

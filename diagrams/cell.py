@@ -23,6 +23,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from diagrams.provenance import environment
 from diagrams.report import plot_convergence, plot_jkl, plot_placement, plot_timeline
 from systems.supervisor.records import summarize
 from systems.supervisor.state import EndReason
@@ -117,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
                   wall_s=wall, real_time_factor=result.sim_time / wall if wall > 0 else None,
                   parts_accounted=result.accounting)
     summary = {"scenario": args.scenario, "options": result.options_dict,
-               "gripper": dataclasses.asdict(GRIPPER),
+               "gripper": dataclasses.asdict(GRIPPER), "environment": environment(),
                "cycles": [c.to_json() for c in cycles], "totals": totals}
     (args.out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False))
     plot_timeline(cycles, args.out / "timeline.png")

@@ -10,6 +10,7 @@ from scipy.stats import binomtest
 from diagrams.campaign import main, run_campaign
 from diagrams.campaign_stats import describe, wilson_interval
 from diagrams.campaign_trial import CampaignError, TrialSettings, run_trial
+from diagrams.provenance import environment
 
 TINY = TrialSettings(n_parts=1, picks=1, max_time=6.0, timeout_s=300.0)
 
@@ -29,7 +30,7 @@ def test_wilson_interval_matches_scipy():
     assert d["n"] == 2 and d["mean"] == 2.0 and d["median"] == 2.0
 
 
-def test_tiny_campaign_aggregates_and_resumes(tmp_path):
+def test_tiny_campaign_aggregates_and_resumes(tmp_path, capsys):
     out = tmp_path / "c"
     report = run_campaign("unknown-objects", [0, 1], TINY, out, workers=2, progress=False)
     trials = [json.loads(line) for line in lines(out / "trials.jsonl")]
@@ -66,8 +67,18 @@ def test_tiny_campaign_aggregates_and_resumes(tmp_path):
     with pytest.raises(CampaignError, match="different campaign"):
         run_campaign("bin-picking", [0, 1, 2], TINY, out, workers=2, resume=True,
                      progress=False)
+    # the machine is recorded; resuming on another CPU says so (the seeds stay valid)
+    cfg = json.loads((out / "campaign.json").read_text())
+    assert cfg["environment"] == environment() and cfg["environment"]["packages"]["drake"]
+    cfg["environment"] = {**cfg["environment"], "cpu": "another CPU"}
+    (out / "campaign.json").write_text(json.dumps(cfg))
+    capsys.readouterr()
     report = run_campaign("unknown-objects", [0, 1, 2], TINY, out, workers=2, resume=True,
                           progress=False)
+    assert "another CPU -> " in capsys.readouterr().err
+    cfg = json.loads((out / "campaign.json").read_text())
+    assert cfg["environment_started"]["cpu"] == "another CPU"
+    assert cfg["environment"] == environment()
     after = lines(out / "trials.jsonl")
     assert after[:2] == before and len(after) == 3 and json.loads(after[2])["seed"] == 2
     assert report["trials"] == 3 and len(list(csv.DictReader(open(out / "trials.csv")))) == 3

@@ -1,0 +1,64 @@
+"""Where a run's numbers came from: the CPU and the package versions.
+
+The simulation is deterministic for a given scenario and seed on one machine, but not
+across CPUs: numpy's vectorised transcendental functions (and so the meshes, the pile, the
+noise) differ in the last bit between, e.g., an Intel Xeon with AVX-512 and an AMD EPYC
+with AVX2, and a settling pile or a grasp amplifies a last-bit difference into another
+outcome.  Session 7 found it: the same commit and seed gave other picks on its AMD EPYC
+than session 6's Intel Xeon.  ``summary.json`` and ``campaign.json`` record this, and a
+resumed campaign says when it goes on on another machine."""
+
+from __future__ import annotations
+
+import platform
+from functools import lru_cache
+from importlib import metadata
+
+PACKAGES = ("drake", "numpy", "opencv-python-headless", "scipy", "ruckig")
+SIMD_FLAGS = ("avx512f", "avx2", "fma")  # the ones numpy's dispatch picks between
+
+
+def _cpuinfo() -> tuple[str, tuple[str, ...]]:
+    model, flags = platform.processor() or platform.machine(), ()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                key = key.strip()
+                if key == "model name" and model in ("", platform.machine(),
+                                                     platform.processor()):
+                    model = value.strip()
+                elif key == "flags" and not flags:
+                    have = set(value.split())
+                    flags = tuple(x for x in SIMD_FLAGS if x in have)
+                if model and flags:
+                    break
+    except OSError:  # not Linux: the platform's own name
+        pass
+    return model, flags
+
+
+@lru_cache(maxsize=1)
+def environment() -> dict:
+    """{"cpu", "simd", "python", "packages": {name: version}} of this process."""
+    model, flags = _cpuinfo()
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return {"cpu": model, "simd": list(flags), "python": platform.python_version(),
+            "packages": versions}
+
+
+def differences(old: dict | None, new: dict) -> list[str]:
+    """What differs between two ``environment()`` records (``old`` None: nothing known)."""
+    if not old:
+        return []
+    out = [f"{k}: {old.get(k)} -> {new.get(k)}" for k in ("cpu", "simd", "python")
+           if old.get(k) != new.get(k)]
+    po, pn = old.get("packages") or {}, new.get("packages") or {}
+    out += [f"{k}: {po.get(k)} -> {pn.get(k)}" for k in sorted(set(po) | set(pn))
+            if po.get(k) != pn.get(k)]
+    return out
