@@ -23,14 +23,20 @@ GRASP_RADIUS = 0.15  # the part nearest G within this counts as held (rod: ~0.09
 # (a rod held loosely near one end pivots in the jaws: seed 0 of the unknown-objects
 # campaign, attempt 2, rose 0.052 m of G's 0.12 m and was thrown out in the transfer)
 HELD_RISE_FRACTION = 0.2
+# ... and by at most this fraction: a part hanging in the jaws cannot rise further than G
+# (it swings down, not up, and the pads' compliance is millimetres), while a neighbour the
+# depart flings up does (bin picking, benchmarks.cell seed 0 on an AMD machine: a rod
+# flung 0.19 m up as G rose 0.12 m was taken for the held one, and the log and the
+# feeder's placement check followed the wrong rod).  (assumed) [-]
+HELD_RISE_MAX = 1.15
 
 
 def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
               dp_WG: np.ndarray) -> str:
     """The part that moved with the gripper between two snapshots of the part origins
     (``before`` at the grasp, ``after`` once the gripper moved by ``dp_WG`` [m]): the one
-    whose displacement along ``dp_WG`` is largest and at least ``HELD_RISE_FRACTION`` of
-    it; "" if none.  The part whose origin is nearest G is not always the one held: a
+    whose displacement along ``dp_WG`` is largest, at least ``HELD_RISE_FRACTION`` and at
+    most ``HELD_RISE_MAX`` of it; "" if none.  The part whose origin is nearest G is not always the one held: a
     piston rod's origin is its big-bore centre, and the jaws may close on the small end
     of one rod while another rod's bore lies closer to G."""
     d = np.asarray(dp_WG, dtype=float)
@@ -42,7 +48,7 @@ def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
         if name not in after:
             continue
         f = float((after[name] - p0) @ d) / n2
-        if f > best_f:
+        if best_f < f <= HELD_RISE_MAX:
             best, best_f = name, f
     return best
 

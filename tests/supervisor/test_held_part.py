@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from systems.supervisor.truth import HELD_RISE_FRACTION, held_part
+from systems.supervisor.truth import HELD_RISE_FRACTION, HELD_RISE_MAX, held_part
 
 
 def test_the_part_lifted_with_the_gripper_is_held_even_if_another_origin_is_nearer():
@@ -30,3 +30,13 @@ def test_a_part_dragged_a_little_is_not_held():
 def test_no_gripper_motion_identifies_nothing():
     before = {"A": np.zeros(3)}
     assert held_part(before, {"A": np.ones(3)}, np.zeros(3)) == ""
+
+
+def test_a_neighbour_flung_up_further_than_the_gripper_is_not_held():
+    """The depart flings rod B 0.19 m up while G rises 0.12 m with rod A hanging 5 mm
+    lower in the jaws: A is held (B falls back into the bin later)."""
+    before = {"A": np.array([0.40, 0.0, 0.03]), "B": np.array([0.45, 0.03, 0.03])}
+    dp = np.array([0.0, 0.0, 0.12])
+    after = {"A": before["A"] + dp - [0.0, 0.0, 0.005], "B": before["B"] + [0.02, 0.0, 0.19]}
+    assert 0.19 / 0.12 > HELD_RISE_MAX
+    assert held_part(before, after, dp) == "A"
