@@ -34,6 +34,7 @@ def main() -> None:
     skld = cell.estimation.switch
     skld_ctx = skld.GetMyContextFromRoot(ctx)
     t, period, next_print = 0.0, options.sleep.period, 0.1
+    X0 = None  # (part, X_GO at the first print with it held)
     while t < t_end:
         t += period  # the cadence of diagrams.cell_run.run_cell
         sim.AdvanceTo(t)
@@ -54,14 +55,15 @@ def main() -> None:
                f"std m={std[0]:.3f} mc={1e3 * std[1:4].max():.2f}e-3 "
                f"I={1e4 * std[4:10].max():.2f}e-4")
         if s.grasped_part:
-            try:
-                X = cell.supervisor_truth.X_GO(s.grasped_part) if hasattr(
-                    cell, "supervisor_truth") else None
-            except Exception:  # noqa: BLE001
-                X = None
-            if X is not None:
-                row += f" p_GO={np.round(1e3 * X[:3, 3], 1)}"
-            row += f" part={s.grasped_part}"
+            truth = cell.supervisor._truth  # ground truth (diagnosis only)
+            truth.bind(lambda: cell.supervisor.poses_port.Eval(sup_ctx))
+            X = truth.X_GO(s.grasped_part)
+            if X0 is None or X0[0] != s.grasped_part:
+                X0 = (s.grasped_part, X)
+            R = X0[1][:3, :3].T @ X[:3, :3]
+            turn = np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1)))
+            row += (f" dp_GO={1e3 * np.linalg.norm(X[:3, 3] - X0[1][:3, 3]):5.2f}mm "
+                    f"turn={turn:5.2f}deg part={s.grasped_part[:7]}")
         print(row, flush=True)
         if s.end.value != "running":
             break

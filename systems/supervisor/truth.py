@@ -25,9 +25,10 @@ GRASP_RADIUS = 0.15  # the part nearest G within this counts as held (rod: ~0.09
 HELD_RISE_FRACTION = 0.2
 # ... and by at most this fraction: a part hanging in the jaws cannot rise further than G
 # (it swings down, not up, and the pads' compliance is millimetres), while a neighbour the
-# depart flings up does (bin picking, benchmarks.cell seed 0 on an AMD machine: a rod
-# flung 0.19 m up as G rose 0.12 m was taken for the held one, and the log and the
-# feeder's placement check followed the wrong rod).  (assumed) [-]
+# depart flings up does (bin-picking campaign, seed 0, on session 7's AMD machine: two
+# rods ended the 0.12 m depart 155 and 188 mm high, and the one flung higher would be
+# taken for the held one; the log and the feeder's placement check would follow it).
+# (assumed) [-]
 HELD_RISE_MAX = 1.15
 
 
@@ -36,9 +37,9 @@ def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
     """The part that moved with the gripper between two snapshots of the part origins
     (``before`` at the grasp, ``after`` once the gripper moved by ``dp_WG`` [m]): the one
     whose displacement along ``dp_WG`` is largest, at least ``HELD_RISE_FRACTION`` and at
-    most ``HELD_RISE_MAX`` of it; "" if none.  The part whose origin is nearest G is not always the one held: a
-    piston rod's origin is its big-bore centre, and the jaws may close on the small end
-    of one rod while another rod's bore lies closer to G."""
+    most ``HELD_RISE_MAX`` of it; "" if none.  The part whose origin is nearest G is not
+    always the one held: a piston rod's origin is its big-bore centre, and the jaws may
+    close on the small end of one rod while another rod's bore lies closer to G."""
     d = np.asarray(dp_WG, dtype=float)
     n2 = float(d @ d)
     if n2 < 1e-6:
