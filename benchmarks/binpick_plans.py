@@ -9,6 +9,7 @@ moment (its bore centre's pixel, depth and the bore axis' tilt from W_z), so tha
 can be re-run on the same image with other code or params.
 
     python -m benchmarks.binpick_plans --seeds 7 23 --out results/bp/plans
+    python -m benchmarks.binpick_plans --seeds $(seq 0 49) --max-time 0.2 --out results/bp/first
 """
 from __future__ import annotations
 
@@ -60,7 +61,7 @@ def _truth(mon: _Context, X_WC: np.ndarray, intr) -> list[dict]:
     return rows
 
 
-def run(seeds, out: Path) -> None:
+def run(seeds, out: Path, max_time: float | None = None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     orig = ps_mod.plan
     calls: list = []
@@ -80,7 +81,8 @@ def run(seeds, out: Path) -> None:
     try:
         for seed in seeds:
             calls.clear()
-            run_ = run_monitored_trial(seed, mon, TrialSettings())
+            settings = TrialSettings() if max_time is None else TrialSettings(max_time=max_time)
+            run_ = run_monitored_trial(seed, mon, settings)
             rec = {"failure": [r.failure for r in run_.state.records],
                    "end": run_.state.end.value}
             with open(out / f"seed{seed}.pkl", "wb") as f:
@@ -96,8 +98,10 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", required=True)
     ap.add_argument("--out", type=Path, default=Path("results/bp/plans"))
+    ap.add_argument("--max-time", type=float, default=None,
+                    help="simulated time [s] (e.g. 0.2: the first image's plan only)")
     a = ap.parse_args(argv)
-    run(a.seeds, a.out)
+    run(a.seeds, a.out, a.max_time)
 
 
 if __name__ == "__main__":
