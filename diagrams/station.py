@@ -37,6 +37,7 @@ from diagrams.render_scene import add_render_scene
 from diagrams.robot_plant import RobotModel
 from diagrams.sleep import PartSleeper, Seat, SleepConfig
 from models.bins import bin_interior_bounds
+from models.parts import PART_LIBRARY
 from models.specs import GRIPPER, PISTON_ROD, GripperSpec
 from systems.faults import FaultConfig
 from systems.faults.insert import insert_faults
@@ -72,6 +73,11 @@ INNER_WALL_MARGIN = 0.006  # (assumed) [m]
 # from the top of the wall there (PlannerParams.inner_rim_depth), not from the annulus'
 # reference height: seed 43's first attempt (B6) held a tilted rod with the tips 2.7 mm in.
 INNER_RIM_DEPTH = True
+
+
+# Known mode: an attempt whose depart lifted more than the known rod's weight (neighbours
+# hooked into it) is aborted over the pile (SupervisorConfig.known_mass; results/bp).
+ENTANGLED_CHECK = True
 
 
 def inner_planning_gripper(spec: GripperSpec, bore: float = PISTON_ROD.big_end_bore,
@@ -259,7 +265,9 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
 
     sup_cfg = SupervisorConfig(mode=options.mode,
                                grasp="inner" if options.mode == "known" else "outer",
-                               max_cycles=options.cycles)
+                               max_cycles=options.cycles,
+                               known_mass=PART_LIBRARY["piston_rod"].mass
+                               if options.mode == "known" and ENTANGLED_CHECK else None)
     q0 = np.asarray(sup_cfg.home_q)
     for name, qi in zip(robot.arm_joint_names, q0):
         plant.GetJointByName(name, robot.rx60).set_default_angle(qi)

@@ -167,6 +167,21 @@ def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs)
     return shift if norm <= DROP_SHIFT_MAX else shift * (DROP_SHIFT_MAX / norm)
 
 
+def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
+                     mass: float | None, margin: float) -> bool:
+    """Whether the F/T load now (arm at rest after the depart) less ``wrench_ref`` (the
+    empty tool at the pre-grasp pose) weighs more than ``mass`` [kg] by more than the
+    relative ``margin``: statically |dF| = m g of what hangs from the jaws.  False without
+    a reference or a mass."""
+    if wrench_ref is None or mass is None:
+        return False
+    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
+    return float(np.linalg.norm(dF)) > (1.0 + margin) * mass * GRAVITY
+
+
+GRAVITY = 9.81  # [m/s^2] (the plant's default gravity)
+
+
 def yaw_of(X: np.ndarray) -> float:
     return math.atan2(X[1, 0], X[0, 0])
 
@@ -377,6 +392,8 @@ class CycleLogic:
         if s.phase is Phase.DEPART:
             if inp.gripper in EMPTY:
                 return self._fail(s, t, "slip_on_depart", inp.q)
+            if lifted_more_than(s.wrench_ref, inp, cfg.known_mass, cfg.entangled_load_margin):
+                return self._fail(s, t, "entangled", inp.q)
             s = self._identify_held_part(s, inp)
             s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp))
             # a drop-bin place confirms the carried part with it (known mode too: a rod

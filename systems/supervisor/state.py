@@ -81,6 +81,14 @@ class SupervisorConfig:
     # pile it may still drag or carry a neighbour (the F/T then reads forces no inertial
     # model of the part explains)
     estimation_delay: float = 0.08
+    # known mode: the known part's mass [kg] (None: no check).  At the depart's end (arm at
+    # rest) the F/T load above it by more than entangled_load_margin (relative) means that
+    # neighbours hooked into the held rod were lifted with it: the attempt is aborted
+    # ("entangled": the jaws release it over the pile) instead of carrying them off (BP:
+    # seeds 7 and 23 lifted 2-3 interlocked rods, 0.46 / 1.11 kg against the rod's 0.389 kg;
+    # single rods read 0.39-0.41 kg)
+    known_mass: float | None = None
+    entangled_load_margin: float = 0.10  # (assumed) between 5 % (one rod) and 19 % measured
     view_margin: float = 0.06  # arm points within this of the bin's view cone occlude it
     home_q: tuple[float, ...] = (1.24, 0.01, 1.86, 0.0, 1.27, -1.9)  # out of view [rad]
     drop_height: float = 0.12  # release height of unknown parts above the drop bin floor
@@ -116,6 +124,15 @@ class SupervisorConfig:
                                         f"{self.planner_latency!r}")
         if len(self.home_q) != 6:
             raise SupervisorConfigError("home_q must be 6 joint angles [rad]")
+        if self.known_mass is not None and not (isinstance(self.known_mass, int | float)
+                                                and math.isfinite(self.known_mass)
+                                                and self.known_mass > 0):
+            raise SupervisorConfigError(f"known_mass must be None or a finite mass > 0 [kg], "
+                                        f"got {self.known_mass!r}")
+        if not (isinstance(self.entangled_load_margin, int | float)
+                and math.isfinite(self.entangled_load_margin) and self.entangled_load_margin >= 0):
+            raise SupervisorConfigError(f"entangled_load_margin must be a finite number >= 0, "
+                                        f"got {self.entangled_load_margin!r}")
 
 
 @dataclass(frozen=True)
