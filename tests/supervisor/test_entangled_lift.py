@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from models.fixtures.feeder import X_WO_feeder
 from models.parts import PART_LIBRARY
 from models.specs import LAYOUT
 from systems.motion.gripper_driver import GripperState
@@ -58,7 +59,7 @@ def _depart_end(cfg, m):
     q = np.array(cfg.home_q)
     ref, f, tau = _load(q, m)
     x, y = LAYOUT.drop_bin_center_xy
-    logic = CycleLogic(cfg, Targets(np.eye(4), np.array([x, y, 0.13])))
+    logic = CycleLogic(cfg, Targets(X_WO_feeder().GetAsMatrix4(), np.array([x, y, 0.13])))
     s = SupervisorState(phase=Phase.DEPART, wrench_ref=ref)
     return logic._on_queue_empty(s, _inputs(q, f, tau, GripperState.OPEN_ON_OBJECT))
 
@@ -67,8 +68,9 @@ def test_the_supervisor_aborts_a_depart_that_lifted_two_rods():
     s = _depart_end(SupervisorConfig(known_mass=ROD), 2 * ROD)
     assert s.phase is Phase.ABORT and s.cycle.failure == "entangled"
     assert s.queue[1].gripper_close is True  # inner grasp: the jaws close to release it
-    # without the known mass (the old code) the two rods are carried on
-    assert _depart_end(SupervisorConfig(), 2 * ROD).phase is not Phase.ABORT
+    # without the known mass (the old code) the two rods are carried on to the feeder
+    assert _depart_end(SupervisorConfig(), 2 * ROD).phase is Phase.TRANSFER
+    assert _depart_end(SupervisorConfig(known_mass=ROD), ROD).phase is Phase.TRANSFER
 
 
 def test_the_cell_checks_the_load_and_bad_values_are_typed_errors():
