@@ -30,10 +30,17 @@ ROD = PART_LIBRARY["piston_rod"].mass
 MARGIN = SupervisorConfig().entangled_load_margin
 
 
+class _NoParts:
+    """Ground truth without parts (the supervisor logs from it only)."""
+
+    def part_positions(self):
+        return {}
+
+
 def _inputs(q, f_S, tau_S, gripper=None):
     return SupervisorInputs(t=1.0, q=q, otg=None, gripper=gripper, kinect_seq=0, plan=None,
-                            estimate=None, f_S=f_S, arm_in_view=lambda: False, truth=None,
-                            tau_S=tau_S)
+                            estimate=None, f_S=f_S, arm_in_view=lambda: False,
+                            truth=_NoParts(), tau_S=tau_S)
 
 
 def _load(q, m):
