@@ -222,6 +222,76 @@ def _footprint_min(depth: np.ndarray, valid: np.ndarray, footprint: np.ndarray,
     return float(depth[inside].min())
 
 
+def _two_parts(D: np.ndarray, valid: np.ndarray, xg: np.ndarray, strip: np.ndarray,
+               span: float, px: float, valley: float) -> bool:
+    """True if the jaw strip between the contacts (at x_G = +-span / 2) holds two surfaces
+    rather than one object: its height profile along G_x (per pixel-wide bin the highest
+    surface across the jaw's width) dips more than ``valley`` [m] below the lower of the
+    highest surfaces on the dip's two sides, and those two surfaces are not connected within
+    the window by pixels less than ``valley`` deeper than the lower one (a ring's bore or
+    an arch's notch is bridged around it; the gap between two touching parts is not)."""
+    half = 0.5 * span
+    sel = valid & strip & (np.abs(xg) <= half + 0.5 * px)
+    x = xg[sel]
+    if x.size < 3:
+        return False
+    n = int(span / px) + 1  # bins of one pixel, centred at -half + i px
+    idx = np.clip(np.rint((x + half) / px).astype(np.intp), 0, n - 1)
+    prof = np.full(n, np.inf)
+    np.minimum.at(prof, idx, D[sel])
+    have = np.isfinite(prof)
+    h = np.where(have, -prof, -np.inf)  # height profile [m], -inf where no pixel
+    left = np.maximum.accumulate(h)  # highest surface at or left of each bin
+    right = np.maximum.accumulate(h[::-1])[::-1]
+    dip = np.where(have, np.minimum(left, right) - h, -np.inf)
+    i = int(np.argmax(dip))
+    if not dip[i] > valley:
+        return False
+    x_dip = -half + i * px
+    sides = []
+    for side in (sel & (xg < x_dip - 0.5 * px), sel & (xg > x_dip + 0.5 * px)):
+        k = int(np.argmin(np.where(side, D, np.inf)))
+        sides.append(np.unravel_index(k, D.shape))
+    level = max(float(D[sides[0]]), float(D[sides[1]])) + valley
+    comp = _component_at(valid & (D < level), int(sides[0][0]), int(sides[0][1]))
+    return comp is None or not comp[sides[1]]
+
+
+def _contact_obliquity(D: np.ndarray, valid: np.ndarray, xg: np.ndarray, strip: np.ndarray,
+                       cphi: float, sphi: float, span: float, px: float,
+                       intr: CameraIntrinsics, min_step: float, inward: float) -> float:
+    """Largest over the two jaws of the angle [rad] between the closing axis and the
+    object's outline under the jaw: the depth gradient's direction at the outline's pixels
+    (in the jaw strip from ``inward`` [m] inside the contact line x_G = +-span / 2 to
+    ``_CONTACT_BAND_PX`` px outside it, the depth rising outward by more than ``min_step``
+    [m] across the pixel), its absolute angle averaged weighted by the step.  ``inward`` =
+    half the pad's width: a face at angle theta to the pad spans 2 x that x tan(theta)
+    along G_x within the strip, so a corner's faces (45 deg) are seen whole.  A jaw with no
+    such pixel adds nothing (0 if neither has one)."""
+    Dc = np.ascontiguousarray(D)
+    gu = cv2.Sobel(Dc, cv2.CV_32F, 1, 0, ksize=3)  # 8 x dD/du for a ramp, 4 x a step's
+    gv = cv2.Sobel(Dc, cv2.CV_32F, 0, 1, ksize=3)  # height at the step's pixels
+    gX, gY = gu * intr.fx, gv * intr.fy  # the metric gradient's direction (x 1/z)
+    gx = cphi * gX + sphi * gY  # along G_x and G_y
+    gy = cphi * gY - sphi * gX
+    step = np.hypot(gu, gv) / _SOBEL_STEP_GAIN  # depth change across the pixel [m]
+    off = np.abs(xg) - 0.5 * span  # > 0 outside the contact line
+    near = (off <= _CONTACT_BAND_PX * px) & (off >= -inward)
+    edge = valid & strip & near & (step > min_step)
+    worst = 0.0
+    for outward in (edge & (xg > 0) & (gx > 0), edge & (xg < 0) & (gx < 0)):
+        if not outward.any():
+            continue
+        w = step[outward]
+        angle = np.arctan2(np.abs(gy[outward]), np.abs(gx[outward]))
+        worst = max(worst, float(np.dot(w, angle) / w.sum()))
+    return worst
+
+
+_SOBEL_STEP_GAIN = 4.0  # 3 x 3 Sobel response to a depth step of height H: 4 H
+_CONTACT_BAND_PX = 1.5  # (assumed) outline pixels within this of the contact line [px]
+
+
 def _rectangle(half_x: float, half_y: float, offset_x: float = 0.0) -> np.ndarray:
     """Corners (4, 2) of the rectangle |x - offset_x| <= half_x, |y| <= half_y [m]."""
     return np.array([[offset_x - half_x, -half_y], [offset_x + half_x, -half_y],
@@ -551,6 +621,14 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
     if d_a <= p.epsilon_p:
         return Evaluation(patch=patch_dbg, verdict=Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
     d = min(d, d_a)
+    if outer and p.strip_valley is not None and _two_parts(D, valid, xg, strip, b - a, px,
+                                                           p.strip_valley):
+        return Evaluation(patch=patch_dbg, verdict=Verdict.TWO_PARTS, phi=phi, d_a=d_a)
+    if outer and p.contact_obliquity and _contact_obliquity(
+            D, valid, xg, strip, cphi, sphi, b - a, px, intr, p.depth_tolerance,
+            g.jaw_size[1] / 2.0) > math.atan(
+            g.friction):
+        return Evaluation(patch=patch_dbg, verdict=Verdict.OBLIQUE_CONTACT, phi=phi, d_a=d_a)
 
     # Palm: its bottom is jaw_z above the tips; keep palm_clearance above every obstacle
     # under its whole footprint (which may reach beyond this hypothesis' window).

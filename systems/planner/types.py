@@ -56,6 +56,10 @@ class Verdict(enum.Enum):
     FLAT = "flat"  # no height step between centre and surroundings
     TOO_WIDE = "too_wide"  # object wider than the open jaws, or hole wall out of reach
     TOO_NARROW = "too_narrow"  # object thinner than the closed jaws, or hole too small
+    TWO_PARTS = "two_parts"  # outer grasp: the jaw strip spans a valley between two surfaces
+    # that are not connected above it (two touching parts, not one object)
+    OBLIQUE_CONTACT = "oblique_contact"  # outer grasp: the object's outline under a jaw is
+    # more oblique to the closing axis than the pads' friction angle atan(mu)
     SWEEP_BLOCKED = "sweep_blocked"  # a separate obstacle between the jaws and the object
     APPROACH_TOO_SHALLOW = "approach_too_shallow"  # d_a <= epsilon_p
     PALM_COLLISION = "palm_collision"  # palm footprint hits something at every depth > eps
@@ -132,6 +136,17 @@ class PlannerParams:
     depth_tolerance: float = 0.004  # (assumed) depth noise margin (~Kinect step at 1.09 m) [m]
     edge_jump: float = 0.008  # (assumed) depth jump between pixels that separates parts [m]
     min_valid_fraction: float = 0.3  # (assumed) valid pixels needed in a footprint [-]
+    # Outer grasps: a valley in the jaw strip's height profile between the contacts deeper
+    # than this below the lower of the surfaces on its two sides, where those surfaces are
+    # not connected (within the window) at a level this far below the lower one, is a gap
+    # between two touching parts: the angle is rejected (TWO_PARTS).  (assumed) 1.5 x
+    # depth_tolerance, the noise margin; the notch between two 24 mm cylinders lying side by
+    # side shows 7.4 mm at the Kinect's 1.85 mm pixels (the tests); None = no check
+    strip_valley: float | None = 0.006
+    # Outer grasps: reject a pose whose object outline under either jaw (the depth
+    # gradient's direction at the contact) is more oblique to the closing axis than the
+    # pads' friction angle atan(gripper.friction) (OBLIQUE_CONTACT)
+    contact_obliquity: bool = True
     roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
     # The container's interior, an axis-aligned box (lo_W, hi_W) in the world frame [m] (e.g.
     # models.bins.bin_interior_bounds()), hi_W[2] = its wall tops; needs the camera pose.
@@ -153,6 +168,14 @@ class PlannerParams:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not np.isfinite(value) or value < 0:
                 raise PlannerInputError(f"{name} must be a finite number >= 0 [m], got {value!r}")
+        if self.strip_valley is not None and (
+                not isinstance(self.strip_valley, (int, float))
+                or not np.isfinite(self.strip_valley) or self.strip_valley <= 0):
+            raise PlannerInputError(f"strip_valley must be a finite number > 0 [m] or None, "
+                                    f"got {self.strip_valley!r}")
+        if not isinstance(self.contact_obliquity, bool):
+            raise PlannerTypeError(f"contact_obliquity must be a bool, "
+                                   f"got {self.contact_obliquity!r}")
         for name in ("max_hypotheses", "max_poses", "correlation_downsample",
                      "skeleton_downsample", "ransac_iterations", "inner_phi_candidates"):
             value = getattr(self, name)
