@@ -264,7 +264,8 @@ def _contact_obliquity(D: np.ndarray, valid: np.ndarray, xg: np.ndarray, strip: 
     object's outline under the jaw: the depth gradient's direction at the outline's pixels
     (in the jaw strip from ``inward`` [m] inside the contact line x_G = +-span / 2 to
     ``_CONTACT_BAND_PX`` px outside it, the depth rising outward by more than ``min_step``
-    [m] across the pixel), its absolute angle averaged weighted by the step.  ``inward`` =
+    [m] across the pixel), the median of its absolute angle (a corner's tip, where Sobel
+    mixes the two faces' directions, does not pull it down).  ``inward`` =
     half the pad's width: a face at angle theta to the pad spans 2 x that x tan(theta)
     along G_x within the strip, so a corner's faces (45 deg) are seen whole.  A jaw with no
     such pixel adds nothing (0 if neither has one)."""
@@ -282,9 +283,8 @@ def _contact_obliquity(D: np.ndarray, valid: np.ndarray, xg: np.ndarray, strip: 
     for outward in (edge & (xg > 0) & (gx > 0), edge & (xg < 0) & (gx < 0)):
         if not outward.any():
             continue
-        w = step[outward]
         angle = np.arctan2(np.abs(gy[outward]), np.abs(gx[outward]))
-        worst = max(worst, float(np.dot(w, angle) / w.sum()))
+        worst = max(worst, float(np.median(angle)))
     return worst
 
 
