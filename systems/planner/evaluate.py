@@ -269,18 +269,27 @@ def _contact_obliquity(D: np.ndarray, valid: np.ndarray, xg: np.ndarray, strip: 
     half the pad's width: a face at angle theta to the pad spans 2 x that x tan(theta)
     along G_x within the strip, so a corner's faces (45 deg) are seen whole.  A jaw with no
     such pixel adds nothing (0 if neither has one)."""
-    Dc = np.ascontiguousarray(D)
+    off = np.abs(xg) - 0.5 * span  # > 0 outside the contact line
+    band = valid & strip & (off <= _CONTACT_BAND_PX * px) & (off >= -inward)
+    rows, cols = np.nonzero(band)
+    if not rows.size:
+        return 0.0
+    # The gradient only where it is read: the band's bounding box and a 1 px margin (the
+    # 3 x 3 Sobel's support; at the window's border the same reflected border as on all D)
+    h, w = D.shape
+    r0, r1 = max(int(rows.min()) - 1, 0), min(int(rows.max()) + 2, h)
+    c0, c1 = max(int(cols.min()) - 1, 0), min(int(cols.max()) + 2, w)
+    Dc = np.ascontiguousarray(D[r0:r1, c0:c1])
     gu = cv2.Sobel(Dc, cv2.CV_32F, 1, 0, ksize=3)  # 8 x dD/du for a ramp, 4 x a step's
     gv = cv2.Sobel(Dc, cv2.CV_32F, 0, 1, ksize=3)  # height at the step's pixels
     gX, gY = gu * intr.fx, gv * intr.fy  # the metric gradient's direction (x 1/z)
     gx = cphi * gX + sphi * gY  # along G_x and G_y
     gy = cphi * gY - sphi * gX
     step = np.hypot(gu, gv) / _SOBEL_STEP_GAIN  # depth change across the pixel [m]
-    off = np.abs(xg) - 0.5 * span  # > 0 outside the contact line
-    near = (off <= _CONTACT_BAND_PX * px) & (off >= -inward)
-    edge = valid & strip & near & (step > min_step)
+    xb = xg[r0:r1, c0:c1]
+    edge = band[r0:r1, c0:c1] & (step > min_step)
     worst = 0.0
-    for outward in (edge & (xg > 0) & (gx > 0), edge & (xg < 0) & (gx < 0)):
+    for outward in (edge & (xb > 0) & (gx > 0), edge & (xb < 0) & (gx < 0)):
         if not outward.any():
             continue
         angle = np.arctan2(np.abs(gy[outward]), np.abs(gx[outward]))
