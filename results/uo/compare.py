@@ -1,5 +1,6 @@
-"""Per-seed comparison of unknown-objects trials: python results/uo/compare.py BEFORE.jsonl AFTER_DIR
-(AFTER_DIR holds sS/trials.jsonl per seed, as results/uo/run_seeds.sh writes them)."""
+"""Per-seed comparison of unknown-objects trials:
+``python results/uo/compare.py BEFORE.jsonl AFTER`` (AFTER: a trials.jsonl, or a directory of
+sS/trials.jsonl per seed as results/uo/run_seeds.sh writes them); only AFTER's seeds."""
 import json
 import sys
 from collections import Counter
@@ -10,7 +11,8 @@ for line in open(sys.argv[1]):
     d = json.loads(line)
     before[d["seed"]] = d
 after = {}
-for p in sorted(Path(sys.argv[2]).glob("s*/trials.jsonl")):
+src = Path(sys.argv[2])
+for p in ([src] if src.is_file() else sorted(src.glob("s*/trials.jsonl"))):
     for line in open(p):
         d = json.loads(line)
         after[d["seed"]] = d

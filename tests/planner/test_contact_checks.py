@@ -19,6 +19,8 @@ from systems.planner.types import PlannerInputError, PlannerTypeError
 from tests.planner.helpers import Z_FLOOR, angle_error
 
 OLD = dict(strip_valley=None, contact_obliquity=False)
+VALLEY = dict(strip_valley=0.006)  # the default valley, whatever the obliquity default
+OBLIQUE = dict(strip_valley=None, contact_obliquity=True)
 FRICTION_ANGLE = math.atan(GRIPPER.friction)  # 38.7 deg for mu = 0.8
 
 
@@ -43,7 +45,7 @@ def test_two_touching_cylinders_are_not_one_object(intrinsics, radius, noise_see
     # The old planner closes the jaws around both (its width: the pair's 4 r).
     assert old.status is PlanStatus.FOUND
     assert old.best.width == pytest.approx(4 * radius, abs=0.003)
-    new = plan(depth, intrinsics, params=PlannerParams(max_poses=5))
+    new = plan(depth, intrinsics, params=PlannerParams(max_poses=5, **VALLEY))
     # No pose spans both cylinders: every accepted width is at most one cylinder's 2 r
     # (plus a pixel and the noise margin), and the pair's poses are rejected as two parts.
     px = Z_FLOOR / intrinsics.fx
@@ -58,7 +60,7 @@ def test_one_cylinder_as_wide_as_the_pair_is_kept(intrinsics, noise_seed):
     depth = _depth([LyingCylinder(0.0, 0.0, 0.024, 0.08, 0.0, Z_FLOOR - 0.024)], intrinsics,
                    noise_seed)
     old = plan(depth, intrinsics, params=PlannerParams(**OLD))
-    new = plan(depth, intrinsics)
+    new = plan(depth, intrinsics, params=PlannerParams(contact_obliquity=True, **VALLEY))
     assert old.status is PlanStatus.FOUND and new.status is PlanStatus.FOUND
     assert new.best.width == pytest.approx(old.best.width, abs=1e-9)
     assert new.best.phi == pytest.approx(old.best.phi, abs=1e-9)
@@ -82,7 +84,7 @@ def test_jaws_on_a_square_s_corners_are_rejected(intrinsics, yaw_deg, x, y, nois
 
     old = plan(depth, intrinsics, params=PlannerParams(**OLD))
     assert old.status is PlanStatus.FOUND and off_face(old.best.phi) > FRICTION_ANGLE
-    new = plan(depth, intrinsics, params=PlannerParams(max_poses=5))
+    new = plan(depth, intrinsics, params=PlannerParams(max_poses=5, **OBLIQUE))
     assert all(off_face(p.phi) <= FRICTION_ANGLE for p in new.poses)
     assert any(h.verdict is Verdict.OBLIQUE_CONTACT for h in new.hypotheses)
 
@@ -94,7 +96,7 @@ def test_a_contact_within_the_friction_angle_is_kept(intrinsics, noise_seed):
                    [Box(0.0, 0.0, 0.03, 0.06, 0.3, Z_FLOOR - 0.03, Z_FLOOR)]):
         depth = _depth(shapes, intrinsics, noise_seed)
         old = plan(depth, intrinsics, params=PlannerParams(**OLD))
-        new = plan(depth, intrinsics)
+        new = plan(depth, intrinsics, params=PlannerParams(**OBLIQUE))
         assert old.status is PlanStatus.FOUND and new.status is PlanStatus.FOUND
         assert new.best.phi == pytest.approx(old.best.phi, abs=1e-9)
 
