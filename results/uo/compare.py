@@ -1,6 +1,6 @@
 """Per-seed comparison of unknown-objects trials:
 ``python results/uo/compare.py BEFORE.jsonl AFTER`` (AFTER: a trials.jsonl, or a directory of
-sS/trials.jsonl per seed as results/uo/run_seeds.sh writes them); only AFTER's seeds."""
+sS/trials.jsonl per seed as results/uo/run_seeds.sh writes them); the seeds in both."""
 import json
 import sys
 from collections import Counter
@@ -18,7 +18,7 @@ for p in ([src] if src.is_file() else sorted(src.glob("s*/trials.jsonl"))):
         after[d["seed"]] = d
 tot = {"before": Counter(), "after": Counter()}
 print(f"{'seed':>4} {'pile':12} | {'before: att succ bin end failures':50} | after")
-for s in sorted(after):
+for s in sorted(set(after) & set(before)):
     row = []
     for name, d in (("before", before[s]), ("after", after[s])):
         f = [x for x in d["failure"] if x]
@@ -34,4 +34,4 @@ for s in sorted(after):
 for name in ("before", "after"):
     t = tot[name]
     rate = t["successes"] / max(t["attempts"], 1)
-    print(name, len(after), "trials:", dict(t), f"rate {100 * rate:.1f} %")
+    print(name, len(set(after) & set(before)), "trials:", dict(t), f"rate {100 * rate:.1f} %")
