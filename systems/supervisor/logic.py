@@ -167,6 +167,9 @@ def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs)
     return shift if norm <= DROP_SHIFT_MAX else shift * (DROP_SHIFT_MAX / norm)
 
 
+GRAVITY = 9.81  # [m/s^2] (the plant's default gravity)
+
+
 def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
                      mass: float | None, margin: float) -> bool:
     """Whether the F/T load now (arm at rest after the depart) less ``wrench_ref`` (the
@@ -177,9 +180,6 @@ def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
         return False
     dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
     return float(np.linalg.norm(dF)) > (1.0 + margin) * mass * GRAVITY
-
-
-GRAVITY = 9.81  # [m/s^2] (the plant's default gravity)
 
 
 def yaw_of(X: np.ndarray) -> float:
