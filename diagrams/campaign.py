@@ -120,6 +120,9 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
     out.mkdir(parents=True, exist_ok=True)
     config = config or {"experiment": experiment, "settings": settings.__dict__}
     cfg_path = out / CONFIG_FILE
+    # compared as stored: JSON has lists where the dataclasses have tuples (the gripper's
+    # boxes), so a resumed CLI campaign with the very same gripper was refused
+    config = json.loads(json.dumps(config))
     if resume and cfg_path.exists():
         old = json.loads(cfg_path.read_text())
         if old.get("experiment") != experiment or old.get("settings") != config["settings"]:

@@ -136,6 +136,19 @@ def test_ray_local(tmp_path):
     assert report["trials"] == 1
 
 
+def test_command_line_campaign_resumes_with_the_same_gripper(tmp_path, capsys):
+    """The CLI records the gripper (tuples, stored as JSON lists); --resume with the same
+    one goes on (it was refused: a tuple is not equal to a list)."""
+    args = ["--experiment", "unknown-objects", "--trials", "1", "--workers", "1", "--parts",
+            "1", "--picks", "1", "--max-time", "6", "--out", str(tmp_path), "--no-progress"]
+    assert main(args) == 0
+    before = lines(tmp_path / "trials.jsonl")
+    assert main([*args[:3], "2", *args[4:], "--resume"]) == 0
+    after = lines(tmp_path / "trials.jsonl")
+    assert after[:1] == before and len(after) == 2 and json.loads(after[1])["seed"] == 1
+    assert "another gripper" not in capsys.readouterr().err
+
+
 def test_command_line_errors(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["--experiment", "sorting", "--trials", "2"])
