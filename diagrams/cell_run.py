@@ -11,6 +11,7 @@ import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Context
 
 from diagrams.pile import PileConfig, part_body
 from diagrams.station import Cell, CellOptions, build_cell
@@ -136,6 +137,21 @@ def _zero_velocity():
     return SpatialVelocity(np.zeros(3), np.zeros(3))
 
 
+def start_cell(options: CellOptions, meshcat: Meshcat | None = None, record: bool = False,
+               meshcat_live: bool = False) -> tuple[Cell, Simulator, Context]:
+    """Build the cell, put its settled parts to sleep and initialize the simulator (with
+    ``record``, Meshcat records from the start): ``(cell, simulator, root context)``, as
+    ``run_cell`` and the diagnosis scripts start a run."""
+    cell = build_cell(options, meshcat)
+    simulator = Simulator(cell.diagram)
+    context = simulator.get_mutable_context()
+    if record and cell.meshcat_visualizer is not None:
+        cell.meshcat_visualizer.StartRecording(set_transforms_while_recording=meshcat_live)
+    cell.sleeper.sleep_all(context)
+    simulator.Initialize()
+    return cell, simulator, context
+
+
 def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 120.0,
              progress: Callable[[float, SupervisorState], None] | None = None,
              meshcat_live: bool = False, record: bool = True) -> CellRun:
@@ -143,15 +159,10 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     meshcat = Meshcat() if (record or meshcat_live) else None
     if meshcat_live:
         print(f"Meshcat: {meshcat.web_url()}")
-    cell = build_cell(options, meshcat)
-    simulator = Simulator(cell.diagram)
-    context = simulator.get_mutable_context()
+    cell, simulator, context = start_cell(options, meshcat, record=record,
+                                          meshcat_live=meshcat_live)
     plant_context = cell.plant.GetMyMutableContextFromRoot(context)
     sup_context = cell.supervisor.GetMyContextFromRoot(context)
-    if record and cell.meshcat_visualizer is not None:
-        cell.meshcat_visualizer.StartRecording(set_transforms_while_recording=meshcat_live)
-    cell.sleeper.sleep_all(context)
-    simulator.Initialize()
     shelved: set[str] = set()
     rejected: set[str] = set()
     events: list = []

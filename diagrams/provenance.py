@@ -19,23 +19,21 @@ SIMD_FLAGS = ("avx512f", "avx2", "fma")  # the ones numpy's dispatch picks betwe
 
 
 def _cpuinfo() -> tuple[str, tuple[str, ...]]:
-    model, flags = platform.processor() or platform.machine(), ()
+    """(model name, the SIMD_FLAGS it has) from /proc/cpuinfo; the platform's own name and
+    no flags where there is none (not Linux)."""
+    info = {}
     try:
         with open("/proc/cpuinfo") as f:
             for line in f:
                 key, _, value = line.partition(":")
-                key = key.strip()
-                if key == "model name" and model in ("", platform.machine(),
-                                                     platform.processor()):
-                    model = value.strip()
-                elif key == "flags" and not flags:
-                    have = set(value.split())
-                    flags = tuple(x for x in SIMD_FLAGS if x in have)
-                if model and flags:
+                info.setdefault(key.strip(), value.strip())
+                if "model name" in info and "flags" in info:
                     break
-    except OSError:  # not Linux: the platform's own name
+    except OSError:
         pass
-    return model, flags
+    have = set(info.get("flags", "").split())
+    model = info.get("model name") or platform.processor() or platform.machine()
+    return model, tuple(x for x in SIMD_FLAGS if x in have)
 
 
 @lru_cache(maxsize=1)

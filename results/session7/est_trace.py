@@ -9,9 +9,9 @@ move in the jaws?)."""
 import sys
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 
 import diagrams.station as station
+from diagrams.cell_run import start_cell
 from diagrams.pile import PileConfig
 from systems.inertial.consistency import EstimateStatus
 
@@ -23,11 +23,7 @@ def main() -> None:
     options = station.CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=parts,
                                                   random_seed=seed), mode="known",
                                   random_seed=seed)
-    cell = station.build_cell(options, None)
-    sim = Simulator(cell.diagram)
-    ctx = sim.get_mutable_context()
-    cell.sleeper.sleep_all(ctx)
-    sim.Initialize()
+    cell, sim, ctx = start_cell(options)
     sup_ctx = cell.supervisor.GetMyContextFromRoot(ctx)
     est = cell.estimation.estimator
     est_ctx = est.GetMyContextFromRoot(ctx)

@@ -7,24 +7,19 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from pydrake.systems.analysis import Simulator
 
 from diagrams.campaign_trial import TrialSettings, cell_options_for
+from diagrams.cell_run import start_cell
 from diagrams.pile import part_body
-from diagrams.station import build_cell
 from systems.supervisor.state import Phase
 
 
 def capture(seed: int, attempt: int, out: Path, max_time: float = 90.0) -> None:
     opts = cell_options_for("unknown-objects", seed, TrialSettings())
-    cell = build_cell(opts, None)
-    sim = Simulator(cell.diagram)
-    ctx = sim.get_mutable_context()
+    cell, sim, ctx = start_cell(opts)
     pc = cell.plant.GetMyMutableContextFromRoot(ctx)
     sc = cell.supervisor.GetMyContextFromRoot(ctx)
     plc = cell.planner.GetMyContextFromRoot(ctx)
-    cell.sleeper.sleep_all(ctx)
-    sim.Initialize()
     names = [cell.plant.GetModelInstanceName(m) for m in cell.part_instances]
     bodies = [part_body(cell.plant, m) for m in cell.part_instances]
     t, period, last, k = 0.0, opts.sleep.period, None, -1

@@ -635,8 +635,7 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
         return Evaluation(patch=patch_dbg, verdict=Verdict.TWO_PARTS, phi=phi, d_a=d_a)
     if outer and p.contact_obliquity and _contact_obliquity(
             D, valid, xg, strip, cphi, sphi, b - a, px, intr, p.depth_tolerance,
-            g.jaw_size[1] / 2.0) > math.atan(
-            g.friction):
+            g.jaw_size[1] / 2.0) > math.atan(g.friction):
         return Evaluation(patch=patch_dbg, verdict=Verdict.OBLIQUE_CONTACT, phi=phi, d_a=d_a)
 
     # Palm: its bottom is jaw_z above the tips; keep palm_clearance above every obstacle

@@ -469,10 +469,10 @@ class CycleLogic:
         and counted missed while the held rod lay in the drop bin); it fell back into the
         bin, so it did not come along.  Kept if no part moved with G (nothing to replace
         it with)."""
-        if s.depart_snapshot is None or s.place_target is not None:  # the feeder: as it was
-            return replace(s, depart_snapshot=None)
-        p_WG0, before = s.depart_snapshot
-        s = replace(s, depart_snapshot=None)
+        snapshot, s = s.depart_snapshot, replace(s, depart_snapshot=None)
+        if snapshot is None or s.place_target is not None:  # the feeder: left as it was
+            return s
+        p_WG0, before = snapshot
         part = held_part(before, inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0)
         if not part or part == s.grasped_part:
             return s
