@@ -140,7 +140,8 @@ def _fill(out: dict, run, experiment: str) -> None:
         ("p_GO_true_mm", r.p_GO_true_mm), ("preplace_offset_mm", r.preplace_offset_mm),
         ("preplace_yaw_error_deg", r.preplace_yaw_error_deg),
         ("transfer_drift_mm", r.transfer_drift_mm), ("switch_time_s", r.switch_time_s),
-        ("fit_chi2", r.fit_chi2))} | {"estimate_gate": r.estimate_gate} for r in records]
+        ("fit_chi2", r.fit_chi2), ("load_kg", r.load_kg), ("load_offset_mm", r.load_offset_mm))}
+        | {"estimate_gate": r.estimate_gate} for r in records]
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])
     out["pile_redrops"] = int(getattr(run, "pile_redrops", 0))

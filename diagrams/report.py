@@ -24,6 +24,7 @@ PHASE_COLOURS = {
     "release": "#ff9da7",
     "retreat": "#9c755f",
     "wait": "#222222",
+    "standby": "#bcbd22",
 }
 
 

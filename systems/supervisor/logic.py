@@ -39,7 +39,7 @@ from systems.supervisor.state import (
     SupervisorState,
     VisionPhase,
 )
-from systems.supervisor.truth import held_part
+from systems.supervisor.truth import arm_in_view, held_part
 
 SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
            GripperState.OPEN_ON_OBJECT)
@@ -61,9 +61,16 @@ DROP_MIN_LOAD = 0.1  # [N]
 PIVOT_OFFSET = 0.04  # (assumed) [m]
 PIVOT_TRANSFER_SCALE = 0.5  # (assumed) [-]
 # The next image is taken only when nothing the robot does before using it can change the
-# pile: while it waits, or once the part is out of the bin (paper Fig. 6).
-ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.TRANSFER, Phase.PLACE, Phase.RELEASE,
-                  Phase.RETREAT)
+# pile: while it waits, or once the part is out of the bin (paper Fig. 6); after a
+# failed attempt once the released part had time to settle (SupervisorConfig).
+ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.STANDBY, Phase.TRANSFER, Phase.PLACE,
+                  Phase.RELEASE, Phase.RETREAT)
+# The standby pose (SupervisorConfig.standby): on the joint line from home_q to the IK of a
+# gripper pointing down over the bin's centre STANDBY_HEIGHT above its floor (a pre-grasp
+# height), STANDBY_BACKOFF of that line before the first configuration in the view.
+STANDBY_HEIGHT = 0.24  # [m]
+STANDBY_BACKOFF = 0.05  # [-]
+STANDBY_TOL = 1e-3  # the arm is at the standby pose when every joint is this close [rad]
 
 
 class Truth(Protocol):
@@ -146,13 +153,14 @@ def canonical_X_GO(X_GO: np.ndarray, p_OC: np.ndarray | None = None,
     return X
 
 
-def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs):
+def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
+                           clip: bool = True):
     """The held part's centre of mass relative to G, horizontal, in W [m] (2,), from the
     F/T wrench now (arm at rest after the depart) less ``wrench_ref`` (6: force, torque in
     S, at rest at the pre-grasp pose: the same orientation, the empty tool).  Statically
     the sensor carries the part's weight: dF = -m g and dtau = p_SC x dF, so the COM's
     offset perpendicular to dF is p = (dF x dtau) / |dF|^2.  None without a reference, a
-    torque reading or a load above DROP_MIN_LOAD; clipped to DROP_SHIFT_MAX."""
+    torque reading or a load above DROP_MIN_LOAD; clipped to DROP_SHIFT_MAX (``clip``)."""
     if wrench_ref is None or inp.tau_S is None:
         return None
     dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
@@ -164,10 +172,23 @@ def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs)
     p_W = X_WS[:3, :3] @ (np.cross(dF, dtau) / n2) + X_WS[:3, 3] - fk_gripper(inp.q)[:3, 3]
     shift = p_W[:2]
     norm = float(np.linalg.norm(shift))
-    return shift if norm <= DROP_SHIFT_MAX else shift * (DROP_SHIFT_MAX / norm)
+    return shift if norm <= DROP_SHIFT_MAX or not clip else shift * (DROP_SHIFT_MAX / norm)
 
 
 GRAVITY = 9.81  # [m/s^2] (the plant's default gravity)
+
+
+def held_load(wrench_ref: np.ndarray | None, inp: SupervisorInputs):
+    """What hangs from the jaws now (arm at rest after the depart), from the F/T load less
+    ``wrench_ref`` (the empty tool at the pre-grasp pose): its mass |dF| / g [kg] and its
+    centre of mass's horizontal offset from G [m] (``drop_shift_from_wrench`` unclipped).
+    (nan, nan) without a reference or a torque reading; (mass, nan) below DROP_MIN_LOAD."""
+    if wrench_ref is None or inp.tau_S is None:
+        return math.nan, math.nan
+    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
+    mass = float(np.linalg.norm(dF)) / GRAVITY
+    shift = drop_shift_from_wrench(wrench_ref, inp, clip=False)
+    return mass, math.nan if shift is None else float(np.linalg.norm(shift))
 
 
 def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
@@ -180,6 +201,28 @@ def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
         return False
     dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
     return float(np.linalg.norm(dF)) > (1.0 + margin) * mass * GRAVITY
+
+
+def standby_pose(home_q, view_margin: float) -> np.ndarray:
+    """The standby configuration (see STANDBY_HEIGHT): as near the bin as the joint line
+    from ``home_q`` goes while the arm stays out of the camera's view (``arm_in_view``
+    with ``view_margin``).  home_q itself if that IK fails or home_q is in the view."""
+    from systems.motion.ik import solve_ik_gripper
+
+    home = np.asarray(home_q, dtype=float)
+    x, y = LAYOUT.bin_center_xy
+    res = solve_ik_gripper(prim.gripper_pose((x, y, LAYOUT.bin_floor_top_z + STANDBY_HEIGHT),
+                                             0.0), home)
+    if not res.ok:
+        return home
+    last = None
+    for f in np.linspace(0.0, 1.0, 201):
+        if arm_in_view(home + f * (res.q - home), view_margin):
+            break
+        last = f
+    if last is None:
+        return home
+    return home + max(0.0, last - STANDBY_BACKOFF) * (res.q - home)
 
 
 def yaw_of(X: np.ndarray) -> float:
@@ -195,6 +238,11 @@ class CycleLogic:
         self.pcfg = prim.PrimitiveConfig() if primitive_config is None else primitive_config
         # Lifting away (depart, retreat) needs no millimetre line: fewer rest-to-rest pieces.
         self.pcfg_lift = replace(self.pcfg, line_tol=max(self.pcfg.line_tol, LIFT_LINE_TOL))
+        self.standby_q = None
+        if config.standby:
+            self.standby_q = (np.asarray(config.standby_q, dtype=float)
+                              if config.standby_q is not None
+                              else standby_pose(config.home_q, config.view_margin))
 
     # ---------------------------------------------------------------- helpers
     def _targets(self, s: SupervisorState, primitive: prim.Primitive, phase: Phase):
@@ -226,13 +274,15 @@ class CycleLogic:
         except UnreachablePoseError:
             pass
         seq += 1
-        steps.append(Step(Phase.ABORT, target=JointTarget.position(self.cfg.home_q, seq)))
+        rest = self.cfg.home_q if self.standby_q is None else self.standby_q
+        steps.append(Step(Phase.ABORT, target=JointTarget.position(rest, seq)))
         cycle = replace(s.cycle, failure=cause, success=False)
         # the failed attempt may have moved parts: a pose planned before it is stale
         if s.vision in (VisionPhase.PLANNING, VisionPhase.READY):
             s = replace(s, plan=None, vision=VisionPhase.IDLE)
         s = replace(s, cycle=cycle, estimation_active=False, estimation_pending=False,
-                    early_no_pose=0, consecutive_failures=s.consecutive_failures + 1)
+                    early_no_pose=0, consecutive_failures=s.consecutive_failures + 1,
+                    abort_release_t=math.inf)
         return self._enter(s, t, Phase.ABORT, steps)
 
     def _close_cycle(self, s: SupervisorState, t: float, then: Phase) -> SupervisorState:
@@ -249,8 +299,10 @@ class CycleLogic:
     def _vision(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t = inp.t
         if s.vision is VisionPhase.IDLE:
-            if s.plan is None and s.end is EndReason.RUNNING and s.phase in ACQUIRE_PHASES \
-                    and not inp.arm_in_view():
+            settled = s.phase is Phase.ABORT \
+                and t >= s.abort_release_t + self.cfg.abort_settle_time
+            if s.plan is None and s.end is EndReason.RUNNING \
+                    and (s.phase in ACQUIRE_PHASES or settled) and not inp.arm_in_view():
                 return replace(s, vision=VisionPhase.ACQUIRING, vision_t0=t,
                                acquire_request=s.acquire_request + 1)
         elif s.vision is VisionPhase.ACQUIRING:
@@ -285,7 +337,7 @@ class CycleLogic:
         it does, so a run ends ``no_valid_pose`` after as many images as before.  Kept for
         the robot when the bin is empty (it ends the run with that reason)."""
         if s.plan is None or s.plan.status is PlanStatus.FOUND \
-                or s.phase in (Phase.START, Phase.WAIT_PLAN) \
+                or s.phase in (Phase.START, Phase.WAIT_PLAN, Phase.STANDBY) \
                 or s.early_no_pose >= self.cfg.max_retries or inp.truth.parts_in_bin() == 0:
             return s
         return replace(s, plan=None, vision=VisionPhase.IDLE, early_no_pose=s.early_no_pose + 1)
@@ -340,6 +392,13 @@ class CycleLogic:
                     grasp_plan=GraspPlan(s.grasp_plan.seq + 1, X_WG_grasp))
         return self._enter(s, t, Phase.APPROACH, [*preshape, *steps1, *steps2])
 
+    def _await_pose(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        """No pose yet: move to the standby pose, or wait (dead time) once there."""
+        if self.standby_q is None or float(np.max(np.abs(inp.q - self.standby_q))) < STANDBY_TOL:
+            return self._enter(s, inp.t, Phase.WAIT_PLAN)
+        step = Step(Phase.STANDBY, target=JointTarget.position(self.standby_q, s.seq + 1))
+        return self._enter(s, inp.t, Phase.STANDBY, [step])
+
     def _finish(self, s: SupervisorState, t: float, reason: EndReason) -> SupervisorState:
         s = self._enter(s, t, Phase.DONE)
         return replace(s, end=reason)
@@ -372,9 +431,10 @@ class CycleLogic:
     def _on_queue_empty(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t, cfg = inp.t, self.cfg
         if s.phase is Phase.START:
-            return self._enter(s, t, Phase.WAIT_PLAN)
-        if s.phase is Phase.WAIT_PLAN:
-            return self._start_pick(s, inp) if s.vision is VisionPhase.READY else s
+            return self._await_pose(s, inp)
+        if s.phase in (Phase.WAIT_PLAN, Phase.STANDBY):  # (STANDBY: the arm is there)
+            return self._start_pick(s, inp) if s.vision is VisionPhase.READY \
+                else self._await_pose(s, inp)
         if s.phase is Phase.APPROACH:
             return self._enter(s, t, Phase.GRASP,
                                [Step(Phase.GRASP, gripper_close=cfg.grasp == "outer")])
@@ -395,7 +455,10 @@ class CycleLogic:
             if lifted_more_than(s.wrench_ref, inp, cfg.known_mass, cfg.entangled_load_margin):
                 return self._fail(s, t, "entangled", inp.q)
             s = self._identify_held_part(s, inp)
-            s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp))
+            load_kg, load_offset = held_load(s.wrench_ref, inp)
+            s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp),
+                        cycle=replace(s.cycle, load_kg=load_kg,
+                                      load_offset_mm=1e3 * load_offset))
             # a drop-bin place confirms the carried part with it (known mode too: a rod
             # without an estimate or a reachable place pose goes to the drop bin)
             s = replace(s, depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),
@@ -621,6 +684,9 @@ class CycleLogic:
         if s.phase in (Phase.TRANSFER, Phase.PLACE) and inp.gripper in EMPTY:
             return self._fail(s, inp.t, f"slip_on_{s.phase.value}", inp.q)
         s = self._estimation(s, inp)
+        if s.phase is Phase.STANDBY and s.vision is VisionPhase.READY:
+            # the pose is there: the approach starts from wherever the arm is on its way
+            return self._start_pick(replace(s, active=None, queue=()), inp)
         if s.phase is Phase.START and s.active is None and not s.queue:
             home = Step(Phase.START, target=JointTarget.position(self.cfg.home_q, s.seq + 1))
             s = replace(s, queue=(home,))
@@ -643,5 +709,7 @@ class CycleLogic:
             if nxt.target is not None:
                 return replace(s, target=nxt.target, seq=max(s.seq, nxt.target.seq))
             s = replace(s, gripper_close=bool(nxt.gripper_close))
+            if s.phase is Phase.ABORT:
+                s = replace(s, abort_release_t=inp.t)
             return s if nxt.wait else replace(s, active=None)
         return self._on_queue_empty(replace(s, active=None), inp)

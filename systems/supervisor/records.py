@@ -71,6 +71,10 @@ class CycleRecord:
     # estimated and true (ground truth, log): how far the grasp left the bore off the jaws
     p_GO_est_mm: tuple[float, ...] = ()
     p_GO_true_mm: tuple[float, ...] = ()
+    # what hung from the jaws at the depart's end, from the F/T (``logic.held_load``): its
+    # mass and its centre of mass's horizontal offset from G
+    load_kg: float = math.nan
+    load_offset_mm: float = math.nan
     placement_error_mm: float = math.nan  # final part position vs its target
     placement_angle_error_deg: float = math.nan
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"

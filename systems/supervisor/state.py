@@ -26,6 +26,10 @@ class Phase(enum.Enum):
 
     START = "start"  # move to the home pose, out of the camera's view
     WAIT_PLAN = "wait"  # robot idle until a gripper pose is available (dead time)
+    # no pose yet: the arm moves towards the bin, staying out of the camera's view, while
+    # vision works (SupervisorConfig.standby); left for the approach as soon as a pose is
+    # available
+    STANDBY = "standby"
     APPROACH = "approach"  # joint move to the pre-grasp pose, then straight down
     GRASP = "grasp"  # close (outer) or open (inner) the jaws, wait for their state
     DEPART = "depart"  # straight up
@@ -91,6 +95,18 @@ class SupervisorConfig:
     entangled_load_margin: float = 0.10  # (assumed) between 5 % (one rod) and 19 % measured
     view_margin: float = 0.06  # arm points within this of the bin's view cone occlude it
     home_q: tuple[float, ...] = (1.24, 0.01, 1.86, 0.0, 1.27, -1.9)  # out of view [rad]
+    # While no pose is available the arm moves to a standby pose nearer the bin, out of the
+    # view, instead of waiting idle (an image of the bin can be taken meanwhile; the
+    # approach starts from wherever the arm is when the pose arrives).  ``standby_q`` None:
+    # ``logic.standby_pose`` (on the joint line from home_q towards a pre-grasp over the
+    # bin's centre, the last configuration out of the view).  Failed attempts end there too
+    # instead of at home_q.  standby False: wait at home_q (sessions 1-7).
+    standby: bool = True
+    standby_q: tuple[float, ...] | None = None
+    # after a failed attempt's release the next image is taken once the arm has left the
+    # view and the released part(s) had this long to settle (a rod dropped from the
+    # depart's top, 0.12 m, lands after 0.16 s)
+    abort_settle_time: float = 0.3  # (assumed) [s]
     drop_height: float = 0.12  # release height of unknown parts above the drop bin floor
     place_clearance: float = 0.003  # release the rod this far above its seat
     # When a plan becomes available: acquisition end + the planner's processing time.
@@ -115,7 +131,8 @@ class SupervisorConfig:
             raise SupervisorConfigError("estimation_delay must be a number in [0, "
                                         f"estimation_timeout), got {self.estimation_delay!r}")
         for name in ("grasp_timeout", "release_time", "collision_force", "estimation_timeout",
-                     "view_margin", "drop_height", "planner_latency_budget"):
+                     "view_margin", "drop_height", "planner_latency_budget",
+                     "abort_settle_time"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise SupervisorConfigError(f"{name} must be a finite number > 0, got {value!r}")
@@ -124,6 +141,12 @@ class SupervisorConfig:
                                         f"{self.planner_latency!r}")
         if len(self.home_q) != 6:
             raise SupervisorConfigError("home_q must be 6 joint angles [rad]")
+        if self.standby_q is not None and (
+                len(self.standby_q) != 6
+                or not all(isinstance(v, int | float) and math.isfinite(v)
+                           for v in self.standby_q)):
+            raise SupervisorConfigError("standby_q must be None or 6 finite joint angles "
+                                        f"[rad], got {self.standby_q!r}")
         if self.known_mass is not None and not (isinstance(self.known_mass, int | float)
                                                 and math.isfinite(self.known_mass)
                                                 and self.known_mass > 0):
@@ -206,6 +229,7 @@ class SupervisorState:
     # placing, retreating): dropped at once for a new image, counted as failures when
     # the robot next takes a plan
     early_no_pose: int = 0
+    abort_release_t: float = math.inf  # when a failed attempt's release began [s]
     successes: int = 0
     end: EndReason = EndReason.RUNNING
     grasped_part: str = ""

@@ -12,6 +12,7 @@ from systems.supervisor.logic import (
     DROP_SHIFT_MAX,
     SupervisorInputs,
     drop_shift_from_wrench,
+    held_load,
 )
 from systems.supervisor.state import SupervisorConfig
 
@@ -58,3 +59,18 @@ def test_the_shift_is_clipped_and_needs_a_load_and_a_reference():
     assert drop_shift_from_wrench(ref, _inputs(q, f, tau)) is None
     assert drop_shift_from_wrench(None, _inputs(q, f, tau)) is None
     assert drop_shift_from_wrench(ref, _inputs(q, f, None)) is None
+
+
+def test_the_held_load_is_logged_as_mass_and_unclipped_com_offset():
+    """CycleRecord.load_kg / load_offset_mm: what hung from the jaws at the depart's end."""
+    q = np.array(SupervisorConfig().home_q)
+    X_WG = fk_gripper(q)
+    f0, tau0 = np.array([0.3, -0.2, 9.0]), np.array([0.01, 0.02, -0.01])
+    ref = np.concatenate([f0, tau0])
+    f, tau = _static_wrench(q, 0.389, X_WG[:3, 3] + [0.12, 0.05, -0.02], f0, tau0)
+    m, offset = held_load(ref, _inputs(q, f, tau))
+    assert m == pytest.approx(0.389, rel=1e-9)
+    assert offset == pytest.approx(0.13, rel=1e-9)  # beyond DROP_SHIFT_MAX: not clipped
+    m, offset = held_load(ref, _inputs(q, f0, tau0))  # nothing held
+    assert m == pytest.approx(0.0, abs=1e-12) and np.isnan(offset)
+    assert all(np.isnan(held_load(None, _inputs(q, f, tau))))

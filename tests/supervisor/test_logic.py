@@ -69,6 +69,10 @@ class FakeCell:
     empty_grasps: int = 0  # the first attempts close on nothing
     no_pose_from: int = 10**9  # plan requests from this one on find no pose ...
     no_pose_until: int = 10**9  # ... up to (not including) this one
+    # the arm moves linearly in joint space to each target over MOVE_TIME, and a target
+    # where it already is is reached at once (False: every target takes MOVE_TIME and
+    # the arm jumps there when it is reached)
+    interpolate: bool = False
 
     def __post_init__(self):
         self.q = np.array(SupervisorConfig().home_q)
@@ -85,10 +89,13 @@ class FakeCell:
 
     def inputs(self, t: float, s: SupervisorState, truth) -> SupervisorInputs:
         if s.target is not None and s.target.seq != self.seq:
-            self.seq, self.sent_t = s.target.seq, t
-        reached = t - self.sent_t >= MOVE_TIME
+            self.seq, self.sent_t, self.q_from = s.target.seq, t, self.q.copy()
+        reached = t - self.sent_t >= MOVE_TIME or (
+            self.interpolate and s.target is not None and np.allclose(self.q_from, s.target.q))
         if s.target is not None and reached:
             self.q = s.target.q.copy()
+        elif s.target is not None and self.interpolate:
+            self.q = self.q_from + (t - self.sent_t) / MOVE_TIME * (s.target.q - self.q_from)
         otg = replace(OtgState.hold(self.q), seq_accepted=self.seq, seq_seen=self.seq,
                       reached=reached, status=OtgStatus.REACHED if reached else
                       OtgStatus.MOVING)

@@ -1,0 +1,31 @@
+"""Run campaign trials for a list of seeds, one after another, appending JSON lines.
+
+    python results/session8/run_seeds.py EXPERIMENT OUT.jsonl SEED [SEED ...]
+
+Each line is ``diagrams.campaign_trial.run_trial``'s record, as in a campaign's trials.jsonl
+(default TrialSettings).  Seeds already in OUT.jsonl are skipped."""
+
+import json
+import sys
+from pathlib import Path
+
+from diagrams.campaign_trial import TrialSettings, run_trial
+
+
+def main() -> None:
+    experiment, out = sys.argv[1], Path(sys.argv[2])
+    seeds = [int(a) for a in sys.argv[3:]]
+    done = set()
+    if out.exists():
+        done = {json.loads(line)["seed"] for line in out.read_text().splitlines() if line}
+    for seed in seeds:
+        if seed in done:
+            continue
+        rec = run_trial(experiment, seed, TrialSettings())
+        with out.open("a") as f:
+            f.write(json.dumps(rec) + "\n")
+        print(seed, rec["status"], rec["success"], rec["failure"], flush=True)
+
+
+if __name__ == "__main__":
+    main()
