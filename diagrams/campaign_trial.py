@@ -40,6 +40,7 @@ class TrialSettings:
     planner: str = "matched-filter"  # one of PLANNERS
     faults: str = ""  # "name[=rate],..." (systems.faults.FaultConfig.parse)
     compliant_bins: bool = True  # CellOptions.compliant_bins
+    standby: bool = True  # CellOptions.standby
 
     def validate(self) -> None:
         if self.planner not in PLANNERS:
@@ -85,6 +86,8 @@ def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
         kwargs["planner"] = settings.planner
     if "compliant_bins" in names:
         kwargs["compliant_bins"] = settings.compliant_bins
+    if "standby" in names:
+        kwargs["standby"] = settings.standby
     return CellOptions(pile=pile, mode="known" if known else "unknown", cycles=picks,
                        kinect=dataclasses.replace(KinectConfig(), random_seed=seed),
                        random_seed=seed, **kwargs)
@@ -140,7 +143,8 @@ def _fill(out: dict, run, experiment: str) -> None:
         ("p_GO_true_mm", r.p_GO_true_mm), ("preplace_offset_mm", r.preplace_offset_mm),
         ("preplace_yaw_error_deg", r.preplace_yaw_error_deg),
         ("transfer_drift_mm", r.transfer_drift_mm), ("switch_time_s", r.switch_time_s),
-        ("fit_chi2", r.fit_chi2), ("load_kg", r.load_kg), ("load_offset_mm", r.load_offset_mm))}
+        ("fit_chi2", r.fit_chi2), ("load_kg", r.load_kg), ("load_offset_mm", r.load_offset_mm),
+        ("load_tilt_deg", r.load_tilt_deg))}
         | {"estimate_gate": r.estimate_gate} for r in records]
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])

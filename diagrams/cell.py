@@ -73,6 +73,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-time", type=float, default=120.0,
                    help="simulated-time budget of the run [s]")
     p.add_argument("--no-recording", action="store_true", help="skip recording.html")
+    p.add_argument("--no-standby", action="store_true",
+                   help="wait for each pose at home instead of moving to the standby pose "
+                        "near the bin while vision works (as before session 8)")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py; e.g. "
                         "models/gripper/examples/long_jaws.yaml); default: the cell's")

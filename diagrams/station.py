@@ -127,6 +127,9 @@ class CellOptions:
     # gripper-pose planner: "matched-filter" (Algorithm 1) or "antipodal" (the point-cloud
     # sampler of the manipulation package, outer grasps only; needs the 'bench' extra)
     planner: str = "matched-filter"
+    # while no pose is available the arm moves to a standby pose near the bin, out of the
+    # view (SupervisorConfig.standby); False: it waits at home (sessions 1-7)
+    standby: bool = True
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -265,7 +268,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
 
     sup_cfg = SupervisorConfig(mode=options.mode,
                                grasp="inner" if options.mode == "known" else "outer",
-                               max_cycles=options.cycles,
+                               max_cycles=options.cycles, standby=options.standby,
                                known_mass=PART_LIBRARY["piston_rod"].mass
                                if options.mode == "known" and ENTANGLED_CHECK else None)
     q0 = np.asarray(sup_cfg.home_q)

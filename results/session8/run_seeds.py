@@ -3,13 +3,30 @@
     python results/session8/run_seeds.py EXPERIMENT OUT.jsonl SEED [SEED ...]
 
 Each line is ``diagrams.campaign_trial.run_trial``'s record, as in a campaign's trials.jsonl
-(default TrialSettings).  Seeds already in OUT.jsonl are skipped."""
+(default TrialSettings).  Seeds already in OUT.jsonl are skipped.  STANDBY=0 in the
+environment: CellOptions.standby False (the arm waits at home, as before session 8).
+PATCH="module:NAME=value,..." sets module constants first (experiments, e.g.
+PATCH=systems.supervisor.logic:PIVOT_OFFSET=0.0)."""
 
+import dataclasses
 import json
+import os
 import sys
 from pathlib import Path
 
+import diagrams.campaign_trial as ct
 from diagrams.campaign_trial import TrialSettings, run_trial
+
+for item in filter(None, os.environ.get("PATCH", "").split(",")):
+    import importlib
+
+    module, assignment = item.split(":")
+    name, value = assignment.split("=")
+    setattr(importlib.import_module(module), name, float(value))
+
+if os.environ.get("STANDBY") == "0":
+    _options = ct.cell_options_for
+    ct.cell_options_for = lambda *a: dataclasses.replace(_options(*a), standby=False)
 
 
 def main() -> None:

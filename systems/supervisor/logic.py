@@ -191,6 +191,21 @@ def held_load(wrench_ref: np.ndarray | None, inp: SupervisorInputs):
     return mass, math.nan if shift is None else float(np.linalg.norm(shift))
 
 
+def load_tilt(wrench_ref: np.ndarray | None, inp: SupervisorInputs) -> float:
+    """The angle between the F/T load less ``wrench_ref`` and the vertical, in W [deg]: 0
+    for a part hanging freely from the jaws at rest (the sensor carries its weight only);
+    a part still propped on or hooked to the pile pulls sideways.  nan without a
+    reference or below DROP_MIN_LOAD."""
+    if wrench_ref is None:
+        return math.nan
+    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
+    n = float(np.linalg.norm(dF))
+    if n < DROP_MIN_LOAD:
+        return math.nan
+    dF_W = fk_sensor(inp.q)[:3, :3] @ dF
+    return math.degrees(math.acos(max(-1.0, min(1.0, float(dF_W[2]) / n))))
+
+
 def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
                      mass: float | None, margin: float) -> bool:
     """Whether the F/T load now (arm at rest after the depart) less ``wrench_ref`` (the
@@ -458,7 +473,8 @@ class CycleLogic:
             load_kg, load_offset = held_load(s.wrench_ref, inp)
             s = replace(s, drop_shift=drop_shift_from_wrench(s.wrench_ref, inp),
                         cycle=replace(s.cycle, load_kg=load_kg,
-                                      load_offset_mm=1e3 * load_offset))
+                                      load_offset_mm=1e3 * load_offset,
+                                      load_tilt_deg=load_tilt(s.wrench_ref, inp)))
             # a drop-bin place confirms the carried part with it (known mode too: a rod
             # without an estimate or a reachable place pose goes to the drop bin)
             s = replace(s, depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),

@@ -75,6 +75,7 @@ class CycleRecord:
     # mass and its centre of mass's horizontal offset from G
     load_kg: float = math.nan
     load_offset_mm: float = math.nan
+    load_tilt_deg: float = math.nan  # that load's angle to the vertical (logic.load_tilt)
     placement_error_mm: float = math.nan  # final part position vs its target
     placement_angle_error_deg: float = math.nan
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"

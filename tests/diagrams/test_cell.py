@@ -55,6 +55,20 @@ def test_cli_rejects_bad_arguments(capsys):
         main(["--pile", "sand"])
 
 
+def test_cli_no_standby_keeps_the_arm_at_home_while_it_waits():
+    from diagrams.campaign_trial import TrialSettings, cell_options_for
+    from diagrams.cell import make_parser
+    from diagrams.cell_run import options_from_args
+
+    assert options_from_args(make_parser().parse_args([])).standby
+    assert not options_from_args(make_parser().parse_args(["--no-standby"])).standby
+    assert cell_options_for("unknown-objects", 0, TrialSettings()).standby
+    assert not cell_options_for("unknown-objects", 0, TrialSettings(standby=False)).standby
+    cell = build_cell(CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=2),
+                                  standby=False))
+    assert cell.supervisor._logic.standby_q is None
+
+
 def test_one_pick_through_the_cli(tmp_path):
     """Unknown mode, a small mixed pile: one part picked by friction and dropped into the
     drop bin, with the recording, the summary and the plots written."""
