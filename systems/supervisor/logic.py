@@ -446,6 +446,10 @@ class CycleLogic:
     def _on_queue_empty(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t, cfg = inp.t, self.cfg
         if s.phase is Phase.START:
+            # known mode: the estimator calibrates the F/T and IMU offsets on still samples
+            # of the empty gripper; the arm rests at home that long before it moves
+            if self.cfg.mode == "known" and t < s.phase_t0 + self.cfg.calibration_time:
+                return s
             return self._await_pose(s, inp)
         if s.phase in (Phase.WAIT_PLAN, Phase.STANDBY):  # (STANDBY: the arm is there)
             return self._start_pick(s, inp) if s.vision is VisionPhase.READY \
@@ -703,7 +707,7 @@ class CycleLogic:
         if s.phase is Phase.STANDBY and s.vision is VisionPhase.READY:
             # the pose is there: the approach starts from wherever the arm is on its way
             return self._start_pick(replace(s, active=None, queue=()), inp)
-        if s.phase is Phase.START and s.active is None and not s.queue:
+        if s.phase is Phase.START and s.active is None and not s.queue and s.seq == 0:
             home = Step(Phase.START, target=JointTarget.position(self.cfg.home_q, s.seq + 1))
             s = replace(s, queue=(home,))
         done, why = self._active_done(s, inp)

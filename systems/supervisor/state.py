@@ -107,6 +107,12 @@ class SupervisorConfig:
     # view and the released part(s) had this long to settle (a rod dropped from the
     # depart's top, 0.12 m, lands after 0.16 s)
     abort_settle_time: float = 0.3  # (assumed) [s]
+    # known mode: the arm rests at home this long at the run's start, so the estimator
+    # calibrates the sensor offsets on still samples (InertialEstimatorConfig
+    # min_still_samples = 10 at 2 ms; 3x that).  Without the rest the standby move starts
+    # at once and the calibration averages moving samples: bin picking, seeds 0-32, first
+    # attempts' grasp-angle errors of 3-16 deg, 10 misplaced rods against 3.
+    calibration_time: float = 0.06  # [s]
     drop_height: float = 0.12  # release height of unknown parts above the drop bin floor
     place_clearance: float = 0.003  # release the rod this far above its seat
     # When a plan becomes available: acquisition end + the planner's processing time.
@@ -132,7 +138,7 @@ class SupervisorConfig:
                                         f"estimation_timeout), got {self.estimation_delay!r}")
         for name in ("grasp_timeout", "release_time", "collision_force", "estimation_timeout",
                      "view_margin", "drop_height", "planner_latency_budget",
-                     "abort_settle_time"):
+                     "abort_settle_time", "calibration_time"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise SupervisorConfigError(f"{name} must be a finite number > 0, got {value!r}")

@@ -97,3 +97,18 @@ def test_bad_standby_q_names_the_field():
         SupervisorConfig(standby_q=(0.0, 1.0))
     with pytest.raises(SupervisorConfigError, match="standby_q"):
         SupervisorConfig(standby_q=(0.0, 1.0, 2.0, 3.0, 4.0, float("nan")))
+
+
+def test_known_mode_rests_at_home_for_the_sensor_calibration_first():
+    """The estimator calibrates the offsets on still samples of the empty gripper: the
+    standby move starts only after calibration_time at rest (and the first image is taken
+    meanwhile, so the wait is not dead time)."""
+    cfg = SupervisorConfig(mode="known", grasp="inner", max_cycles=1)
+    s = _run(cfg, FakeCell(interpolate=True), t_end=1.0)
+    robot = [p for p in s.phases if p.resource == "robot"]
+    start = next(p for p in robot if p.name == "start")
+    assert start.duration == pytest.approx(cfg.calibration_time, abs=2 * DT)
+    assert robot[1].name == "standby" and robot[1].t_start == pytest.approx(start.t_end)
+    unknown = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1),
+                   FakeCell(interpolate=True), t_end=1.0)
+    assert next(p for p in unknown.phases if p.name == "start").duration <= 2 * DT
