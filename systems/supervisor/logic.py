@@ -39,7 +39,7 @@ from systems.supervisor.state import (
     SupervisorState,
     VisionPhase,
 )
-from systems.supervisor.truth import arm_in_view, held_part
+from systems.supervisor.truth import arm_in_view, arm_occludes_markers, held_part
 
 SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
            GripperState.OPEN_ON_OBJECT)
@@ -220,8 +220,10 @@ def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
 
 def standby_pose(home_q, view_margin: float) -> np.ndarray:
     """The standby configuration (see STANDBY_HEIGHT): as near the bin as the joint line
-    from ``home_q`` goes while the arm stays out of the camera's view (``arm_in_view``
-    with ``view_margin``).  home_q itself if that IK fails or home_q is in the view."""
+    from ``home_q`` goes while the arm stays out of the camera's view of the bin
+    (``arm_in_view`` with ``view_margin``) and of the calibration markers
+    (``arm_occludes_markers``: an image taken there keeps its depth correction).  home_q
+    itself if that IK fails or home_q is in the view."""
     from systems.motion.ik import solve_ik_gripper
 
     home = np.asarray(home_q, dtype=float)
@@ -232,7 +234,8 @@ def standby_pose(home_q, view_margin: float) -> np.ndarray:
         return home
     last = None
     for f in np.linspace(0.0, 1.0, 201):
-        if arm_in_view(home + f * (res.q - home), view_margin):
+        q = home + f * (res.q - home)
+        if arm_in_view(q, view_margin) or arm_occludes_markers(q):
             break
         last = f
     if last is None:

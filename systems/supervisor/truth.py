@@ -128,3 +128,20 @@ def arm_in_view(q: np.ndarray, margin: float = 0.06) -> bool:
         if np.all(p_floor[:2] > lo[:2] - margin * s) and np.all(p_floor[:2] < hi[:2] + margin * s):
             return True
     return False
+
+
+MARKER_CLEARANCE = 0.1  # arm centre-line points this close to a marker's ray occlude it [m]
+
+
+def arm_occludes_markers(q: np.ndarray, clearance: float = MARKER_CLEARANCE) -> bool:
+    """True if a point of the arm's centre line (``_arm_points``) lies within ``clearance``
+    [m] of the ray from the camera to a calibration marker (``LAYOUT.markers``): the
+    marker depth correction would lose that marker (the links are ~0.1 m thick)."""
+    p_WC = LAYOUT.p_WC
+    for p in _arm_points(np.asarray(q, dtype=float)):
+        for m in LAYOUT.markers:
+            d = np.asarray(m, dtype=float) - p_WC
+            s = float(np.clip((p - p_WC) @ d / (d @ d), 0.0, 1.0))
+            if np.linalg.norm(p - (p_WC + s * d)) < clearance:
+                return True
+    return False

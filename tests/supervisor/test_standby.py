@@ -12,7 +12,7 @@ from systems.motion.kinematics import fk_gripper
 from systems.motion.otg_core import JointTarget, MotionLimits, OtgPlanner
 from systems.supervisor.logic import standby_pose
 from systems.supervisor.state import EndReason, SupervisorConfig, SupervisorConfigError
-from systems.supervisor.truth import arm_in_view
+from systems.supervisor.truth import arm_in_view, arm_occludes_markers
 from tests.supervisor.test_logic import DT, MOVE_TIME, FakeCell, _run
 
 HOME = np.array(SupervisorConfig().home_q)
@@ -29,12 +29,11 @@ def _otg_path(q_from, q_to) -> np.ndarray:
 
 def test_standby_pose_is_out_of_view_and_nearer_the_bin_than_home():
     q = standby_pose(HOME, SupervisorConfig().view_margin)
-    assert not arm_in_view(q)
+    assert not arm_in_view(q) and not arm_occludes_markers(q)
     bin_xy = np.array(LAYOUT.bin_center_xy)
     d_home = np.linalg.norm(fk_gripper(HOME)[:2, 3] - bin_xy)
     d_standby = np.linalg.norm(fk_gripper(q)[:2, 3] - bin_xy)
-    assert d_standby < 0.6 * d_home  # most of the way to the bin
-    # a step further along the line to the bin enters the view
+    assert d_standby < 0.8 * d_home
     assert np.linalg.norm(q - HOME) > 0.5
 
 
@@ -45,6 +44,9 @@ def test_the_otg_move_from_home_to_standby_never_enters_the_view():
     assert len(path) * DT > 0.3  # longer than an image and a plan: it can hide them
     assert np.allclose(path[-1], q, atol=1e-6)
     assert not any(arm_in_view(p) for p in path)
+    # nor hides a calibration marker (0c53378's standby hid one: the depth correction
+    # then fits two markers)
+    assert not any(arm_occludes_markers(p) for p in path)
 
 
 def test_first_attempt_waits_for_nothing_when_the_standby_move_hides_the_first_image():
@@ -112,3 +114,18 @@ def test_known_mode_rests_at_home_for_the_sensor_calibration_first():
     unknown = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1),
                    FakeCell(interpolate=True), t_end=1.0)
     assert next(p for p in unknown.phases if p.name == "start").duration <= 2 * DT
+
+
+def test_the_marker_check_sees_an_arm_over_a_marker():
+    """A gripper 0.1 m above a marker occludes it; home occludes none."""
+    from systems.motion.ik import solve_ik_gripper
+    from systems.motion.primitives import gripper_pose
+
+    assert not arm_occludes_markers(HOME)
+    reachable = 0
+    for m in LAYOUT.markers:  # (the far markers are out of the RX60's reach from above)
+        res = solve_ik_gripper(gripper_pose((m[0], m[1], m[2] + 0.1), 0.0), HOME)
+        if res.ok:
+            reachable += 1
+            assert arm_occludes_markers(res.q)
+    assert reachable >= 1
