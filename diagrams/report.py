@@ -25,6 +25,7 @@ PHASE_COLOURS = {
     "retreat": "#9c755f",
     "wait": "#222222",
     "standby": "#bcbd22",
+    "calibrate": "#17becf",
 }
 
 

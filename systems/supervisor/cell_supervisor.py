@@ -33,7 +33,8 @@ def estimator_mode(s: SupervisorState) -> float:
         return 2.0
     # the gripper is empty: calibrate the sensor offsets (the estimator uses the samples at
     # which the arm is still: at home, between the approach's moves)
-    if s.phase in (Phase.START, Phase.WAIT_PLAN, Phase.STANDBY, Phase.APPROACH):
+    if s.phase in (Phase.START, Phase.CALIBRATE, Phase.WAIT_PLAN, Phase.STANDBY,
+                   Phase.APPROACH):
         return 1.0
     return 0.0
 

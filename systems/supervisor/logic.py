@@ -63,8 +63,8 @@ PIVOT_TRANSFER_SCALE = 0.5  # (assumed) [-]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6); after a
 # failed attempt once the released part had time to settle (SupervisorConfig).
-ACQUIRE_PHASES = (Phase.START, Phase.WAIT_PLAN, Phase.STANDBY, Phase.TRANSFER, Phase.PLACE,
-                  Phase.RELEASE, Phase.RETREAT)
+ACQUIRE_PHASES = (Phase.START, Phase.CALIBRATE, Phase.WAIT_PLAN, Phase.STANDBY,
+                  Phase.TRANSFER, Phase.PLACE, Phase.RELEASE, Phase.RETREAT)
 # The standby pose (SupervisorConfig.standby): on the joint line from home_q to the IK of a
 # gripper pointing down over the bin's centre STANDBY_HEIGHT above its floor (a pre-grasp
 # height), STANDBY_BACKOFF of that line before the first configuration in the view.
@@ -300,7 +300,7 @@ class CycleLogic:
             s = replace(s, plan=None, vision=VisionPhase.IDLE)
         s = replace(s, cycle=cycle, estimation_active=False, estimation_pending=False,
                     early_no_pose=0, consecutive_failures=s.consecutive_failures + 1,
-                    abort_release_t=math.inf)
+                    abort_release_t=math.inf, calibrated=False)
         return self._enter(s, t, Phase.ABORT, steps)
 
     def _close_cycle(self, s: SupervisorState, t: float, then: Phase) -> SupervisorState:
@@ -355,7 +355,7 @@ class CycleLogic:
         it does, so a run ends ``no_valid_pose`` after as many images as before.  Kept for
         the robot when the bin is empty (it ends the run with that reason)."""
         if s.plan is None or s.plan.status is PlanStatus.FOUND \
-                or s.phase in (Phase.START, Phase.WAIT_PLAN, Phase.STANDBY) \
+                or s.phase in (Phase.START, Phase.CALIBRATE, Phase.WAIT_PLAN, Phase.STANDBY) \
                 or s.early_no_pose >= self.cfg.max_retries or inp.truth.parts_in_bin() == 0:
             return s
         return replace(s, plan=None, vision=VisionPhase.IDLE, early_no_pose=s.early_no_pose + 1)
@@ -448,13 +448,16 @@ class CycleLogic:
 
     def _on_queue_empty(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t, cfg = inp.t, self.cfg
-        if s.phase is Phase.START:
-            # known mode: the estimator calibrates the F/T and IMU offsets on still samples
-            # of the empty gripper; the arm rests at home that long before it moves
-            if self.cfg.mode == "known" and t < s.phase_t0 + self.cfg.calibration_time:
+        if s.phase is Phase.CALIBRATE:
+            if t < s.phase_t0 + cfg.calibration_time:
                 return s
-            return self._await_pose(s, inp)
-        if s.phase in (Phase.WAIT_PLAN, Phase.STANDBY):  # (STANDBY: the arm is there)
+            s = replace(s, calibrated=True)
+        elif s.phase in (Phase.START, Phase.WAIT_PLAN, Phase.STANDBY) \
+                and cfg.mode == "known" and not s.calibrated:
+            # (the arm is at rest: its last target is reached)
+            return self._enter(s, t, Phase.CALIBRATE)
+        if s.phase in (Phase.START, Phase.CALIBRATE, Phase.WAIT_PLAN, Phase.STANDBY):
+            # (STANDBY: the arm is there)
             return self._start_pick(s, inp) if s.vision is VisionPhase.READY \
                 else self._await_pose(s, inp)
         if s.phase is Phase.APPROACH:

@@ -30,6 +30,10 @@ class Phase(enum.Enum):
     # vision works (SupervisorConfig.standby); left for the approach as soon as a pose is
     # available
     STANDBY = "standby"
+    # known mode, before the first attempt and after each failed one: the arm rests with the
+    # empty gripper so the estimator calibrates the sensor offsets on still samples
+    # (SupervisorConfig.calibration_time; not dead time)
+    CALIBRATE = "calibrate"
     APPROACH = "approach"  # joint move to the pre-grasp pose, then straight down
     GRASP = "grasp"  # close (outer) or open (inner) the jaws, wait for their state
     DEPART = "depart"  # straight up
@@ -107,11 +111,13 @@ class SupervisorConfig:
     # view and the released part(s) had this long to settle (a rod dropped from the
     # depart's top, 0.12 m, lands after 0.16 s)
     abort_settle_time: float = 0.3  # (assumed) [s]
-    # known mode: the arm rests at home this long at the run's start, so the estimator
-    # calibrates the sensor offsets on still samples (InertialEstimatorConfig
-    # min_still_samples = 10 at 2 ms; 3x that).  Without the rest the standby move starts
-    # at once and the calibration averages moving samples: bin picking, seeds 0-32, first
-    # attempts' grasp-angle errors of 3-16 deg, 10 misplaced rods against 3.
+    # known mode: the arm rests this long (Phase.CALIBRATE) before the run's first attempt
+    # and after each failed one, so the estimator calibrates the sensor offsets on still
+    # samples (InertialEstimatorConfig min_still_samples = 10 at 2 ms; 3x that).  With no
+    # rest the calibration window holds only the approach's samples: bin picking, seeds
+    # 0-32 at 0c53378, first attempts' grasp-angle errors 3-16 deg (10 misplaced rods
+    # against 3); at 33ebf58 (a rest before the first attempt only), seeds 0-49: 0.96 deg
+    # mean on first attempts, 2.74 on retries (session 7: 0.93 / 1.25).
     calibration_time: float = 0.06  # [s]
     drop_height: float = 0.12  # release height of unknown parts above the drop bin floor
     place_clearance: float = 0.003  # release the rod this far above its seat
@@ -235,6 +241,7 @@ class SupervisorState:
     # placing, retreating): dropped at once for a new image, counted as failures when
     # the robot next takes a plan
     early_no_pose: int = 0
+    calibrated: bool = False  # known mode: rested for the calibration since the last failure
     abort_release_t: float = math.inf  # when a failed attempt's release began [s]
     successes: int = 0
     end: EndReason = EndReason.RUNNING

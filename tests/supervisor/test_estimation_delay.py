@@ -92,17 +92,19 @@ def test_estimator_calibrates_while_the_gripper_is_empty(default_trace):
     for _, s in default_trace:
         seen.add(s.phase)
         mode = estimator_mode(s)
-        if s.phase in (Phase.START, Phase.WAIT_PLAN, Phase.STANDBY, Phase.APPROACH):
+        if s.phase in (Phase.START, Phase.CALIBRATE, Phase.WAIT_PLAN, Phase.STANDBY,
+                       Phase.APPROACH):
             assert mode == CALIBRATE, s.phase
         elif s.phase in (Phase.GRASP, Phase.DEPART):
             assert mode == IDLE, s.phase
-    # (the first image is taken on the way to standby: no idle wait)
-    assert {Phase.START, Phase.STANDBY, Phase.APPROACH, Phase.GRASP, Phase.DEPART,
+    # (the first image is ready when the calibration ends: no wait, no standby)
+    assert {Phase.START, Phase.CALIBRATE, Phase.APPROACH, Phase.GRASP, Phase.DEPART,
             Phase.TRANSFER} <= seen
 
 
 @pytest.mark.parametrize("phase,expected", [
-    (Phase.START, CALIBRATE), (Phase.WAIT_PLAN, CALIBRATE), (Phase.STANDBY, CALIBRATE),
+    (Phase.START, CALIBRATE), (Phase.CALIBRATE, CALIBRATE), (Phase.WAIT_PLAN, CALIBRATE),
+    (Phase.STANDBY, CALIBRATE),
     (Phase.APPROACH, CALIBRATE),
     (Phase.GRASP, IDLE), (Phase.DEPART, IDLE), (Phase.TRANSFER, IDLE), (Phase.PLACE, IDLE),
     (Phase.RELEASE, IDLE), (Phase.RETREAT, IDLE), (Phase.ABORT, IDLE),

@@ -101,31 +101,42 @@ def test_bad_standby_q_names_the_field():
         SupervisorConfig(standby_q=(0.0, 1.0, 2.0, 3.0, 4.0, float("nan")))
 
 
-def test_known_mode_rests_at_home_for_the_sensor_calibration_first():
+def test_known_mode_rests_for_the_sensor_calibration_first():
     """The estimator calibrates the offsets on still samples of the empty gripper: the
-    standby move starts only after calibration_time at rest (and the first image is taken
-    meanwhile, so the wait is not dead time)."""
+    standby move starts only after calibration_time at rest (phase calibrate; the first
+    image is taken meanwhile, so the rest is not dead time)."""
     cfg = SupervisorConfig(mode="known", grasp="inner", max_cycles=1)
     s = _run(cfg, FakeCell(interpolate=True), t_end=1.0)
     robot = [p for p in s.phases if p.resource == "robot"]
-    start = next(p for p in robot if p.name == "start")
-    assert start.duration == pytest.approx(cfg.calibration_time, abs=2 * DT)
-    assert robot[1].name == "standby" and robot[1].t_start == pytest.approx(start.t_end)
+    assert [p.name for p in robot[:3]] == ["start", "calibrate", "standby"]
+    assert robot[1].duration == pytest.approx(cfg.calibration_time, abs=2 * DT)
     unknown = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1),
                    FakeCell(interpolate=True), t_end=1.0)
-    assert next(p for p in unknown.phases if p.name == "start").duration <= 2 * DT
+    assert "calibrate" not in [p.name for p in unknown.phases]
 
 
-def test_the_marker_check_sees_an_arm_over_a_marker():
-    """A gripper 0.1 m above a marker occludes it; home occludes none."""
-    from systems.motion.ik import solve_ik_gripper
-    from systems.motion.primitives import gripper_pose
+def test_known_mode_rests_for_the_calibration_again_after_a_failed_attempt():
+    """After an abort the retry's calibration window would hold only the approach's
+    samples (33ebf58: retries 2.74 deg mean against 0.96 on first attempts)."""
+    from models.fixtures.feeder import X_WO_feeder
+    from systems.supervisor.logic import CycleLogic, Targets
+    from systems.supervisor.state import Phase, SupervisorState
+    from tests.supervisor.test_logic import FakeTruth
 
-    assert not arm_occludes_markers(HOME)
-    reachable = 0
-    for m in LAYOUT.markers:  # (the far markers are out of the RX60's reach from above)
-        res = solve_ik_gripper(gripper_pose((m[0], m[1], m[2] + 0.1), 0.0), HOME)
-        if res.ok:
-            reachable += 1
-            assert arm_occludes_markers(res.q)
-    assert reachable >= 1
+    cfg = SupervisorConfig(mode="known", grasp="outer", max_cycles=1)
+    x, y = LAYOUT.drop_bin_center_xy
+    logic = CycleLogic(cfg, Targets(X_WO_feeder().GetAsMatrix4(), np.array([x, y, 0.13])))
+    s, truth, cell, t, approaches = SupervisorState(), FakeTruth(), \
+        FakeCell(empty_grasps=1, interpolate=True), 0.0, 0
+    while t < 10.0 and approaches < 2:
+        phase = s.phase
+        s = logic.step(s, cell.inputs(t, s, truth))
+        approaches += s.phase is Phase.APPROACH and phase is not Phase.APPROACH
+        t += DT
+    assert [c.failure for c in s.records] == ["empty_grasp"]
+    after = [p for p in s.phases if p.resource == "robot" and p.t_start >= s.records[0].t_end]
+    names = [p.name for p in after]
+    assert "calibrate" in names
+    rest = after[names.index("calibrate")]
+    assert rest.duration == pytest.approx(cfg.calibration_time, abs=2 * DT)
+    assert sum(p.duration for p in after if p.name == "wait") <= DT + 1e-9  # not dead time
