@@ -5,8 +5,11 @@
 The campaign's trial options (``diagrams.campaign_trial.cell_options_for``), then per row:
 supervisor phase, the wrist F/T reading (|force|, |torque|, the torque about the jaws'
 closing axis), and ground truth of the held part in the gripper frame (how far it moved and
-turned since the first row it was held)."""
+turned since the first row it was held).  STANDBY=0 in the environment: CellOptions.standby
+False (session 7's motion, under which the README's seed-24 slip was traced)."""
 
+import dataclasses
+import os
 import sys
 
 import numpy as np
@@ -19,6 +22,8 @@ def main() -> None:
     seed = int(sys.argv[1]) if len(sys.argv) > 1 else 24
     t_end = float(sys.argv[2]) if len(sys.argv) > 2 else 12.0
     options = cell_options_for("unknown-objects", seed, TrialSettings())
+    if os.environ.get("STANDBY") == "0":
+        options = dataclasses.replace(options, standby=False)
     cell, sim, ctx = start_cell(options)
     sup = cell.supervisor
     sup_ctx = sup.GetMyContextFromRoot(ctx)
