@@ -6,7 +6,8 @@ Each line is ``diagrams.campaign_trial.run_trial``'s record, as in a campaign's 
 (default TrialSettings).  Seeds already in OUT.jsonl are skipped.  STANDBY=0 in the
 environment: CellOptions.standby False (the arm waits at home, as before session 8).
 PATCH="module:NAME=value,..." sets module constants first (experiments, e.g.
-PATCH=systems.supervisor.logic:PIVOT_OFFSET=0.0)."""
+PATCH=systems.supervisor.logic:PIVOT_OFFSET=0.0); SUPCFG="field=value,..." sets
+SupervisorConfig fields of the cell (e.g. SUPCFG=abort_settle_time=100)."""
 
 import dataclasses
 import json
@@ -23,6 +24,15 @@ for item in filter(None, os.environ.get("PATCH", "").split(",")):
     module, assignment = item.split(":")
     name, value = assignment.split("=")
     setattr(importlib.import_module(module), name, float(value))
+
+if os.environ.get("SUPCFG"):
+    import functools
+
+    import diagrams.station as station
+
+    fields = {k: float(v) for k, v in (item.split("=") for item in
+                                       os.environ["SUPCFG"].split(","))}
+    station.SupervisorConfig = functools.partial(station.SupervisorConfig, **fields)
 
 if os.environ.get("STANDBY") == "0":
     _options = ct.cell_options_for

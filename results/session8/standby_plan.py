@@ -1,9 +1,11 @@
 """Diagnosis (session 8): does an image taken with the arm at the standby pose plan like one
-taken at home?  For unknown-objects seeds FIRST..END-1 (the campaign trial options, the
+taken at home?  For the seeds FIRST..END-1 (the campaign trial options, the
 standby move off), the arm is parked at home and then at ``logic.standby_pose`` (made the
 run's home pose); prints the first plan's status, hypotheses, accepted count and pose.
 
-    python results/session8/standby_plan.py FIRST END
+    python results/session8/standby_plan.py FIRST END [EXPERIMENT]
+
+EXPERIMENT: unknown-objects (default: outer grasps) or bin-picking (inner grasps).
 """
 
 import dataclasses
@@ -19,9 +21,11 @@ from diagrams.cell_run import start_cell
 from systems.supervisor.logic import standby_pose
 from systems.supervisor.state import SupervisorConfig
 
+EXPERIMENT = sys.argv[3] if len(sys.argv) > 3 else "unknown-objects"
+
 
 def first_plan(seed: int):
-    options = dataclasses.replace(cell_options_for("unknown-objects", seed, TrialSettings()),
+    options = dataclasses.replace(cell_options_for(EXPERIMENT, seed, TrialSettings()),
                                   standby=False)
     cell, sim, ctx = start_cell(options)
     sup = cell.supervisor
