@@ -292,8 +292,10 @@ class CycleLogic:
         except UnreachablePoseError:
             pass
         seq += 1
-        rest = self.cfg.home_q if self.standby_q is None else self.standby_q
-        steps.append(Step(Phase.ABORT, target=JointTarget.position(rest, seq)))
+        # home, not standby: bin picking at da8f44f (aborts ending at standby), seeds 0-49,
+        # 5 trials ended no_valid_pose right after one or two failures, none with the
+        # standby off (results/session8)
+        steps.append(Step(Phase.ABORT, target=JointTarget.position(self.cfg.home_q, seq)))
         cycle = replace(s.cycle, failure=cause, success=False)
         # the failed attempt may have moved parts: a pose planned before it is stale
         if s.vision in (VisionPhase.PLANNING, VisionPhase.READY):
