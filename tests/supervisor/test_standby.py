@@ -74,11 +74,10 @@ def test_without_standby_the_first_image_is_dead_time():
 @pytest.mark.parametrize("standby", [True, False])
 def test_retry_image_after_a_failed_attempt_is_taken_during_the_abort(standby):
     """An empty grasp: the retry's image is taken as soon as the arm has left the view,
-    abort_settle_time after the release, while it moves to standby (or home), instead of
-    once it is there (sessions 1-7: the retry waited the whole image, 0.158 s in session 7's
-    benchmark).  The standby pose is just out of the view, so the arm leaves the view near
-    the end of that move and part of the image is still waited for; the way home is
-    longer than the image, and so is the approach from there."""
+    abort_settle_time after the release, while it goes home, instead of once it is there
+    (sessions 1-7: the retry waited the whole image, 0.158 s in session 7's benchmark).
+    The abort ends at home also with the standby on: ending it at standby left 5 of 50
+    bin-picking trials without a pose right after a failure (results/session8)."""
     cfg = SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1, standby=standby)
     s = _run(cfg, FakeCell(empty_grasps=1, interpolate=True))
     assert [c.failure for c in s.records] == ["empty_grasp", ""]
@@ -87,11 +86,7 @@ def test_retry_image_after_a_failed_attempt_is_taken_during_the_abort(standby):
     assert abort.t_start < second.t_start < abort.t_end  # taken during the abort ...
     release_t = abort.t_start + MOVE_TIME  # ... after the stop (one fake move) and the
     assert second.t_start >= release_t + cfg.abort_settle_time - DT  # release + settling
-    image = 0.1 + cfg.planner_latency_budget
-    if standby:
-        assert s.records[1].dead_time_s < image - 0.02
-    else:
-        assert s.records[1].dead_time_s <= DT + 1e-9  # one control cycle
+    assert s.records[1].dead_time_s <= DT + 1e-9  # one control cycle
 
 
 def test_bad_standby_q_names_the_field():
@@ -140,3 +135,18 @@ def test_known_mode_rests_for_the_calibration_again_after_a_failed_attempt():
     rest = after[names.index("calibrate")]
     assert rest.duration == pytest.approx(cfg.calibration_time, abs=2 * DT)
     assert sum(p.duration for p in after if p.name == "wait") <= DT + 1e-9  # not dead time
+
+
+def test_the_marker_check_sees_an_arm_over_a_marker():
+    """A gripper 0.1 m above a marker occludes it; home occludes none."""
+    from systems.motion.ik import solve_ik_gripper
+    from systems.motion.primitives import gripper_pose
+
+    assert not arm_occludes_markers(HOME)
+    reachable = 0
+    for m in LAYOUT.markers:  # (the far markers are out of the RX60's reach from above)
+        res = solve_ik_gripper(gripper_pose((m[0], m[1], m[2] + 0.1), 0.0), HOME)
+        if res.ok:
+            reachable += 1
+            assert arm_occludes_markers(res.q)
+    assert reachable >= 1
