@@ -71,8 +71,8 @@ def make_parser() -> argparse.ArgumentParser:
                    help="rigid bins as before session 5 (CellOptions.compliant_bins = False: "
                    "parts resting on a bin touch it at one point and may spin)")
     p.add_argument("--no-standby", action="store_true",
-                   help="the arm waits for each pose at home, as before session 8 "
-                        "(CellOptions.standby = False)")
+                   help="the arm waits for each pose at home, as before session 8, also "
+                        "in unknown mode (CellOptions.standby = False; known mode's default)")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py); every "
                         "worker uses it (on a Ray cluster the file must exist on each node)")
@@ -196,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
                                      max_time=args.max_time, timeout_s=args.timeout,
                                      planner=planner, faults=args.faults,
                                      compliant_bins=not args.rigid_bins,
-                                     standby=not args.no_standby)
+                                     standby=False if args.no_standby else None)
             out = args.out / planner if len(planners) > 1 else args.out
             reports[planner] = run_campaign(
                 args.experiment, seeds, settings, out, args.workers, args.ray_address,

@@ -40,7 +40,7 @@ class TrialSettings:
     planner: str = "matched-filter"  # one of PLANNERS
     faults: str = ""  # "name[=rate],..." (systems.faults.FaultConfig.parse)
     compliant_bins: bool = True  # CellOptions.compliant_bins
-    standby: bool = True  # CellOptions.standby
+    standby: bool | None = None  # CellOptions.standby (None: the mode's default)
 
     def validate(self) -> None:
         if self.planner not in PLANNERS:

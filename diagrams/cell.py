@@ -74,7 +74,8 @@ def make_parser() -> argparse.ArgumentParser:
                    help="simulated-time budget of the run [s]")
     p.add_argument("--no-recording", action="store_true", help="skip recording.html")
     p.add_argument("--no-standby", action="store_true",
-                   help="wait for each pose at home instead of moving to the standby pose "
+                   help="unknown mode: wait for each pose at home (known mode's default) "
+                        "instead of moving to the standby pose "
                         "near the bin while vision works (as before session 8)")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py; e.g. "

@@ -128,8 +128,11 @@ class CellOptions:
     # sampler of the manipulation package, outer grasps only; needs the 'bench' extra)
     planner: str = "matched-filter"
     # while no pose is available the arm moves to a standby pose near the bin, out of the
-    # view (SupervisorConfig.standby); False: it waits at home (sessions 1-7)
-    standby: bool = True
+    # view (SupervisorConfig.standby); False: it waits at home (sessions 1-7).  None: on in
+    # unknown mode, off in known mode (bin picking, seeds 0-49, the same code: 44 of 50
+    # trials seated a rod with it, 48 without; 5 trials found no pose after a failure with
+    # it, none without; cause not found: results/session8/README.md)
+    standby: bool | None = None
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -268,7 +271,9 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
 
     sup_cfg = SupervisorConfig(mode=options.mode,
                                grasp="inner" if options.mode == "known" else "outer",
-                               max_cycles=options.cycles, standby=options.standby,
+                               max_cycles=options.cycles,
+                               standby=options.mode == "unknown" if options.standby is None
+                               else bool(options.standby),
                                known_mass=PART_LIBRARY["piston_rod"].mass
                                if options.mode == "known" and ENTANGLED_CHECK else None)
     q0 = np.asarray(sup_cfg.home_q)

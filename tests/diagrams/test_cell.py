@@ -56,17 +56,22 @@ def test_cli_rejects_bad_arguments(capsys):
 
 
 def test_cli_no_standby_keeps_the_arm_at_home_while_it_waits():
+    """The standby is on in unknown mode and off in known mode by default (bin picking
+    seated fewer rods with it, results/session8); --no-standby turns it off everywhere."""
     from diagrams.campaign_trial import TrialSettings, cell_options_for
     from diagrams.cell import make_parser
     from diagrams.cell_run import options_from_args
 
-    assert options_from_args(make_parser().parse_args([])).standby
-    assert not options_from_args(make_parser().parse_args(["--no-standby"])).standby
-    assert cell_options_for("unknown-objects", 0, TrialSettings()).standby
+    assert options_from_args(make_parser().parse_args([])).standby is None
+    assert options_from_args(make_parser().parse_args(["--no-standby"])).standby is False
+    assert cell_options_for("unknown-objects", 0, TrialSettings()).standby is None
     assert not cell_options_for("unknown-objects", 0, TrialSettings(standby=False)).standby
-    cell = build_cell(CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=2),
-                                  standby=False))
-    assert cell.supervisor._logic.standby_q is None
+    rods = PileConfig(pile_type="piston_rods", n_parts=2)
+    assert build_cell(CellOptions(pile=rods)).supervisor._logic.standby_q is None
+    assert build_cell(CellOptions(pile=rods, mode="unknown")).supervisor._logic.standby_q \
+        is not None
+    assert build_cell(CellOptions(pile=rods, mode="unknown", standby=False)) \
+        .supervisor._logic.standby_q is None
 
 
 def test_one_pick_through_the_cli(tmp_path):
