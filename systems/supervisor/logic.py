@@ -153,6 +153,12 @@ def canonical_X_GO(X_GO: np.ndarray, p_OC: np.ndarray | None = None,
     return X
 
 
+def _load_force(wrench_ref: np.ndarray, inp: SupervisorInputs) -> np.ndarray:
+    """The F/T force now less ``wrench_ref``'s (the empty tool at the pre-grasp pose), in S
+    [N]: statically the weight of what hangs from the jaws."""
+    return np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
+
+
 def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
                            clip: bool = True):
     """The held part's centre of mass relative to G, horizontal, in W [m] (2,), from the
@@ -163,7 +169,7 @@ def drop_shift_from_wrench(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
     torque reading or a load above DROP_MIN_LOAD; clipped to DROP_SHIFT_MAX (``clip``)."""
     if wrench_ref is None or inp.tau_S is None:
         return None
-    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
+    dF = _load_force(wrench_ref, inp)
     dtau = np.asarray(inp.tau_S, dtype=float) - wrench_ref[3:]
     n2 = float(dF @ dF)
     if n2 < DROP_MIN_LOAD**2:
@@ -185,8 +191,7 @@ def held_load(wrench_ref: np.ndarray | None, inp: SupervisorInputs):
     (nan, nan) without a reference or a torque reading; (mass, nan) below DROP_MIN_LOAD."""
     if wrench_ref is None or inp.tau_S is None:
         return math.nan, math.nan
-    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
-    mass = float(np.linalg.norm(dF)) / GRAVITY
+    mass = float(np.linalg.norm(_load_force(wrench_ref, inp))) / GRAVITY
     shift = drop_shift_from_wrench(wrench_ref, inp, clip=False)
     return mass, math.nan if shift is None else float(np.linalg.norm(shift))
 
@@ -198,7 +203,7 @@ def load_tilt(wrench_ref: np.ndarray | None, inp: SupervisorInputs) -> float:
     reference or below DROP_MIN_LOAD."""
     if wrench_ref is None:
         return math.nan
-    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
+    dF = _load_force(wrench_ref, inp)
     n = float(np.linalg.norm(dF))
     if n < DROP_MIN_LOAD:
         return math.nan
@@ -214,8 +219,7 @@ def lifted_more_than(wrench_ref: np.ndarray | None, inp: SupervisorInputs,
     a reference or a mass."""
     if wrench_ref is None or mass is None:
         return False
-    dF = np.asarray(inp.f_S, dtype=float) - wrench_ref[:3]
-    return float(np.linalg.norm(dF)) > (1.0 + margin) * mass * GRAVITY
+    return float(np.linalg.norm(_load_force(wrench_ref, inp))) > (1.0 + margin) * mass * GRAVITY
 
 
 def standby_pose(home_q, view_margin: float) -> np.ndarray:
@@ -413,9 +417,10 @@ class CycleLogic:
         return self._enter(s, t, Phase.APPROACH, [*preshape, *steps1, *steps2])
 
     def _await_pose(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
-        """No pose yet: move to the standby pose, or wait (dead time) once there."""
+        """No pose yet: move to the standby pose, or wait (dead time) once there.  (Called
+        every 2 ms while waiting: the state is left as it is.)"""
         if self.standby_q is None or float(np.max(np.abs(inp.q - self.standby_q))) < STANDBY_TOL:
-            return self._enter(s, inp.t, Phase.WAIT_PLAN)
+            return s if s.phase is Phase.WAIT_PLAN else self._enter(s, inp.t, Phase.WAIT_PLAN)
         step = Step(Phase.STANDBY, target=JointTarget.position(self.standby_q, s.seq + 1))
         return self._enter(s, inp.t, Phase.STANDBY, [step])
 
