@@ -56,11 +56,21 @@ class InertialChain:
 # session-4 campaign (ground truth, grasp_log) has std 0.54 mm along the jaw axis and
 # 1.85 mm across; the depth prior is 3 mm rms off on tilted rods (15 estimates re-run with
 # benchmarks.binpick_phi); rods grasped with their long axis near the jaw axis keep their
-# pitch as a tilt about y_G (fitted, 0.2 rad prior)
+# pitch as a tilt about y_G (fitted)
+#
+# The tilt priors are the spread of the true tilts in the cell's own grasps (session 9,
+# results/session9: the 51 switches of bin-picking seeds 0-49, ground truth): about x_G
+# (the rod pivots on the jaws' contact line) mean |tilt| 9.4 deg, p90 19.1 -> 1 sigma
+# 0.2 rad; about y_G (a bore wedged at a slant) mean 3.0, p90 6.9 -> 0.07 rad.  The former
+# 0.35 / 0.2 rad let the fit put a pivot's tilt about y_G: on the same estimates
+# (results/session9/refit_tilt.py) the bore axis was 8.0 deg off on average (p90 15.9,
+# max 22.5; two of the three misplaced rods of session 8's campaign at 17.6 and 22.5),
+# with these priors 4.2 (p90 7.2, max 12.9); the grasp angle unchanged (1.03 -> 1.05 deg).
 CELL_POSE_PARAMS = DisambiguationParams(hole_offset_sigma_x=0.00054,
                                         hole_offset_sigma_y=0.0019,
                                         hole_face_offset=PISTON_ROD.ring_thickness / 2,
-                                        hole_depth_sigma=0.003, tilt_y_sigma=0.2)
+                                        hole_depth_sigma=0.003, tilt_sigma=0.2,
+                                        tilt_y_sigma=0.07)
 
 
 def rod_object_model() -> ObjectModel:
