@@ -85,6 +85,12 @@ class EstimatorConfig:
     # "restart": estimate again on the data that follow; "hold": keep the estimate of the
     # data before the change (the window's last estimate of the grasp as it was)
     change_action: str = "restart"
+    # the angular acceleration alpha from the bias-corrected gyroscope: "second" (the
+    # second-order backward difference, alpha at the sample) or "first" ((w_k - w_k-1) / dt,
+    # the step's mean).  Session 9, bin-picking seeds 0-17 (results/session9): "first"
+    # shrinks the mass bias of phi-hat (-0.60 -> -0.24 g) but not the grasp angle's
+    # (-0.65 -> -0.68 deg signed, 0.86 -> 0.90 deg mean error): "second" stays.
+    alpha_difference: str = "second"
 
     def __post_init__(self):
         if not self.rate_hz > 0.0:
@@ -100,6 +106,9 @@ class EstimatorConfig:
         if self.change_action not in ("restart", "hold"):
             raise EstimatorConfigError(
                 f"change_action must be 'restart' or 'hold', got {self.change_action!r}")
+        if self.alpha_difference not in ("first", "second"):
+            raise EstimatorConfigError(
+                f"alpha_difference must be 'first' or 'second', got {self.alpha_difference!r}")
         if not self.change_tau > 0.0:
             raise EstimatorConfigError(f"change_tau must be positive [s], got {self.change_tau!r}")
         if not (isinstance(self.min_still_samples, int) and self.min_still_samples >= 1):
@@ -280,7 +289,10 @@ class InertialParameterEstimator(LeafSystem):
             # wrench (the first-order one is alpha half a sample earlier: with the rig's
             # 400 rad/s^3 jerk times I_S that is ~10 sigma of the filtered torque noise)
             w1, w2 = st.omega_prev
-            alpha = (1.5 * w - 2.0 * w1 + 0.5 * w2) / self._dt
+            if self._cfg.alpha_difference == "second":
+                alpha = (1.5 * w - 2.0 * w1 + 0.5 * w2) / self._dt
+            else:
+                alpha = (w - w1) / self._dt
             V = data_matrix_unchecked(acc, w, alpha)
             y = y_raw - st.offsets[:6] - V @ phi_g
             x = np.concatenate([y, V.ravel(), Z.ravel()])

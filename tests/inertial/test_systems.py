@@ -64,10 +64,10 @@ class _Signals(LeafSystem):
         return a, g, w, al
 
 
-def _run_estimator(method, T=2.0, excite=True):
+def _run_estimator(method, T=2.0, excite=True, **config):
     builder = DiagramBuilder()
     sig = builder.AddSystem(_Signals(0.1, excite))
-    est = builder.AddSystem(InertialParameterEstimator(EstimatorConfig(method=method),
+    est = builder.AddSystem(InertialParameterEstimator(EstimatorConfig(method=method, **config),
                                                        gripper_phi=lambda o: PHI_GRIPPER))
     for i, port in enumerate((est.wrench_input, est.gyro_input, est.accel_input,
                               est.kinematics_input, est.mode_input, est.jaw_opening_input)):
@@ -95,7 +95,20 @@ def test_estimator_without_excitation_is_unobservable():
     assert EstimateStatus(int(est.status_output.Eval(ctx)[0])) == EstimateStatus.UNOBSERVABLE
 
 
+def test_alpha_from_the_second_order_difference_fits_sampled_continuous_motion_better():
+    """The signals are a continuous motion sampled at 500 Hz: the second-order backward
+    difference of the gyroscope is alpha at the sample to O(dt^2), the first-order one is
+    alpha half a sample earlier (O(dt) times the jerk), so the inertia comes out closer."""
+    errors = {}
+    for kind in ("second", "first"):
+        est, ctx = _run_estimator(EstimatorMethod.RIV, alpha_difference=kind)
+        errors[kind] = np.abs(est.phi_output.Eval(ctx)[4:] - PHI_ROD[4:]).max()
+    assert errors["second"] < 0.5 * errors["first"], errors
+
+
 def test_estimator_config_errors():
+    with pytest.raises(EstimatorConfigError, match="alpha_difference"):
+        EstimatorConfig(alpha_difference="central")
     with pytest.raises(EstimatorConfigError, match="rate_hz"):
         EstimatorConfig(rate_hz=0.0)
     with pytest.raises(EstimatorConfigError, match="P0_diag"):
