@@ -213,6 +213,11 @@ def main(argv: list[str] | None = None) -> int:
                      else f"{100 * rate:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]")
         print(f"{args.experiment} ({planner}): {r['trials']} trials, {r['attempts']} attempts, "
               f"success {rate_text}, failures {r['failures']}")
+        angle = r.get("angle_error_deg") or {}
+        if angle.get("n"):
+            lo, hi = angle["mean_ci95"]
+            print(f"  grasp-angle error: mean {angle['mean']:.3f} deg [{lo:.3f}, {hi:.3f}] "
+                  f"(95 % bootstrap) over {angle['n']} estimates")
     print(f"wall {time.perf_counter() - t0:.0f} s; wrote {args.out}/")
     return 0
 

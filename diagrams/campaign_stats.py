@@ -25,15 +25,37 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, floa
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+BOOTSTRAP_RESAMPLES = 4000
+BOOTSTRAP_SEED = 0  # fixed: the same values give the same interval
+
+
+def mean_interval(v: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES) -> tuple[float, float]:
+    """95 % percentile-bootstrap interval of the mean of ``v`` (deterministic: a fixed seed).
+
+    How far a campaign's mean (e.g. the grasp-angle error over 50 trials) may be from the
+    mean of many more trials; 1 value: that value twice."""
+    v = np.asarray(v, dtype=float)
+    if v.size == 0:
+        raise ValueError("mean_interval needs at least one value")
+    if v.size == 1:
+        return float(v[0]), float(v[0])
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    means = v[rng.integers(0, v.size, size=(resamples, v.size))].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
 def describe(values) -> dict:
-    """n, mean, std, median, p10, p90, min, max of the finite values (None when empty)."""
+    """n, mean (with its 95 % bootstrap interval ``mean_ci95``), std, median, p10, p90,
+    min, max of the finite values (None when empty)."""
     v = np.array([x for x in values if x is not None and math.isfinite(x)], dtype=float)
     if v.size == 0:
-        return {"n": 0, "mean": None, "std": None, "median": None, "p10": None, "p90": None,
-                "min": None, "max": None}
-    return {"n": int(v.size), "mean": float(v.mean()), "std": float(v.std(ddof=0)),
-            "median": float(np.median(v)), "p10": float(np.percentile(v, 10)),
-            "p90": float(np.percentile(v, 90)), "min": float(v.min()), "max": float(v.max())}
+        return {"n": 0, "mean": None, "mean_ci95": None, "std": None, "median": None,
+                "p10": None, "p90": None, "min": None, "max": None}
+    return {"n": int(v.size), "mean": float(v.mean()), "mean_ci95": list(mean_interval(v)),
+            "std": float(v.std(ddof=0)), "median": float(np.median(v)),
+            "p10": float(np.percentile(v, 10)), "p90": float(np.percentile(v, 90)),
+            "min": float(v.min()), "max": float(v.max())}
 
 
 def _count(items) -> dict[str, int]:

@@ -8,7 +8,7 @@ import pytest
 from scipy.stats import binomtest
 
 from diagrams.campaign import main, run_campaign
-from diagrams.campaign_stats import describe, wilson_interval
+from diagrams.campaign_stats import describe, mean_interval, wilson_interval
 from diagrams.campaign_trial import CampaignError, TrialSettings, run_trial
 from diagrams.provenance import environment
 
@@ -28,6 +28,25 @@ def test_wilson_interval_matches_scipy():
         wilson_interval(3, 2)
     d = describe([1.0, None, float("nan"), 3.0])
     assert d["n"] == 2 and d["mean"] == 2.0 and d["median"] == 2.0
+
+
+def test_the_mean_comes_with_a_deterministic_bootstrap_interval():
+    """A sample of 200 from a normal distribution: the percentile bootstrap of the mean is
+    the normal interval mean +- 1.96 s / sqrt(n) to within sampling noise; the same
+    values give the same interval; one value gives itself."""
+    import numpy as np
+
+    v = np.random.default_rng(3).normal(1.0, 0.9, 200)
+    lo, hi = mean_interval(v)
+    half = 1.959964 * v.std(ddof=1) / np.sqrt(v.size)
+    assert lo < v.mean() < hi
+    assert (hi - lo) / 2 == pytest.approx(half, rel=0.1)
+    assert mean_interval(v) == (lo, hi)
+    assert describe(v)["mean_ci95"] == [lo, hi]
+    assert mean_interval([2.5]) == (2.5, 2.5)
+    assert describe([])["mean_ci95"] is None
+    with pytest.raises(ValueError, match="at least one"):
+        mean_interval([])
 
 
 def test_tiny_campaign_aggregates_and_resumes(tmp_path, capsys):
