@@ -9,7 +9,7 @@ import sys
 
 KEEP = ("seed", "index", "part", "t_transfer", "opening", "jaw_insertion", "phi_hat",
         "Sigma_phi", "X_GO_true", "tilt_x_deg", "tilt_y_deg", "logged_angle_err", "success",
-        "failure", "placement_mm")
+        "failure", "placement_mm", "phi_true", "angle_err_true")
 
 for path in sys.argv[1:]:
     for line in open(path):

@@ -1,0 +1,72 @@
+"""The grasp angle's signed error at the cell's switches, and which block of phi-hat
+carries it (session 9).
+
+    python results/session9/angle_bias.py FILE.jsonl [FILE2.jsonl ...]
+
+Input: switch records as ``strip_switches.py`` keeps them (phi-hat, Sigma-phi, the true
+phi and X_GO, jaw opening and insertion).  Prints the signed mean (estimate - truth about
+z_G), the mean error and the share of negative errors; the signed mean by the rod's
+true yaw (45 deg bins) and by its flip; then the same pose chain on phi-hat with blocks
+replaced by the truth (mass, first moments, inertia about S)."""
+
+import json
+import math
+import sys
+
+import numpy as np
+from pydrake.math import RigidTransform
+
+from diagrams.inertial_chain import CELL_POSE_PARAMS, rod_object_model
+from models.parts import PART_LIBRARY
+from models.specs import GRIPPER
+from systems.inertial.pose import GraspGeometry, GraspType, estimate_grasp_pose
+from systems.supervisor.cell_supervisor import with_estimated_pitch
+from systems.supervisor.logic import canonical_X_GO, yaw_of
+
+P_OC = np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float)
+
+
+def signed_error(phi, r, model, X_SG) -> float:
+    res = estimate_grasp_pose(np.asarray(phi), model,
+                              GraspGeometry(opening=r["opening"], grasp_type=GraspType.INNER),
+                              X_SG=X_SG, params=CELL_POSE_PARAMS,
+                              Sigma_phi=np.array(r["Sigma_phi"]).reshape(10, 10),
+                              jaw_insertion=r["jaw_insertion"])
+    X = with_estimated_pitch(res, P_OC)
+    Xt = np.array(r["X_GO_true"]).reshape(4, 4)
+    e = yaw_of(canonical_X_GO(X)) - yaw_of(canonical_X_GO(Xt))
+    return math.degrees((e + math.pi) % (2 * math.pi) - math.pi)
+
+
+def main() -> None:
+    rows = [json.loads(line) for f in sys.argv[1:] for line in open(f) if line.strip()]
+    model, X_SG = rod_object_model(), RigidTransform(GRIPPER.p_SG)
+    variants = {"phi-hat": lambda h, t: h, "the true phi": lambda h, t: t,
+                "phi-hat, true inertia": lambda h, t: np.r_[h[:4], t[4:]],
+                "true mass and moments, phi-hat inertia": lambda h, t: np.r_[t[:4], h[4:]],
+                "only the first moments from phi-hat": lambda h, t: np.r_[t[0], h[1:4], t[4:]],
+                "only the mass from phi-hat": lambda h, t: np.r_[h[0], t[1:]]}
+    errs = {}
+    for name, make in variants.items():
+        errs[name] = np.array([signed_error(make(np.array(r["phi_hat"]),
+                                                 np.array(r["phi_true"])), r, model, X_SG)
+                               for r in rows])
+    e = errs["phi-hat"]
+    print(f"{len(rows)} switches: signed mean {e.mean():.2f} deg, mean error "
+          f"{np.abs(e).mean():.2f}, negative {100 * (e < 0).mean():.0f} %")
+    yaw = np.array([math.degrees(yaw_of(canonical_X_GO(np.array(r["X_GO_true"]).reshape(4, 4))))
+                    for r in rows])
+    for lo in range(-180, 180, 45):
+        m = (yaw >= lo) & (yaw < lo + 45)
+        if m.any():
+            print(f"  true yaw [{lo}, {lo + 45}) deg: {m.sum():3d}, signed {e[m].mean():6.2f}")
+    flip = np.array([np.sign(np.array(r["X_GO_true"]).reshape(4, 4)[2, 2]) for r in rows])
+    for f in (-1.0, 1.0):
+        print(f"  z_O {'down' if f < 0 else 'up'}: {int((flip == f).sum())}, "
+              f"signed {e[flip == f].mean():.2f}")
+    for name, v in errs.items():
+        print(f"{name:40s} signed {v.mean():6.2f}  mean error {np.abs(v).mean():5.2f}")
+
+
+if __name__ == "__main__":
+    main()
