@@ -7,7 +7,8 @@ Input: switch records as ``strip_switches.py`` keeps them (phi-hat, Sigma-phi, t
 phi and X_GO, jaw opening and insertion).  Prints the signed mean (estimate - truth about
 z_G), the mean error and the share of negative errors; the signed mean by the rod's
 true yaw (45 deg bins) and by its flip; then the same pose chain on phi-hat with blocks
-replaced by the truth (mass, first moments, inertia about S)."""
+replaced by the truth (mass, first moments, inertia about S), and with one inertia
+component at a time from phi-hat."""
 
 import json
 import math
@@ -66,6 +67,15 @@ def main() -> None:
               f"signed {e[flip == f].mean():.2f}")
     for name, v in errs.items():
         print(f"{name:40s} signed {v.mean():6.2f}  mean error {np.abs(v).mean():5.2f}")
+    for k, name in enumerate(("I_xx", "I_xy", "I_xz", "I_yy", "I_yz", "I_zz")):
+        v = []
+        for r in rows:
+            phi = np.array(r["phi_true"], dtype=float)
+            phi[4 + k] = r["phi_hat"][4 + k]
+            v.append(signed_error(phi, r, model, X_SG))
+        v = np.array(v)
+        print(f"{'only ' + name + ' from phi-hat':40s} signed {v.mean():6.2f}  "
+              f"mean error {np.abs(v).mean():5.2f}")
 
 
 if __name__ == "__main__":
