@@ -40,7 +40,10 @@ def mean_interval(v: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES) -> tuple[
     if v.size == 1:
         return float(v[0]), float(v[0])
     rng = np.random.default_rng(BOOTSTRAP_SEED)
-    means = v[rng.integers(0, v.size, size=(resamples, v.size))].mean(axis=1)
+    chunk = 500  # resamples at a time: memory stays ~500 n values for big campaigns
+    means = np.concatenate([v[rng.integers(0, v.size, size=(min(chunk, resamples - i),
+                                                            v.size))].mean(axis=1)
+                            for i in range(0, resamples, chunk)])
     lo, hi = np.percentile(means, [2.5, 97.5])
     return float(lo), float(hi)
 
