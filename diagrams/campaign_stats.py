@@ -26,7 +26,7 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, floa
 
 
 BOOTSTRAP_RESAMPLES = 4000
-BOOTSTRAP_SEED = 0  # fixed: the same values give the same interval
+BOOTSTRAP_SEED = 0  # fixed: the same values in the same order give the same interval
 
 
 def mean_interval(v: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES) -> tuple[float, float]:
