@@ -13,6 +13,7 @@ model (hole centre off the jaw axis, tilt about x_G and y_G).  One JSON line per
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 from pathlib import Path
@@ -32,11 +33,45 @@ from systems.inertial.pose import GraspGeometry, GraspType, estimate_grasp_pose
 from systems.supervisor.state import Phase
 
 
-def yaw_error_deg(X_est: np.ndarray, X_true: np.ndarray) -> float:
+def signed_yaw_error_deg(X_est: np.ndarray, X_true: np.ndarray) -> float:
+    """The grasp angle's error about z_G, estimate minus truth, in (-180, 180] [deg]."""
     from systems.supervisor.logic import canonical_X_GO, yaw_of
 
     e = yaw_of(canonical_X_GO(X_est)) - yaw_of(canonical_X_GO(X_true))
-    return abs(math.degrees((e + math.pi) % (2 * math.pi) - math.pi))
+    return math.degrees((e + math.pi) % (2 * math.pi) - math.pi)
+
+
+def yaw_error_deg(X_est: np.ndarray, X_true: np.ndarray) -> float:
+    return abs(signed_yaw_error_deg(X_est, X_true))
+
+
+def bore_axis_error_deg(X_est: np.ndarray, X_true: np.ndarray) -> float:
+    """The angle between two grasps' bore axes z_O (either sign: the rod is symmetric) [deg]."""
+    ze, zt = np.asarray(X_est)[:3, 2], np.asarray(X_true)[:3, 2]
+    c = abs(float(ze @ zt)) / float(np.linalg.norm(ze) * np.linalg.norm(zt))
+    return math.degrees(math.acos(min(1.0, c)))
+
+
+@functools.cache
+def _rod_model():
+    return rod_object_model()
+
+
+def placed_X_GO(row: dict, params=CELL_POSE_PARAMS, phi=None) -> np.ndarray:
+    """The grasp (4x4) the supervisor places with, from one ``phi_at_switch`` record: the
+    pose chain (``estimate_grasp_pose``, ``with_estimated_pitch``, ``canonical_X_GO`` with
+    the roll kept) on the record's phi-hat (or ``phi``) and Sigma-phi with ``params``."""
+    from systems.supervisor.cell_supervisor import with_estimated_pitch
+    from systems.supervisor.logic import canonical_X_GO
+
+    p_OC = np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float)
+    res = estimate_grasp_pose(np.asarray(row["phi_hat"] if phi is None else phi, dtype=float),
+                              _rod_model(),
+                              GraspGeometry(opening=row["opening"], grasp_type=GraspType.INNER),
+                              X_SG=RigidTransform(GRIPPER.p_SG), params=params,
+                              Sigma_phi=np.array(row["Sigma_phi"]).reshape(10, 10),
+                              jaw_insertion=row["jaw_insertion"])
+    return canonical_X_GO(with_estimated_pitch(res, p_OC), p_OC, keep_roll=True)
 
 
 class Recorder:
@@ -195,10 +230,27 @@ def main(argv=None):
     p.add_argument("--change-threshold", type=float, default=None,
                    help="EstimatorConfig.change_threshold of the cell's estimator")
     p.add_argument("--change-action", default="restart", choices=("restart", "hold"))
+    p.add_argument("--estimator", default="", metavar="FIELD=VALUE[,...]",
+                   help="other EstimatorConfig fields of the cell's estimator "
+                        "(e.g. alpha_difference=first)")
     a = p.parse_args(argv)
     over = {} if a.change_threshold is None else {"change_threshold": a.change_threshold,
                                                   "change_action": a.change_action}
+    for item in filter(None, a.estimator.split(",")):
+        field, sep, value = item.partition("=")
+        if not sep:
+            p.error(f"--estimator: expected FIELD=VALUE, got {item!r}")
+        over[field] = _number_or_text(value)
     run(a.seeds, a.out, a.period, over)
+
+
+def _number_or_text(value: str):
+    for cast in (int, float):
+        try:
+            return cast(value)
+        except ValueError:
+            pass
+    return value
 
 
 if __name__ == "__main__":

@@ -15,33 +15,17 @@ import math
 import sys
 
 import numpy as np
-from pydrake.math import RigidTransform
 
-from diagrams.inertial_chain import CELL_POSE_PARAMS, rod_object_model
-from models.parts import PART_LIBRARY
-from models.specs import GRIPPER
-from systems.inertial.pose import GraspGeometry, GraspType, estimate_grasp_pose
-from systems.supervisor.cell_supervisor import with_estimated_pitch
+from benchmarks.binpick_phi import placed_X_GO, signed_yaw_error_deg
 from systems.supervisor.logic import canonical_X_GO, yaw_of
 
-P_OC = np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float)
 
-
-def signed_error(phi, r, model, X_SG) -> float:
-    res = estimate_grasp_pose(np.asarray(phi), model,
-                              GraspGeometry(opening=r["opening"], grasp_type=GraspType.INNER),
-                              X_SG=X_SG, params=CELL_POSE_PARAMS,
-                              Sigma_phi=np.array(r["Sigma_phi"]).reshape(10, 10),
-                              jaw_insertion=r["jaw_insertion"])
-    X = with_estimated_pitch(res, P_OC)
-    Xt = np.array(r["X_GO_true"]).reshape(4, 4)
-    e = yaw_of(canonical_X_GO(X)) - yaw_of(canonical_X_GO(Xt))
-    return math.degrees((e + math.pi) % (2 * math.pi) - math.pi)
+def signed_error(phi, r) -> float:
+    return signed_yaw_error_deg(placed_X_GO(r, phi=phi), np.array(r["X_GO_true"]).reshape(4, 4))
 
 
 def main() -> None:
     rows = [json.loads(line) for f in sys.argv[1:] for line in open(f) if line.strip()]
-    model, X_SG = rod_object_model(), RigidTransform(GRIPPER.p_SG)
     variants = {"phi-hat": lambda h, t: h, "the true phi": lambda h, t: t,
                 "phi-hat, true inertia": lambda h, t: np.r_[h[:4], t[4:]],
                 "true mass and moments, phi-hat inertia": lambda h, t: np.r_[t[:4], h[4:]],
@@ -50,7 +34,7 @@ def main() -> None:
     errs = {}
     for name, make in variants.items():
         errs[name] = np.array([signed_error(make(np.array(r["phi_hat"]),
-                                                 np.array(r["phi_true"])), r, model, X_SG)
+                                                 np.array(r["phi_true"])), r)
                                for r in rows])
     e = errs["phi-hat"]
     print(f"{len(rows)} switches: signed mean {e.mean():.2f} deg, mean error "
@@ -72,7 +56,7 @@ def main() -> None:
         for r in rows:
             phi = np.array(r["phi_true"], dtype=float)
             phi[4 + k] = r["phi_hat"][4 + k]
-            v.append(signed_error(phi, r, model, X_SG))
+            v.append(signed_error(phi, r))
         v = np.array(v)
         print(f"{'only ' + name + ' from phi-hat':40s} signed {v.mean():6.2f}  "
               f"mean error {np.abs(v).mean():5.2f}")

@@ -6,9 +6,10 @@ Per record set: trials, attempts, successes, success rate (Wilson 95 %), failure
 cause, parts in the drop bin / left in the bin, trial ends; by pile type."""
 
 import json
-import math
 import sys
 from collections import Counter, defaultdict
+
+from diagrams.campaign_stats import wilson_interval
 
 
 def load(spec: str) -> dict:
@@ -19,16 +20,6 @@ def load(spec: str) -> dict:
                 r = json.loads(line)
                 rows[r["seed"]] = r
     return rows
-
-
-def wilson(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    if n == 0:
-        return (math.nan, math.nan)
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return (100 * (c - h), 100 * (c + h))
 
 
 def summary(rows: dict, seeds) -> dict:
@@ -46,10 +37,10 @@ def summary(rows: dict, seeds) -> dict:
             acc[k] += a.get(k, 0) if isinstance(a.get(k, 0), int) else len(a[k])
         by_pile[r["pile_type"]][0] += r["successes"]
         by_pile[r["pile_type"]][1] += r["attempts"]
-    lo, hi = wilson(suc, att)
+    lo, hi = wilson_interval(suc, att)
     return {"trials": len(seeds), "attempts": att, "successes": suc,
             "success_pct": round(100 * suc / att, 1) if att else None,
-            "ci95": (round(lo, 1), round(hi, 1)), "failures": dict(fails.most_common()),
+            "ci95": (round(100 * lo, 1), round(100 * hi, 1)), "failures": dict(fails.most_common()),
             "parts": dict(acc), "ends": dict(ends),
             "by_pile": {k: f"{v[0]}/{v[1]}" for k, v in sorted(by_pile.items())}}
 

@@ -12,20 +12,13 @@ mean / p90 / max.  No simulation: the same data for every variant."""
 
 import dataclasses
 import json
-import math
 import sys
 
 import numpy as np
-from pydrake.math import RigidTransform
 
-from diagrams.inertial_chain import CELL_POSE_PARAMS, rod_object_model
-from models.parts import PART_LIBRARY
-from models.specs import GRIPPER
-from systems.inertial.pose import GraspGeometry, GraspType, estimate_grasp_pose
-from systems.supervisor.cell_supervisor import with_estimated_pitch
-from systems.supervisor.logic import canonical_X_GO, yaw_of
+from benchmarks.binpick_phi import bore_axis_error_deg, placed_X_GO, yaw_error_deg
+from diagrams.inertial_chain import CELL_POSE_PARAMS
 
-P_OC = np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float)
 S8 = dataclasses.replace(CELL_POSE_PARAMS, tilt_sigma=0.35, tilt_y_sigma=0.2)  # session 8
 VARIANTS = {  # (the first: the code the records were made with)
     "session 8 (tilt_x 0.35, tilt_y 0.2 rad)": S8,
@@ -43,20 +36,8 @@ VARIANTS = {  # (the first: the code the records were made with)
 }
 
 
-def bore(X: np.ndarray) -> np.ndarray:
-    z = X[:3, 2]
-    return z if z[2] >= 0 else -z
-
-
-def yaw_err(Xe, Xt) -> float:
-    e = yaw_of(canonical_X_GO(Xe)) - yaw_of(canonical_X_GO(Xt))
-    return abs(math.degrees((e + math.pi) % (2 * math.pi) - math.pi))
-
-
 def main() -> None:
     rows = [json.loads(line) for f in sys.argv[1:] for line in open(f) if line.strip()]
-    model = rod_object_model()
-    X_SG = RigidTransform(GRIPPER.p_SG)
     tx = [r["tilt_x_deg"] for r in rows]
     ty = [r["tilt_y_deg"] for r in rows]
     print(f"{len(rows)} switches; true tilt about x_G |mean| {np.mean(np.abs(tx)):.1f} "
@@ -66,17 +47,9 @@ def main() -> None:
     for name, params in VARIANTS.items():
         yaw, axis = [], []
         for r in rows:
-            Sigma = np.array(r["Sigma_phi"]).reshape(10, 10)
-            geo = GraspGeometry(opening=r["opening"], grasp_type=GraspType.INNER)
-            res = estimate_grasp_pose(np.array(r["phi_hat"]), model, geo, X_SG=X_SG,
-                                      params=params, Sigma_phi=Sigma,
-                                      jaw_insertion=r["jaw_insertion"])
-            X = with_estimated_pitch(res, P_OC)
-            Xt = np.array(r["X_GO_true"]).reshape(4, 4)
-            yaw.append(yaw_err(X, Xt))
-            Xp = canonical_X_GO(X, P_OC, keep_roll=True)
-            c = float(np.clip(bore(Xp) @ bore(Xt), -1.0, 1.0))
-            axis.append(math.degrees(math.acos(c)))
+            X, Xt = placed_X_GO(r, params), np.array(r["X_GO_true"]).reshape(4, 4)
+            yaw.append(yaw_error_deg(X, Xt))
+            axis.append(bore_axis_error_deg(X, Xt))
         results[name] = (yaw, axis)
         print(f"{name:32s} yaw mean {np.mean(yaw):.3f} p90 {np.percentile(yaw, 90):.2f} "
               f"max {max(yaw):.2f} | bore axis mean {np.mean(axis):.2f} "

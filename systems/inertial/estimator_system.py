@@ -169,6 +169,7 @@ class InertialParameterEstimator(LeafSystem):
                  gripper_phi: Callable[[float], np.ndarray] = gripper_phi_S):
         super().__init__()
         self._cfg = config
+        self._alpha_second = config.alpha_difference == "second"  # (read every sample)
         self._dt = 1.0 / config.rate_hz
         self._gripper_phi = functools.lru_cache(maxsize=4096)(
             lambda o_um: np.asarray(gripper_phi(o_um * 1e-6), dtype=float))
@@ -289,7 +290,7 @@ class InertialParameterEstimator(LeafSystem):
             # wrench (the first-order one is alpha half a sample earlier: with the rig's
             # 400 rad/s^3 jerk times I_S that is ~10 sigma of the filtered torque noise)
             w1, w2 = st.omega_prev
-            if self._cfg.alpha_difference == "second":
+            if self._alpha_second:
                 alpha = (1.5 * w - 2.0 * w1 + 0.5 * w2) / self._dt
             else:
                 alpha = (w - w1) / self._dt

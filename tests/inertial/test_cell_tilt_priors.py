@@ -11,47 +11,24 @@ cell's priors and with session 8's (0.35 / 0.2 rad), side by side.
 
 import dataclasses
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 import pytest
-from pydrake.math import RigidTransform
 
-from diagrams.inertial_chain import CELL_POSE_PARAMS, rod_object_model
-from models.parts import PART_LIBRARY
-from models.specs import GRIPPER
-from systems.inertial.pose import GraspGeometry, GraspType, estimate_grasp_pose
-from systems.supervisor.cell_supervisor import with_estimated_pitch
-from systems.supervisor.logic import canonical_X_GO, yaw_of
+from benchmarks.binpick_phi import bore_axis_error_deg, placed_X_GO, yaw_error_deg
+from diagrams.inertial_chain import CELL_POSE_PARAMS
 
 DATA = Path(__file__).parent / "data" / "cell_switches_holdout.jsonl"
-P_OC = np.asarray(PART_LIBRARY["piston_rod"].p_OBcm, dtype=float)
 SESSION8 = dataclasses.replace(CELL_POSE_PARAMS, tilt_sigma=0.35, tilt_y_sigma=0.2)
-
-
-def _bore(X):
-    z = X[:3, 2]
-    return z if z[2] >= 0 else -z
 
 
 def _errors(rows, params):
     """Per switch: (grasp-angle error, bore-axis error) [deg] of the placed pose."""
-    model, X_SG = rod_object_model(), RigidTransform(GRIPPER.p_SG)
     out = []
     for r in rows:
-        res = estimate_grasp_pose(np.array(r["phi_hat"]), model,
-                                  GraspGeometry(opening=r["opening"],
-                                                grasp_type=GraspType.INNER),
-                                  X_SG=X_SG, params=params,
-                                  Sigma_phi=np.array(r["Sigma_phi"]).reshape(10, 10),
-                                  jaw_insertion=r["jaw_insertion"])
-        X = canonical_X_GO(with_estimated_pitch(res, P_OC), P_OC, keep_roll=True)
-        Xt = np.array(r["X_GO_true"]).reshape(4, 4)
-        e = yaw_of(canonical_X_GO(X)) - yaw_of(canonical_X_GO(Xt))
-        yaw = abs(math.degrees((e + math.pi) % (2 * math.pi) - math.pi))
-        axis = math.degrees(math.acos(float(np.clip(_bore(X) @ _bore(Xt), -1.0, 1.0))))
-        out.append((yaw, axis))
+        X, Xt = placed_X_GO(r, params), np.array(r["X_GO_true"]).reshape(4, 4)
+        out.append((yaw_error_deg(X, Xt), bore_axis_error_deg(X, Xt)))
     return np.array(out)
 
 
