@@ -77,7 +77,7 @@ from systems.motion.ik import solve_ik_or_raise
 from systems.motion.kinematics import make_pose, rot_z
 from systems.sensors.encoder_kf import EncoderKalmanFilter
 from systems.sensors.frame_kinematics import SensorFrameKinematics
-from systems.sensors.ft_sensor import add_ft_sensor
+from systems.sensors.ft_sensor import ForceTorqueSensor
 from systems.sensors.imu import add_imu
 
 METHODS = (EstimatorMethod.RIV, EstimatorMethod.RLS, EstimatorMethod.RTLS)
@@ -247,7 +247,8 @@ def build_rig(cfg: BenchConfig, trial: Trial):
     builder.Connect(sched.jaw_force_output, plant.get_actuation_input_port(gripper))
 
     # sensors
-    ft = add_ft_sensor(builder, plant, robot.ft_weld, random_seed=trial.seed)
+    ft = builder.AddSystem(ForceTorqueSensor(robot.ft_weld.index(), random_seed=trial.seed))
+    builder.Connect(plant.get_reaction_forces_output_port(), ft.reaction_forces_input)
     imu = add_imu(builder, plant, robot.sensor_frame.body(),
                   robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=trial.seed)
     demux = builder.AddSystem(Demultiplexer([6, 6]))

@@ -27,7 +27,7 @@ from systems.inertial.reference import rod_solid_points
 from systems.inertial.skld_system import SkldConfig, SkldSwitch
 from systems.sensors.encoder_kf import EncoderKalmanFilter
 from systems.sensors.frame_kinematics import SensorFrameKinematics
-from systems.sensors.ft_sensor import ForceTorqueSensor, add_ft_sensor
+from systems.sensors.ft_sensor import ForceTorqueSensor
 from systems.sensors.imu import add_imu
 from systems.supervisor.estimate_adapter import EstimateAdapter
 
@@ -89,7 +89,9 @@ def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, superv
                        skld: SkldConfig | None = None, faults=None) -> InertialChain:
     """Sensors and estimators for the known part (the piston rod), wired to ``supervisor``."""
     rod = PART_LIBRARY["piston_rod"]
-    ft = add_ft_sensor(builder, plant, robot.ft_weld, random_seed=random_seed)
+    ft = builder.AddNamedSystem("ft_sensor", ForceTorqueSensor(robot.ft_weld.index(),
+                                                               random_seed=random_seed))
+    builder.Connect(plant.get_reaction_forces_output_port(), ft.reaction_forces_input)
     imu = add_imu(builder, plant, robot.sensor_frame.body(),
                   robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=random_seed)
     demux = builder.AddSystem(Demultiplexer([6, 6]))
