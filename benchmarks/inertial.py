@@ -250,7 +250,8 @@ def build_rig(cfg: BenchConfig, trial: Trial):
     ft = builder.AddSystem(ForceTorqueSensor(robot.ft_weld.index(), random_seed=trial.seed))
     builder.Connect(plant.get_reaction_forces_output_port(), ft.reaction_forces_input)
     imu = add_imu(builder, plant, robot.sensor_frame.body(),
-                  robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=trial.seed)
+                  robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=trial.seed,
+                  step_start_frame=True)
     demux = builder.AddSystem(Demultiplexer([6, 6]))
     builder.Connect(plant.get_state_output_port(rx60), demux.get_input_port())
     enc = builder.AddSystem(EncoderKalmanFilter(6))

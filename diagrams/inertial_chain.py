@@ -93,7 +93,8 @@ def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, superv
                                                                random_seed=random_seed))
     builder.Connect(plant.get_reaction_forces_output_port(), ft.reaction_forces_input)
     imu = add_imu(builder, plant, robot.sensor_frame.body(),
-                  robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=random_seed)
+                  robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=random_seed,
+                  step_start_frame=True)
     demux = builder.AddSystem(Demultiplexer([6, 6]))
     builder.Connect(plant.get_state_output_port(robot.rx60), demux.get_input_port())
     enc = builder.AddNamedSystem("encoder_kalman_filter", EncoderKalmanFilter(6))
