@@ -86,15 +86,17 @@ def rod_object_model() -> ObjectModel:
 def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, supervisor,
                        random_seed: int = 0,
                        estimator: EstimatorConfig | None = None,
-                       skld: SkldConfig | None = None, faults=None) -> InertialChain:
-    """Sensors and estimators for the known part (the piston rod), wired to ``supervisor``."""
+                       skld: SkldConfig | None = None, faults=None,
+                       imu_step_start_frame: bool = True) -> InertialChain:
+    """Sensors and estimators for the known part (the piston rod), wired to ``supervisor``
+    (``imu_step_start_frame``: see ``systems.sensors.imu``)."""
     rod = PART_LIBRARY["piston_rod"]
     ft = builder.AddNamedSystem("ft_sensor", ForceTorqueSensor(robot.ft_weld.index(),
                                                                random_seed=random_seed))
     builder.Connect(plant.get_reaction_forces_output_port(), ft.reaction_forces_input)
     imu = add_imu(builder, plant, robot.sensor_frame.body(),
                   robot.sensor_frame.GetFixedPoseInBodyFrame(), random_seed=random_seed,
-                  step_start_frame=True)
+                  step_start_frame=imu_step_start_frame)
     demux = builder.AddSystem(Demultiplexer([6, 6]))
     builder.Connect(plant.get_state_output_port(robot.rx60), demux.get_input_port())
     enc = builder.AddNamedSystem("encoder_kalman_filter", EncoderKalmanFilter(6))

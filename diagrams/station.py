@@ -120,6 +120,10 @@ class CellOptions:
     # diagrams.render_scene; the same images).  False: one SceneGraph whose renderer is
     # posed at every plant step (~0.8 ms per 2 ms step).
     lazy_render: bool = True
+    # The IMU's vectors in the frame of the plant step's start, the frame the plant reports
+    # the F/T reaction in (systems.sensors.imu, session 10); False: in the frame at the
+    # sample, as Drake's Gyroscope and Accelerometer give them (sessions 1-9).
+    imu_step_start_frame: bool = True
     # Sinusoids in J4..J6 during the transfer (known mode); None: the default excitation
     # scaled to the hand joints' limits (systems.motion.excitation.default_excitation).
     excitation: ExcitationParams | None = None
@@ -354,7 +358,8 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
         from diagrams.inertial_chain import add_inertial_chain
 
         estimation = add_inertial_chain(builder, plant, robot, sup, options.random_seed,
-                                        faults=options.faults)
+                                        faults=options.faults,
+                                        imu_step_start_frame=options.imu_step_start_frame)
         # the depth-image clue of the pose disambiguation: the image the grasp was planned
         # on (the planner's own depth input, faults included), latched at the approach start
         grasp_clue = builder.AddNamedSystem("grasp_clue", GraspClue(intrinsics))

@@ -38,6 +38,10 @@ def test_diagram_contains_every_named_system():
         (cell.grasp_clue, cell.grasp_clue.clue_output.get_index())
     # the contact-modelled gripper: two prismatic jaws driven by the pneumatic model
     assert [j.name() for j in cell.robot.jaw_joints] == ["jaw_left_joint", "jaw_right_joint"]
+    # the IMU reads in the frame of the plant step's start: it takes the plant's body poses
+    imu = cell.diagram.GetSubsystemByName("imu_noise")
+    assert cell.diagram.connection_map()[(imu, imu.body_poses_input.get_index())] == \
+        (cell.plant, cell.plant.get_body_poses_output_port().get_index())
 
 
 def test_bad_cell_options_name_the_field():
