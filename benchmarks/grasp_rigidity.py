@@ -32,6 +32,7 @@ import argparse
 import json
 import math
 import statistics
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -243,7 +244,18 @@ def _median(values):
     return statistics.median(v) if v else None
 
 
-def summarise(windows: list[dict], empty: list[list[float]]) -> dict:
+def _median_norms(rms_rows: list) -> dict | None:
+    """Median over rows of the force and torque norms of 6-vectors of RMS (None if none)."""
+    a = np.array(rms_rows, dtype=float).reshape(-1, 6)
+    if not len(a):
+        return None
+    return {"force_N": float(np.median(np.linalg.norm(a[:, :3], axis=1))),
+            "torque_Nm": float(np.median(np.linalg.norm(a[:, 3:], axis=1)))}
+
+
+def summarise(windows: list[dict], empty: list) -> dict:
+    """Medians over the windows (and the trials' empty-gripper residuals); None where a
+    figure has no data (no window, no switch recorded)."""
     ang = [w["angle_error_deg"] for w in windows if "angle_error_deg" in w]
     out = {"windows": len(windows),
            "creep_rotation_deg_median": _median([w["creep_rotation_deg"] for w in windows]),
@@ -252,14 +264,10 @@ def summarise(windows: list[dict], empty: list[list[float]]) -> dict:
            "creep_translation_mm_median": _median([w["creep_translation_mm"]
                                                    for w in windows])}
     for key in ("residual_rms", "residual_imu_at_k_rms"):
-        a = np.array([w[key] for w in windows])
-        out[key + "_median"] = {"force_N": float(np.median(np.linalg.norm(a[:, :3], axis=1))),
-                                "torque_Nm": float(np.median(np.linalg.norm(a[:, 3:], axis=1)))}
+        out[key + "_median"] = _median_norms([w[key] for w in windows])
     for i, key in enumerate(("empty_gripper_residual_rms_median",
                              "empty_gripper_residual_imu_at_k_rms_median")):
-        e = np.array([x[i] for x in empty])
-        out[key] = {"force_N": float(np.median(np.linalg.norm(e[:, :3], axis=1))),
-                    "torque_Nm": float(np.median(np.linalg.norm(e[:, 3:], axis=1)))}
+        out[key] = _median_norms([x[i] for x in empty])
     for name in ("phi_hat", "noise_free", "noise_free_imu_at_k", "rigid_rod", "true_phi"):
         v = np.array([a[name] for a in ang])
         out[f"angle_error_deg_{name}"] = {"signed_mean": float(v.mean()),
@@ -272,9 +280,16 @@ def main(argv=None):
     p.add_argument("--seeds", type=int, nargs=2, metavar=("FIRST", "END"), required=True,
                    help="bin-picking seeds FIRST..END-1")
     p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--gripper", type=Path,
+                   help="YAML of your gripper's GripperSpec fields (models/specs.py)")
     a = p.parse_args(argv)
     if not a.seeds[1] > a.seeds[0]:
         p.error(f"--seeds: END must be > FIRST, got {a.seeds[0]} {a.seeds[1]}")
+    from diagrams.user_gripper import rerun_with_gripper
+
+    code = rerun_with_gripper(a.gripper, "benchmarks.grasp_rigidity", argv)
+    if code is not None:
+        return code
     a.out.mkdir(parents=True, exist_ok=True)
     settings = TrialSettings()
     windows, empty = [], []
@@ -296,7 +311,8 @@ def main(argv=None):
     summary = summarise(windows, empty)
     (a.out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
     print(json.dumps(summary, indent=1))
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -26,7 +26,7 @@ for name, sl in BLOCKS.items():
         S = np.array(r["Sigma_phi"]).reshape(10, 10)[sl, sl]
         q.append(float(e @ np.linalg.solve(S, e)) / (sl.stop - sl.start))
     print(f"  {name:14s} Mahalanobis / dof: mean {np.mean(q):.2f}, median {np.median(q):.2f}")
-for k_mc, k_I in ((1, 1), (3, 3), (5, 5), (10, 10), (6, 3)):
+for k_mc, k_I in ((1, 1), (3, 3), (5, 5), (10, 10), (6.4, 2.9)):
     e = []
     for r in rows:
         s = np.ones(10)

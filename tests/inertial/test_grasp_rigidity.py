@@ -51,3 +51,13 @@ def test_the_noise_free_recursion_recovers_a_rigid_load():
         est.step(V, V @ PHI)
     np.testing.assert_allclose(est.phi[:4], PHI[:4], rtol=0, atol=1e-5)
     np.testing.assert_allclose(est.phi[4:], PHI[4:], rtol=0, atol=2e-6)
+
+
+def test_a_run_without_windows_summarises_to_none_not_an_error():
+    from benchmarks.grasp_rigidity import summarise
+
+    out = summarise([], [])
+    assert out["windows"] == 0
+    assert out["residual_rms_median"] is None
+    assert out["empty_gripper_residual_rms_median"] is None
+    assert out["angle_error_deg_phi_hat"] is None
