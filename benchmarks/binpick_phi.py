@@ -190,13 +190,14 @@ def run_monitored_trial(seed: int, monitor, settings: TrialSettings):
 
 def run(seeds, out: Path, period: float, estimator_overrides: dict | None = None):
     out.mkdir(parents=True, exist_ok=True)
-    if estimator_overrides:  # the cell's estimator with these EstimatorConfig fields
+    if estimator_overrides:  # the cell's estimator with these EstimatorConfig fields changed
         import dataclasses
 
         import diagrams.inertial_chain as chain
 
-        base = chain.EstimatorConfig
-        chain.EstimatorConfig = lambda: dataclasses.replace(base(), **estimator_overrides)
+        base = chain.cell_estimator_config
+        chain.cell_estimator_config = lambda: dataclasses.replace(base(),
+                                                                  **estimator_overrides)
     settings = TrialSettings()
     f = open(out / "phi_at_switch.jsonl", "a")
     for seed in seeds:

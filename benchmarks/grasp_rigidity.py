@@ -40,11 +40,12 @@ from pydrake.systems.framework import EventStatus
 
 from benchmarks.binpick_phi import placed_X_GO, run_monitored_trial, signed_yaw_error_deg
 from diagrams.campaign_trial import TrialSettings
+from diagrams.inertial_chain import cell_estimator_config
 from diagrams.pile import part_body
 from models.parts import PART_LIBRARY
 from models.specs import GRIPPER
 from systems.inertial.data_matrix import data_matrix_unchecked, phi_from_parts
-from systems.inertial.estimator_system import EstimatorConfig, EstimatorMode
+from systems.inertial.estimator_system import EstimatorMode
 from systems.inertial.estimators import init_state, update
 from systems.inertial.prefilter import Prefilter
 from systems.inertial.reference import gripper_phi_S
@@ -164,11 +165,11 @@ def window_summary(rows: list[dict]) -> dict:
 
 
 class NoiseFreeEstimate:
-    """The cell estimator's recursion (``EstimatorConfig()``: prefilter, RIV with the
+    """The cell estimator's recursion (``cell_estimator_config()``: prefilter, RIV with the
     regressor as its own instrument, prior) on noise-free samples ``(V, y)``."""
 
     def __init__(self):
-        cfg = EstimatorConfig()
+        cfg = cell_estimator_config()
         self._filter = Prefilter.butterworth(cfg.prefilter_cutoff_hz, cfg.rate_hz,
                                              cfg.prefilter_order)
         self._zf = self._filter.initial_state(126)

@@ -115,7 +115,11 @@ class BenchConfig:
         amplitude=(0.27, 0.155, 0.16), frequency=(1.5, 2.0, 2.5), phase=(0.0, 2.1, 4.2),
         ramp_time=0.1, min_duration=0.2))  # A (2 pi f)^2 ~ a_max, within j_max of J4..J6
     skld: SkldConfig = field(default_factory=SkldConfig)
-    estimator: EstimatorConfig = field(default_factory=EstimatorConfig)  # method: per block
+    # method: per block; alpha as the plant step's own difference, as in the cell
+    # (diagrams.inertial_chain.cell_estimator_config; session 10, 50 trials seed 1: RIV
+    # 0.759 -> 0.691 deg, COM 2.03 -> 1.65 mm against "second", results/session10)
+    estimator: EstimatorConfig = field(
+        default_factory=lambda: EstimatorConfig(alpha_difference="first"))
     bore_offset_max: float = 0.0015  # bore centre off the G axis, uniform in x, y [m]
     # InertialPose: where the grasp leaves the bore centre across the jaws (y_G), 1 sigma:
     # its rms at the switch on the tuning seeds 0 and 2 (22 held trials: 1.2 mm; wider
@@ -512,7 +516,8 @@ def main(argv=None) -> None:
     args = ap.parse_args(argv)
     cfg = BenchConfig(n_trials=args.trials, random_seed=args.seed,
                       transfer_time=args.transfer_time, estimate_delay=args.estimate_delay,
-                      estimator=EstimatorConfig(prefilter_cutoff_hz=args.prefilter_cutoff),
+                      estimator=EstimatorConfig(prefilter_cutoff_hz=args.prefilter_cutoff,
+                                                alpha_difference="first"),
                       **({} if args.hole_offset_sigma_y is None else dict(
                           pose=DisambiguationParams(hole_offset_sigma_y=(
                               args.hole_offset_sigma_y if args.hole_offset_sigma_y > 0.0

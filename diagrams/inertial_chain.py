@@ -83,6 +83,18 @@ def rod_object_model() -> ObjectModel:
                                     hole_diameters=[0.036, 0.014])
 
 
+def cell_estimator_config() -> EstimatorConfig:
+    """The cell's estimator: alpha as the gyroscope's first difference, the plant step's own
+    angular acceleration.  With the IMU in the step-start frame (``systems.sensors.imu``)
+    the wrench, the acceleration and this alpha all belong to one discrete step; the
+    default second-order difference is alpha at the sample, right for a continuous motion
+    sampled at an instant, half a step off here.  Session 10, bin picking side by side, the
+    same code otherwise (results/session10/README.md): seeds 0-49 grasp angle 1.125 -> 0.959
+    deg, misplaced 3 -> 1; held-out seeds 50-99 1.259 -> 1.183, misplaced 6 -> 2; paired
+    -0.108 +- 0.087 and -0.175 +- 0.079 deg."""
+    return EstimatorConfig(alpha_difference="first")
+
+
 def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, supervisor,
                        random_seed: int = 0,
                        estimator: EstimatorConfig | None = None,
@@ -111,7 +123,7 @@ def add_inertial_chain(builder: DiagramBuilder, plant, robot: RobotModel, superv
     builder.Connect(opening_raw.get_output_port(), opening.get_input_port())
 
     est = builder.AddNamedSystem("inertial_parameter_estimator",
-                                 InertialParameterEstimator(estimator or EstimatorConfig()))
+                                 InertialParameterEstimator(estimator or cell_estimator_config()))
     insert_faults(builder, {"ft": (ft.wrench_output, est.wrench_input)}, faults)
     builder.Connect(imu.gyro_output, est.gyro_input)
     builder.Connect(imu.accel_output, est.accel_input)

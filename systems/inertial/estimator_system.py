@@ -86,10 +86,10 @@ class EstimatorConfig:
     # data before the change (the window's last estimate of the grasp as it was)
     change_action: str = "restart"
     # the angular acceleration alpha from the bias-corrected gyroscope: "second" (the
-    # second-order backward difference, alpha at the sample) or "first" ((w_k - w_k-1) / dt,
-    # the step's mean).  Session 9, bin-picking seeds 0-17 (results/session9): "first"
-    # shrinks the mass bias of phi-hat (-0.60 -> -0.24 g) but not the grasp angle's
-    # (-0.65 -> -0.68 deg signed, 0.86 -> 0.90 deg mean error): "second" stays.
+    # second-order backward difference, alpha at the sample: for a continuous motion
+    # sampled at an instant) or "first" ((w_k - w_k-1) / dt, the step's mean: for sensors
+    # that report one discrete plant step, as the cell's do with the IMU in the step-start
+    # frame; the cell uses it, diagrams.inertial_chain.cell_estimator_config, session 10).
     alpha_difference: str = "second"
 
     def __post_init__(self):

@@ -42,6 +42,8 @@ def test_diagram_contains_every_named_system():
     imu = cell.diagram.GetSubsystemByName("imu_noise")
     assert cell.diagram.connection_map()[(imu, imu.body_poses_input.get_index())] == \
         (cell.plant, cell.plant.get_body_poses_output_port().get_index())
+    # ... and the estimator takes alpha as that step's own difference
+    assert cell.estimation.estimator._cfg.alpha_difference == "first"
 
 
 def test_bad_cell_options_name_the_field():
