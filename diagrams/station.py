@@ -122,7 +122,10 @@ class CellOptions:
     lazy_render: bool = True
     # The IMU's vectors in the frame of the plant step's start, the frame the plant reports
     # the F/T reaction in (systems.sensors.imu, session 10); False: in the frame at the
-    # sample, as Drake's Gyroscope and Accelerometer give them (sessions 1-9).
+    # sample, as Drake's Gyroscope and Accelerometer give them (sessions 1-9).  The cell's
+    # estimator takes alpha as the step's own difference, which assumes True
+    # (diagrams.inertial_chain.cell_estimator_config; results/session10/run_seeds.py with
+    # ALPHA=second IMU_AT_K=1 runs session 9's pair).
     imu_step_start_frame: bool = True
     # Sinusoids in J4..J6 during the transfer (known mode); None: the default excitation
     # scaled to the hand joints' limits (systems.motion.excitation.default_excitation).

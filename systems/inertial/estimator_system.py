@@ -286,9 +286,11 @@ class InertialParameterEstimator(LeafSystem):
             if start:
                 st = replace(st, est=self._fresh_est(), omega_prev=np.array([w, w]),
                              change_ewma=None, change_stat=0.0, changes=0)
-            # second-order backward difference: alpha at this sample, like a, omega and the
-            # wrench (the first-order one is alpha half a sample earlier: with the rig's
-            # 400 rad/s^3 jerk times I_S that is ~10 sigma of the filtered torque noise)
+            # "second": the second-order backward difference, alpha at this sample, like a,
+            # omega and the wrench of a continuous motion sampled at an instant (the first
+            # difference is then alpha half a sample earlier: with the rig's 400 rad/s^3
+            # jerk times I_S ~10 sigma of the filtered torque noise); "first": the step's
+            # own alpha, for sensors that report one discrete plant step (the cell's)
             w1, w2 = st.omega_prev
             if self._alpha_second:
                 alpha = (1.5 * w - 2.0 * w1 + 0.5 * w2) / self._dt
