@@ -36,6 +36,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.systems.framework import EventStatus
 
 from benchmarks.binpick_phi import placed_X_GO, run_monitored_trial, signed_yaw_error_deg
@@ -45,7 +46,7 @@ from diagrams.pile import part_body
 from models.parts import PART_LIBRARY
 from models.specs import GRIPPER
 from systems.inertial.data_matrix import data_matrix_unchecked, phi_from_parts
-from systems.inertial.estimator_system import EstimatorMode
+from systems.inertial.estimator_system import EstimatorMode, prefilter_noise_gain
 from systems.inertial.estimators import init_state, update
 from systems.inertial.prefilter import Prefilter
 from systems.inertial.reference import gripper_phi_S
@@ -54,8 +55,13 @@ from systems.supervisor.state import Phase
 
 def rotation_angle_deg(R: np.ndarray) -> float:
     """The angle of a rotation matrix [deg]."""
-    c = 0.5 * (float(np.trace(R)) - 1.0)
-    return math.degrees(math.acos(min(1.0, max(-1.0, c))))
+    return math.degrees(RotationMatrix(np.asarray(R, dtype=float)).ToAngleAxis().angle())
+
+
+def _rotvec_deg(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (axis times angle) of a rotation matrix [deg]."""
+    aa = RotationMatrix(np.asarray(R, dtype=float)).ToAngleAxis()
+    return np.degrees(aa.angle() * aa.axis())
 
 
 def rigid_body_residual(wrench: np.ndarray, a_minus_g: np.ndarray, omega: np.ndarray,
@@ -157,7 +163,7 @@ def window_summary(rows: list[dict]) -> dict:
     return {"part": rows[0]["part"], "t0": rows[0]["t"], "t_switch": rows[-1]["t"],
             "samples": len(rows),
             "creep_rotation_deg": rotation_angle_deg(dR),
-            "creep_rotvec_S_deg": (np.degrees(_rotvec(dR))).tolist(),
+            "creep_rotvec_S_deg": _rotvec_deg(dR).tolist(),
             "creep_translation_mm": float(1e3 * np.linalg.norm(X1[:3, 3] - X0[:3, 3])),
             "residual_rms": _rms(total), "residual_imu_at_k_rms": _rms(at_k),
             "phi_noise_free": {k: v.phi.tolist() for k, v in runs.items()},
@@ -174,8 +180,7 @@ class NoiseFreeEstimate:
                                              cfg.prefilter_order)
         self._zf = self._filter.initial_state(126)
         self._est = init_state(cfg.method, np.zeros(10), np.asarray(cfg.P0_diag))
-        self._sigma = np.asarray(cfg.ft_sigma) * np.sqrt(cfg.prefilter_cutoff_hz /
-                                                          (0.5 * cfg.rate_hz))
+        self._sigma = np.asarray(cfg.ft_sigma) * prefilter_noise_gain(cfg)
 
     def step(self, V: np.ndarray, y: np.ndarray) -> None:
         self._zf, out = self._filter.step(self._zf, np.concatenate([y, V.ravel(), V.ravel()]))
@@ -187,12 +192,19 @@ class NoiseFreeEstimate:
         return self._est.phi
 
 
-def _rotvec(R: np.ndarray) -> np.ndarray:
-    th = math.radians(rotation_angle_deg(R))
-    if th < 1e-12:
-        return np.zeros(3)
-    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    return th * v / (2.0 * math.sin(th))
+class _Monitors:
+    """Several Simulator monitors as one (``run_monitored_trial`` sets ``cell``)."""
+
+    def __init__(self, *monitors):
+        self.monitors = monitors
+        self.cell = None
+
+    def __call__(self, root):
+        status = None
+        for m in self.monitors:
+            m.cell = self.cell
+            status = m(root)
+        return status
 
 
 def analyse_trial(seed: int, settings: TrialSettings):
@@ -202,25 +214,11 @@ def analyse_trial(seed: int, settings: TrialSettings):
 
     mon = RigidityMonitor()
     switches = Recorder(period=1e9)  # the switch records (phi-hat, Sigma-phi, true X_GO)
-
-    def both(root):
-        switches(root)
-        return mon(root)
-
-    class _Both:
-        cell = None
-
-        def __call__(self, root):
-            mon.cell = switches.cell = self.cell
-            return both(root)
-
-    run_monitored_trial(seed, _Both(), settings)
-    empty = [rigid_body_residual(r["wrench"], r["amg" + k], r["w" + k], r["al" + k],
-                                 r["phi_g"])
-             for k in ("", "_k")
-             for r in mon.samples if not r["held"] and np.linalg.norm(r["w"]) > 0.1]
-    n = len(empty) // 2
-    empty = (_rms(empty[:n]), _rms(empty[n:]))
+    run_monitored_trial(seed, _Monitors(mon, switches), settings)
+    moving = [r for r in mon.samples if not r["held"] and np.linalg.norm(r["w"]) > 0.1]
+    empty = tuple(_rms([rigid_body_residual(r["wrench"], r["amg" + k], r["w" + k],
+                                            r["al" + k], r["phi_g"]) for r in moving])
+                  for k in ("", "_k"))
     windows = []
     groups: dict = {}
     for r in mon.samples:

@@ -116,6 +116,13 @@ class EstimatorConfig:
                 f"min_still_samples must be an int >= 1, got {self.min_still_samples!r}")
 
 
+def prefilter_noise_gain(config: EstimatorConfig) -> float:
+    """How the low-pass scales white noise's sigma: sqrt(cutoff / Nyquist) [-]; the F/T
+    sigmas the estimator weights its filtered samples with are ``config.ft_sigma`` times
+    this."""
+    return float(np.sqrt(config.prefilter_cutoff_hz / (0.5 * config.rate_hz)))
+
+
 @dataclass(frozen=True)
 class _State:
     est: EstimatorState
@@ -176,7 +183,7 @@ class InertialParameterEstimator(LeafSystem):
         self._filter = Prefilter.butterworth(config.prefilter_cutoff_hz, config.rate_hz,
                                              config.prefilter_order)
         self._kcorr = correlation_factor(config.prefilter_cutoff_hz, config.rate_hz)
-        bw = np.sqrt(config.prefilter_cutoff_hz / (0.5 * config.rate_hz))
+        bw = prefilter_noise_gain(config)
         self._sigma = np.asarray(config.ft_sigma) * bw
         sg = gyro_sigma(IMU)
         self._col_noise = regressor_column_noise(

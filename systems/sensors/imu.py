@@ -84,7 +84,9 @@ class ImuNoise(LeafSystem):
             R = np.eye(3) if R_BI is None else np.asarray(R_BI, dtype=float)
             if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9):
                 raise ImuConfigError("R_BI must be a 3x3 rotation matrix (the IMU in the body)")
-            self._body, self._R_BI = int(body_index), R
+            # (None: the IMU frame is the body's, as in the cell: no product per sample)
+            self._body = int(body_index)
+            self._R_BI = None if np.array_equal(R, np.eye(3)) else R
         self._spec = spec
         self._sg = gyro_sigma(spec)
         self._seed_param = self.DeclareNumericParameter(BasicVector([float(random_seed)]))
@@ -115,8 +117,9 @@ class ImuNoise(LeafSystem):
         a = self.proper_acceleration_input.Eval(context)
         R_now = None
         if self._body is not None:
-            R_now = self.body_poses_input.Eval(context)[self._body].rotation().matrix() \
-                @ self._R_BI
+            R_now = self.body_poses_input.Eval(context)[self._body].rotation().matrix()
+            if self._R_BI is not None:
+                R_now = R_now @ self._R_BI
             R_prev = x[7:16].reshape(3, 3)
             if R_prev.any():  # (the first sample has no previous frame: kept as it is)
                 R = R_prev.T @ R_now  # components in the frame at k -> at k-1
