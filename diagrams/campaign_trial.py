@@ -145,7 +145,7 @@ def _fill(out: dict, run, experiment: str) -> None:
         ("transfer_drift_mm", r.transfer_drift_mm), ("switch_time_s", r.switch_time_s),
         ("fit_chi2", r.fit_chi2), ("load_kg", r.load_kg), ("load_offset_mm", r.load_offset_mm),
         ("load_tilt_deg", r.load_tilt_deg))}
-        | {"estimate_gate": r.estimate_gate} for r in records]
+        | {"estimate_gate": r.estimate_gate, "retreat": r.retreat} for r in records]
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])
     out["pile_redrops"] = int(getattr(run, "pile_redrops", 0))

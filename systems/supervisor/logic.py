@@ -282,6 +282,27 @@ class CycleLogic:
             s = replace(s, phase=phase, phase_t0=t)
         return replace(s, phases=phases, queue=tuple(steps), active=None)
 
+    def _retreat(self, s: SupervisorState, t: float, q: np.ndarray) -> SupervisorState:
+        """Enter the retreat from a release.  Inner grasps leave the bore along the jaws'
+        axis (a tilted place: B6); where that line leaves the workspace (a steeply tilted
+        place near the reach's edge: bin-picking seed 23 in session 11), straight up; where
+        that does too, none (the next motion starts at the release pose).  A fallback is
+        logged in ``CycleRecord.retreat``."""
+        X_WG = fk_gripper(q)
+        tries = ("along_tool", "vertical") if self.cfg.grasp == "inner" else ("vertical",)
+        for how in tries:
+            try:
+                primitive = prim.retreat(X_WG, q, self.pcfg_lift,
+                                         along_tool=how == "along_tool")
+            except UnreachablePoseError:
+                continue
+            if how != tries[0]:
+                s = replace(s, cycle=replace(s.cycle, retreat=how))
+            return self._enter(s, t, Phase.RETREAT, self._targets(s, primitive,
+                                                                  Phase.RETREAT)[0])
+        return self._enter(replace(s, cycle=replace(s.cycle, retreat="none")), t,
+                           Phase.RETREAT)
+
     def _fail(self, s: SupervisorState, t: float, cause: str, q: np.ndarray) -> SupervisorState:
         # stop where the arm is first (a blended line would carry it on down), then release
         seq = s.seq + 1
@@ -528,11 +549,7 @@ class CycleLogic:
             return self._enter(s, t, Phase.RELEASE,
                                [Step(Phase.RELEASE, gripper_close=cfg.grasp == "inner")])
         if s.phase is Phase.RELEASE:
-            # inner grasps: the jaws leave the bore along their axis (a tilted place: B6)
-            steps, _ = self._targets(s, prim.retreat(fk_gripper(inp.q), inp.q, self.pcfg_lift,
-                                                     along_tool=cfg.grasp == "inner"),
-                                     Phase.RETREAT)
-            return self._enter(s, t, Phase.RETREAT, steps)
+            return self._retreat(s, t, inp.q)
         if s.phase is Phase.RETREAT:
             s = self._close_cycle(self._evaluate_placement(s, inp), t, Phase.WAIT_PLAN)
             if s.successes >= cfg.max_cycles:

@@ -52,6 +52,9 @@ class CycleRecord:
     # how the estimate was taken: "passed" (the switch and its gate), "transfer_end" (the
     # transfer ended first: placed with the last estimate), "" (none)
     estimate_gate: str = ""
+    # the retreat after the release: "" as planned (inner grasps along the jaws' axis),
+    # "vertical" or "none" where the planned line was unreachable
+    retreat: str = ""
     # diagnosis (SupervisorConfig.angle_trace_period): (t - transfer start [s], angle
     # error [deg], fit chi^2, J_KL) during the transfer
     angle_trace: list = field(default_factory=list)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from models.fixtures.feeder import X_WO_feeder
-from systems.motion.ik import solve_ik_gripper
+from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
 from systems.motion.kinematics import fk_gripper
 from systems.motion.otg_core import MotionLimits, OtgPlanner, OtgState
 from systems.motion.primitives import PrimitiveConfig, advance, retreat
@@ -95,3 +95,32 @@ def test_the_supervisor_retreats_an_inner_release_along_the_tool():
     assert _off_axis(X0, X1[:3, 3]) < 1e-6
     assert float((X1[:3, 3] - X0[:3, 3]) @ -X0[:3, 2]) == pytest.approx(
         logic.pcfg_lift.retreat_height, abs=1e-6)
+
+
+@pytest.mark.parametrize("tilt_deg, expected", [(40.0, "vertical"), (60.0, "none")])
+def test_an_unreachable_retreat_falls_back_and_is_logged(tilt_deg, expected):
+    """A release tilted so far that the line back along -z_G leaves the RX60's joint range
+    (session 11, bin-picking seed 23 raised UnreachablePoseError here and lost the trial):
+    the supervisor retreats straight up instead, or, where that is unreachable too, not at
+    all, and logs which in ``CycleRecord.retreat``."""
+    cfg = SupervisorConfig(mode="known")
+    logic = CycleLogic(cfg, Targets(X_WO_feeder().GetAsMatrix4(), np.zeros(3)))
+    X0 = _tilted_release_pose(tilt_deg)
+    q0 = solve_ik_gripper(X0, np.array(cfg.home_q)).q
+    with pytest.raises(UnreachablePoseError):
+        retreat(X0, q0, logic.pcfg_lift, along_tool=True)
+
+    class _Inp:
+        t = 6.0
+        q = q0
+
+    s = logic._on_queue_empty(SupervisorState(phase=Phase.RELEASE), _Inp())
+    assert s.phase is Phase.RETREAT
+    assert s.cycle.retreat == expected
+    targets = [st.target for st in s.queue if st.target is not None]
+    if expected == "none":
+        assert not targets
+    else:
+        X1 = fk_gripper(targets[-1].q)
+        np.testing.assert_allclose(X1[:3, 3] - X0[:3, 3], [0, 0, logic.pcfg_lift.retreat_height],
+                                   atol=1e-6)
