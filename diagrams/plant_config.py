@@ -85,6 +85,15 @@ PART_CONTACT = ContactParameters()  # parts (steel, aluminium, ABS, beech) [assu
 BIN_CONTACT = ContactParameters(mu_static=0.6, mu_dynamic=0.6, hydroelastic="rigid")  # bins
 
 
+def combined_friction(mu_a: float, mu_b: float) -> float:
+    """The Coulomb coefficient Drake gives a contact between surfaces of coefficients ``mu_a``
+    and ``mu_b``: ``2 mu_a mu_b / (mu_a + mu_b)`` (e.g. a 0.8 jaw pad on a 0.5 part: 0.615)."""
+    if not (mu_a > 0.0 and mu_b > 0.0):
+        raise ContactParameterError(
+            f"friction coefficients must be > 0, got {mu_a} and {mu_b}")
+    return 2.0 * mu_a * mu_b / (mu_a + mu_b)
+
+
 def cell_plant_config(time_step: float = CELL_TIME_STEP) -> MultibodyPlantConfig:
     """The plant configuration of the cell (and of the pile settling plant).
 

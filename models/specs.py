@@ -128,7 +128,9 @@ class GripperSpec:
     # rod's 20 mm big-end ring to hold it by friction (a 15 mm threshold rejects most rods
     # lying on other rods: their bores are 12-15 mm deep)
     epsilon_p_inner: float = 0.010
-    friction: float = 0.8  # (assumed) jaw pad Coulomb friction coefficient [-]
+    # (assumed) the jaw pads' own Coulomb friction coefficient [-]; a pad holds a part (0.5,
+    # diagrams.plant_config.PART_CONTACT) with Drake's combination of the two, 0.615
+    friction: float = 0.8
 
     @property
     def p_SG(self) -> np.ndarray:

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from diagrams.plant_config import PART_CONTACT, combined_friction
 from models.specs import GripperSpec
 from systems.planner.kernel import KernelRadii
 from systems.planner.skeleton import fit_line_lstsq, fit_line_ransac, skeletonize
@@ -635,7 +636,8 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
         return Evaluation(patch=patch_dbg, verdict=Verdict.TWO_PARTS, phi=phi, d_a=d_a)
     if outer and p.contact_obliquity and _contact_obliquity(
             D, valid, xg, strip, cphi, sphi, b - a, px, intr, p.depth_tolerance,
-            g.jaw_size[1] / 2.0) > math.atan(g.friction):
+            g.jaw_size[1] / 2.0) > math.atan(combined_friction(g.friction,
+                                                               PART_CONTACT.mu_static)):
         return Evaluation(patch=patch_dbg, verdict=Verdict.OBLIQUE_CONTACT, phi=phi, d_a=d_a)
 
     # Palm: its bottom is jaw_z above the tips; keep palm_clearance above every obstacle

@@ -59,7 +59,7 @@ class Verdict(enum.Enum):
     TWO_PARTS = "two_parts"  # outer grasp: the jaw strip spans a valley between two surfaces
     # that are not connected above it (two touching parts, not one object)
     OBLIQUE_CONTACT = "oblique_contact"  # outer grasp: the object's outline under a jaw is
-    # more oblique to the closing axis than the pads' friction angle atan(mu)
+    # more oblique to the closing axis than the pads' friction angle on the parts
     SWEEP_BLOCKED = "sweep_blocked"  # a separate obstacle between the jaws and the object
     APPROACH_TOO_SHALLOW = "approach_too_shallow"  # d_a <= epsilon_p
     PALM_COLLISION = "palm_collision"  # palm footprint hits something at every depth > eps
@@ -145,7 +145,9 @@ class PlannerParams:
     strip_valley: float | None = 0.006
     # Outer grasps: reject a pose whose object outline under either jaw (the depth
     # gradient's direction at the contact) is more oblique to the closing axis than the
-    # pads' friction angle atan(gripper.friction) (OBLIQUE_CONTACT)
+    # pads' friction angle on the parts, atan of the coefficient Drake combines from
+    # gripper.friction and the parts' (diagrams.plant_config.combined_friction; 31.6 deg for
+    # the cell's 0.8 pads on 0.5 parts) (OBLIQUE_CONTACT)
     contact_obliquity: bool = True
     roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
     # The container's interior, an axis-aligned box (lo_W, hi_W) in the world frame [m] (e.g.

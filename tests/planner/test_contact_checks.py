@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from diagrams.plant_config import PART_CONTACT, combined_friction
 from models.specs import GRIPPER
 from systems.planner import PlannerParams, PlanStatus, Verdict, plan
 from systems.planner.synthetic import Box, LyingCylinder, kinect_noise, render
@@ -21,7 +22,8 @@ from tests.planner.helpers import Z_FLOOR, angle_error
 OLD = dict(strip_valley=None, contact_obliquity=False)
 VALLEY = dict(strip_valley=0.006)  # the default valley, whatever the obliquity default
 OBLIQUE = dict(strip_valley=None, contact_obliquity=True)
-FRICTION_ANGLE = math.atan(GRIPPER.friction)  # 38.7 deg for mu = 0.8
+# the pads (0.8) on the parts (0.5): mu 0.615, 31.6 deg
+FRICTION_ANGLE = math.atan(combined_friction(GRIPPER.friction, PART_CONTACT.mu_static))
 
 
 def _depth(shapes, intrinsics, noise_seed):
