@@ -149,6 +149,8 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "left_in_bin_by_part": _count(part_type(name) for t in ok
                                       for name in (t["accounting"] or {}).get("bin", [])),
         "pile_redrops": sum(int(t.get("pile_redrops", 0) or 0) for t in trials),
+        # parts that fell onto the cell's floor and were locked there (lost)
+        "floor_parts": sum(len(t.get("floor_parts") or []) for t in trials),
         # None: no faults asked for; False: asked for, but the cell does not take them yet
         "faults_wired": sorted({str(t.get("faults_wired")) for t in trials}),
         "errors": [{"seed": t["seed"], "status": t["status"], "error": t["error"]}

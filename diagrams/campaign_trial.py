@@ -118,7 +118,7 @@ def _base(experiment: str, seed: int, settings: TrialSettings) -> dict:
             "successes": 0, "success": [], "failure": [], "cycle_s": [], "planner_ms": [],
             "angle_error_deg": [], "placement_error_mm": [], "placement_angle_error_deg": [],
             "destination": [], "accounting": None, "fault_events": [], "faults_wired": None,
-            "pile_redrops": 0}
+            "pile_redrops": 0, "floor_parts": []}
 
 
 def _fill(out: dict, run, experiment: str) -> None:
@@ -149,6 +149,7 @@ def _fill(out: dict, run, experiment: str) -> None:
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])
     out["pile_redrops"] = int(getattr(run, "pile_redrops", 0))
+    out["floor_parts"] = list(getattr(run, "floor_parts", []) or [])
 
 
 def run_trial(experiment: str, seed: int, settings: TrialSettings) -> dict:

@@ -24,6 +24,9 @@ CHUNK = 0.1  # simulated seconds between progress updates and feeder checks [s]
 MACHINE_SHELF = np.array([-0.6, 0.6, 0.2])  # where the machine puts the rods it took [m]
 REJECT_SHELF = np.array([-0.6, 0.8, 0.2])  # where it puts rods that were not seated [m]
 FEEDER_REACH = 0.12  # a rod this close to its feeder pose is on the feeder [m]
+# A part whose origin is this low outside the bins and the feeder lies on the cell's floor
+# (top face at z = 0) [m]: lost, and locked where it lies (``retire_floor_parts``).
+FLOOR_PART_HEIGHT = 0.06
 
 
 @dataclass
@@ -36,6 +39,8 @@ class CellRun:
     fault_events: list = dataclasses.field(default_factory=list)
     f_Q: tuple | None = None  # the known part's reference features (None: unknown mode)
     pile_redrops: int = 0  # waves of the pile dropped again because they did not settle
+    # parts that fell onto the cell's floor, locked where they lay: {"part", "t", "where"}
+    floor_parts: list = dataclasses.field(default_factory=list)
 
 
 def options_from_args(args) -> CellOptions:
@@ -133,6 +138,43 @@ def _unload_feeder(cell: Cell, plant_context, state: SupervisorState, shelved: s
             cell.plant.get_joint(j).Lock(plant_context)
 
 
+def retire_floor_parts(cell: Cell, root_context, t: float, retired: list) -> list:
+    """Lock every part that lies on the cell's floor outside the bins and the feeder where
+    it is (it is lost: nothing picks it up again) and log it in ``retired`` as
+    ``{"part", "t", "where"}``; returns the newly retired ones.
+
+    A part thrown out of the cell (an abort's jolt, a knock-out fault) can land spinning
+    about a short axis; a discrete plant treats the gyroscopic terms explicitly, so such a
+    spin grows without bound on the floor (unknown-objects seed 15: a steel shaft from 150 to
+    3e22 rad/s within a second, then NaN poses and a lost trial).  Locked, it keeps its
+    place in the accounting ("lost", where it lay) and its collision geometry."""
+    plant_context = cell.plant.GetMyContextFromRoot(root_context)
+    new, instances = [], []
+    done = {r["part"] for r in retired}
+    p_feeder = X_WO_feeder().translation()
+    p_G = cell.plant.CalcRelativeTransform(plant_context, cell.plant.world_frame(),
+                                           cell.robot.gripper_frame).translation()
+    for m in cell.part_instances:
+        name = cell.plant.GetModelInstanceName(m)
+        if name in done:
+            continue
+        p = cell.plant.EvalBodyPoseInWorld(plant_context, part_body(cell.plant, m)).translation()
+        if not (np.all(np.isfinite(p)) and p[2] < FLOOR_PART_HEIGHT):
+            continue
+        if inside_box(p, bin_interior_bounds(), margin=INSIDE_MARGIN) \
+                or inside_box(p, drop_bin_interior_bounds(), margin=INSIDE_MARGIN) \
+                or np.linalg.norm(p[:2] - p_feeder[:2]) < FEEDER_REACH \
+                or np.linalg.norm(p - p_G) < 0.15:
+            continue
+        instances.append(m)
+        entry = {"part": name, "t": round(float(t), 3), "where": np.round(p, 3).tolist()}
+        retired.append(entry)
+        new.append(entry)
+    if instances:
+        cell.sleeper.retire(root_context, instances)
+    return new
+
+
 def _zero_velocity():
     from pydrake.multibody.math import SpatialVelocity
 
@@ -167,6 +209,7 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     sup_context = cell.supervisor.GetMyContextFromRoot(context)
     shelved: set[str] = set()
     rejected: set[str] = set()
+    floor_parts: list = []
     events: list = []
     rng = np.random.default_rng([options.faults.random_seed, 1]) if options.faults else None
     t, period = 0.0, options.sleep.period
@@ -180,6 +223,7 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
         next_report += CHUNK
         state = cell.supervisor.get_state(sup_context)
         _unload_feeder(cell, plant_context, state, shelved, rejected)
+        retire_floor_parts(cell, context, t, floor_parts)
         if options.faults is not None:
             events += apply_runner_faults(cell, context, t, options.faults, rng, dt=CHUNK)
         if progress is not None:
@@ -202,7 +246,7 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
         f_Q = tuple(float(v) for v in PART_LIBRARY["piston_rod"].f_Q)
     return CellRun(state, context.get_time(), accounting,
                    _options_dict(options), threshold, events, f_Q,
-                   pile_redrops=int(getattr(cell.pile, "redrops", 0)))
+                   pile_redrops=int(getattr(cell.pile, "redrops", 0)), floor_parts=floor_parts)
 
 
 def _options_dict(options: CellOptions) -> dict:

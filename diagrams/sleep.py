@@ -86,6 +86,7 @@ class PartSleeper:
         self._static = [g for b in static_bodies for g in plant.GetCollisionGeometriesForBody(b)]
         self._G = gripper_frame
         self._asleep = np.zeros(len(self._bodies), dtype=bool)
+        self._retired = np.zeros(len(self._bodies), dtype=bool)  # asleep for good
         self._rest_since = np.full(len(self._bodies), np.inf)
         self._filter_id = None
 
@@ -111,6 +112,7 @@ class PartSleeper:
         if np.any(moving):
             d = np.linalg.norm(p[:, None, :] - p[None, moving, :], axis=2)
             wake |= self._asleep & np.any(d < cfg.neighbour_radius, axis=1)
+        wake &= ~self._retired
         resting = (~self._asleep) & (speed <= cfg.rest_speed)
         self._rest_since = np.where(resting, np.minimum(self._rest_since, t), np.inf)
         sleep = resting & np.where(seated, clear & (t - self._rest_since >= cfg.seat_rest_time),
@@ -132,13 +134,28 @@ class PartSleeper:
             clear |= on & (zz_G < -0.9) & (p_G[2] > p[:, 2] + seat.clearance)
         return seated, clear
 
+    def retire(self, root_context, instances) -> None:
+        """Put the given part instances to sleep for good (locked where they are, never woken
+        again: parts out of the game, e.g. lost on the floor), also with sleeping disabled."""
+        index = {int(b.model_instance()): i for i, b in enumerate(self._bodies)}
+        pc = self._plant.GetMyMutableContextFromRoot(root_context)
+        for m in instances:
+            i = index[int(m)]
+            self._retired[i] = self._asleep[i] = True
+            for j in self._joints[i]:
+                if not j.is_locked(pc):
+                    j.Lock(pc)
+        if self._cfg.enabled:
+            self._apply(root_context, pc)
+
     def wake(self, root_context, instances) -> None:
-        """Wake the given part instances now (e.g. a part moved by a fault event)."""
+        """Wake the given part instances now (e.g. a part moved by a fault event); retired
+        ones stay asleep."""
         index = {int(b.model_instance()): i for i, b in enumerate(self._bodies)}
         changed = False
         for m in instances:
             i = index.get(int(m))
-            if i is not None and self._asleep[i]:
+            if i is not None and self._asleep[i] and not self._retired[i]:
                 self._asleep[i] = False
                 self._rest_since[i] = np.inf
                 changed = True

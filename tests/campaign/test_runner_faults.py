@@ -4,7 +4,7 @@ reported lost where it lies; a part that slips during transfer leaves the jaws."
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from diagrams.cell_run import account_for_parts
+from diagrams.cell_run import account_for_parts, retire_floor_parts
 from diagrams.pile import PileConfig, part_body
 from diagrams.station import CellOptions, build_cell
 from models.bins import bin_interior_bounds, inside_box
@@ -89,3 +89,28 @@ def test_slip_during_transfer_leaves_the_jaws():
     assert p[2] < p0[2] - 0.05  # it fell (onto whatever lay below: floor, bin or pile)
     acc = account_for_parts(cell, pc, set())
     assert acc["gripper"] == [] and acc["total"] == 1
+
+
+def test_a_part_on_the_floor_is_locked_where_it_lies_and_reported_lost():
+    """``retire_floor_parts``: a part knocked onto the floor is locked where it lies (a
+    discrete plant's explicit gyroscopic terms let a part spinning on the floor gain speed
+    without bound: unknown-objects seed 15 went to NaN), logged with its place, and stays
+    "lost" there; the part in the bin is left alone."""
+    cell, sim, ctx = make_cell(2)
+    pc = cell.plant.GetMyContextFromRoot(ctx)
+    event = knock_out_part(cell, ctx, np.random.default_rng(0))
+    advance(cell, sim, ctx, 0.8)
+    assert retire_floor_parts(cell, ctx, 0.8, floor := []) == floor
+    assert [e["part"] for e in floor] == [event["part"]]
+    body = part_body(cell.plant, cell.plant.GetModelInstanceByName(event["part"]))
+    p0 = cell.plant.EvalBodyPoseInWorld(pc, body).translation()
+    np.testing.assert_allclose(floor[0]["where"], p0, atol=1e-3)
+    assert retire_floor_parts(cell, ctx, 0.9, floor) == []  # logged once
+    cell.sleeper.wake(ctx, [body.model_instance()])  # retired parts are never woken
+    advance(cell, sim, ctx, 0.5)
+    np.testing.assert_allclose(cell.plant.EvalBodyPoseInWorld(pc, body).translation(), p0,
+                               atol=1e-9)
+    assert np.allclose(cell.plant.EvalBodySpatialVelocityInWorld(pc, body).get_coeffs(), 0.0)
+    acc = account_for_parts(cell, pc, set())
+    assert [item["part"] for item in acc["lost"]] == [event["part"]]
+    assert len(acc["bin"]) == 1
