@@ -24,6 +24,9 @@ CHUNK = 0.1  # simulated seconds between progress updates and feeder checks [s]
 MACHINE_SHELF = np.array([-0.6, 0.6, 0.2])  # where the machine puts the rods it took [m]
 REJECT_SHELF = np.array([-0.6, 0.8, 0.2])  # where it puts rods that were not seated [m]
 FEEDER_REACH = 0.12  # a rod this close to its feeder pose is on the feeder [m]
+# a part's origin this close to G is in the gripper (a held rod's origin, its big-bore
+# centre, is ~0.09 m from G) [m]
+GRIPPER_REACH = 0.15
 # A part whose origin is this low outside the bins and the feeder lies on the cell's floor
 # (top face at z = 0) [m]: lost, and locked where it lies (``retire_floor_parts``).
 FLOOR_PART_HEIGHT = 0.06
@@ -78,6 +81,24 @@ def options_from_args(args) -> CellOptions:
     return options
 
 
+def _containers() -> tuple:
+    """(name, interior bounds) of the bin and the drop bin, for ``_container``."""
+    return (("bin", bin_interior_bounds()), ("drop_bin", drop_bin_interior_bounds()))
+
+
+def _container(p: np.ndarray, containers: tuple) -> str | None:
+    """The container whose interior (grown by INSIDE_MARGIN) holds the point p, or None."""
+    for name, bounds in containers:
+        if inside_box(p, bounds, margin=INSIDE_MARGIN):
+            return name
+    return None
+
+
+def _p_WG(cell: Cell, plant_context) -> np.ndarray:
+    return cell.plant.CalcRelativeTransform(plant_context, cell.plant.world_frame(),
+                                            cell.robot.gripper_frame).translation()
+
+
 def account_for_parts(cell: Cell, plant_context, shelved: set[str],
                       rejected: set[str] = frozenset()) -> dict:
     """Where every part is: bin, feeder (seated, taken by the machine), rejected (placed
@@ -85,6 +106,8 @@ def account_for_parts(cell: Cell, plant_context, shelved: set[str],
     out = {"bin": [], "feeder": sorted(shelved), "rejected": sorted(rejected),
            "drop_bin": [], "gripper": [], "lost": []}
     p_feeder = X_WO_feeder().translation()
+    p_G = _p_WG(cell, plant_context)
+    containers = _containers()
     for m in cell.part_instances:
         name = cell.plant.GetModelInstanceName(m)
         if name in shelved or name in rejected:
@@ -92,21 +115,14 @@ def account_for_parts(cell: Cell, plant_context, shelved: set[str],
         p = cell.plant.EvalBodyPoseInWorld(plant_context, part_body(cell.plant, m)).translation()
         if not np.all(np.isfinite(p)):
             out["lost"].append({"part": name, "where": "non-finite pose"})
-        elif inside_box(p, bin_interior_bounds(), margin=INSIDE_MARGIN):
-            out["bin"].append(name)
-        elif inside_box(p, drop_bin_interior_bounds(), margin=INSIDE_MARGIN):
-            out["drop_bin"].append(name)
+        elif (where := _container(p, containers)) is not None:
+            out[where].append(name)
         elif np.linalg.norm(p - p_feeder) < 0.03:
             out["feeder"].append(name)
+        elif np.linalg.norm(p - p_G) < GRIPPER_REACH:
+            out["gripper"].append(name)
         else:
-            X_WG = cell.plant.CalcRelativeTransform(plant_context, cell.plant.world_frame(),
-                                                    cell.robot.gripper_frame)
-            # a held rod's origin (its big-bore centre) is ~0.09 m from G: count 0.15 m
-            key = "gripper" if np.linalg.norm(p - X_WG.translation()) < 0.15 else "lost"
-            if key == "lost":
-                out["lost"].append({"part": name, "where": np.round(p, 3).tolist()})
-            else:
-                out["gripper"].append(name)
+            out["lost"].append({"part": name, "where": np.round(p, 3).tolist()})
     out["total"] = len(cell.part_instances)
     return out
 
@@ -152,8 +168,8 @@ def retire_floor_parts(cell: Cell, root_context, t: float, retired: list) -> lis
     new, instances = [], []
     done = {r["part"] for r in retired}
     p_feeder = X_WO_feeder().translation()
-    p_G = cell.plant.CalcRelativeTransform(plant_context, cell.plant.world_frame(),
-                                           cell.robot.gripper_frame).translation()
+    p_G = _p_WG(cell, plant_context)
+    containers = _containers()
     for m in cell.part_instances:
         name = cell.plant.GetModelInstanceName(m)
         if name in done:
@@ -161,10 +177,9 @@ def retire_floor_parts(cell: Cell, root_context, t: float, retired: list) -> lis
         p = cell.plant.EvalBodyPoseInWorld(plant_context, part_body(cell.plant, m)).translation()
         if not (np.all(np.isfinite(p)) and p[2] < FLOOR_PART_HEIGHT):
             continue
-        if inside_box(p, bin_interior_bounds(), margin=INSIDE_MARGIN) \
-                or inside_box(p, drop_bin_interior_bounds(), margin=INSIDE_MARGIN) \
+        if _container(p, containers) is not None \
                 or np.linalg.norm(p[:2] - p_feeder[:2]) < FEEDER_REACH \
-                or np.linalg.norm(p - p_G) < 0.15:
+                or np.linalg.norm(p - p_G) < GRIPPER_REACH:
             continue
         instances.append(m)
         entry = {"part": name, "t": round(float(t), 3), "where": np.round(p, 3).tolist()}

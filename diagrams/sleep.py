@@ -82,6 +82,7 @@ class PartSleeper:
         self._bodies = [part_body(plant, m) for m in part_instances]
         self._joints = [[plant.get_joint(j) for j in plant.GetJointIndices(m)]
                         for m in part_instances]
+        self._index = {int(b.model_instance()): i for i, b in enumerate(self._bodies)}
         self._geoms = [plant.GetCollisionGeometriesForBody(b) for b in self._bodies]
         self._static = [g for b in static_bodies for g in plant.GetCollisionGeometriesForBody(b)]
         self._G = gripper_frame
@@ -137,10 +138,9 @@ class PartSleeper:
     def retire(self, root_context, instances) -> None:
         """Put the given part instances to sleep for good (locked where they are, never woken
         again: parts out of the game, e.g. lost on the floor), also with sleeping disabled."""
-        index = {int(b.model_instance()): i for i, b in enumerate(self._bodies)}
         pc = self._plant.GetMyMutableContextFromRoot(root_context)
         for m in instances:
-            i = index[int(m)]
+            i = self._index[int(m)]
             self._retired[i] = self._asleep[i] = True
             for j in self._joints[i]:
                 if not j.is_locked(pc):
@@ -151,10 +151,9 @@ class PartSleeper:
     def wake(self, root_context, instances) -> None:
         """Wake the given part instances now (e.g. a part moved by a fault event); retired
         ones stay asleep."""
-        index = {int(b.model_instance()): i for i, b in enumerate(self._bodies)}
         changed = False
         for m in instances:
-            i = index.get(int(m))
+            i = self._index.get(int(m))
             if i is not None and self._asleep[i] and not self._retired[i]:
                 self._asleep[i] = False
                 self._rest_since[i] = np.inf

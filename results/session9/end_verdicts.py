@@ -12,9 +12,10 @@ from diagrams.campaign_trial import TrialSettings, cell_options_for
 from diagrams.cell_run import start_cell
 
 
-def main() -> None:
-    for seed in [int(a) for a in sys.argv[1:]]:
-        options = cell_options_for("unknown-objects", seed, TrialSettings())
+def main(seeds, experiment: str = "unknown-objects") -> None:
+    """(session 11: ``experiment`` also "bin-picking", results/session11/binpick_end_verdicts.py)"""
+    for seed in seeds:
+        options = cell_options_for(experiment, seed, TrialSettings())
         cell, sim, ctx = start_cell(options)
         sup = cell.supervisor
         sup_ctx = sup.GetMyContextFromRoot(ctx)
@@ -35,4 +36,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main([int(a) for a in sys.argv[1:]])
