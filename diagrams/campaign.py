@@ -73,6 +73,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-standby", action="store_true",
                    help="the arm waits for each pose at home, as before session 8, also "
                         "in unknown mode (CellOptions.standby = False; known mode's default)")
+    p.add_argument("--rearrangements", type=int_at_least(0), default=None,
+                   help="bin picking: outer-grasp rearrangements of the pile allowed per "
+                        "trial when no inner grasp is valid (default: CellOptions')")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py); every "
                         "worker uses it (on a Ray cluster the file must exist on each node)")
@@ -196,7 +199,8 @@ def main(argv: list[str] | None = None) -> int:
                                      max_time=args.max_time, timeout_s=args.timeout,
                                      planner=planner, faults=args.faults,
                                      compliant_bins=not args.rigid_bins,
-                                     standby=False if args.no_standby else None)
+                                     standby=False if args.no_standby else None,
+                                     rearrangements=args.rearrangements)
             out = args.out / planner if len(planners) > 1 else args.out
             reports[planner] = run_campaign(
                 args.experiment, seeds, settings, out, args.workers, args.ray_address,

@@ -149,6 +149,13 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "left_in_bin_by_part": _count(part_type(name) for t in ok
                                       for name in (t["accounting"] or {}).get("bin", [])),
         "pile_redrops": sum(int(t.get("pile_redrops", 0) or 0) for t in trials),
+        # known mode: outer-grasp rearrangements of piles with no valid inner grasp (not
+        # attempts), by how they ended ("in_bin": released in the bin as planned)
+        "rearrangements": {
+            "total": sum(len(t.get("rearrangements") or []) for t in ok),
+            "trials": sum(1 for t in ok if t.get("rearrangements")),
+            "by_result": _count(r["failure"] or "in_bin" for t in ok
+                                for r in t.get("rearrangements") or [])},
         # parts that fell onto the cell's floor and were locked there (lost)
         "floor_parts": sum(len(t.get("floor_parts") or []) for t in trials),
         # None: no faults asked for; False: asked for, but the cell does not take them yet
@@ -169,7 +176,8 @@ def ok_i_values(pairs, key: str) -> list:
 CSV_FIELDS = ("experiment", "seed", "pile_type", "planner", "faults", "status", "attempts",
               "successes", "end", "mean_cycle_s", "angle_error_deg_mean",
               "placement_error_mm_mean", "failures", "bin", "feeder", "rejected", "drop_bin",
-              "gripper", "lost", "pile_redrops", "sim_time", "wall_s", "cpu_s", "error")
+              "gripper", "lost", "pile_redrops", "rearrangements", "sim_time", "wall_s",
+              "cpu_s", "error")
 
 
 def _mean(values) -> float | str:
@@ -185,6 +193,7 @@ def csv_row(t: dict) -> dict:
                angle_error_deg_mean=_mean(t["angle_error_deg"][i] for i in succ),
                placement_error_mm_mean=_mean(t["placement_error_mm"][i] for i in succ),
                failures=";".join(f for f in t["failure"] if f),
+               rearrangements=len(t.get("rearrangements") or []),
                **{k: len(a.get(k, [])) if a else "" for k in ("bin", "feeder", "rejected",
                                                                 "drop_bin", "gripper", "lost")})
     return row

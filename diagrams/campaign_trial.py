@@ -41,10 +41,15 @@ class TrialSettings:
     faults: str = ""  # "name[=rate],..." (systems.faults.FaultConfig.parse)
     compliant_bins: bool = True  # CellOptions.compliant_bins
     standby: bool | None = None  # CellOptions.standby (None: the mode's default)
+    rearrangements: int | None = None  # CellOptions.rearrangements (None: its default)
 
     def validate(self) -> None:
         if self.planner not in PLANNERS:
             raise CampaignError(f"planner must be one of {PLANNERS}, got {self.planner!r}")
+        if self.rearrangements is not None and not (
+                isinstance(self.rearrangements, int) and self.rearrangements >= 0):
+            raise CampaignError(f"rearrangements must be None or an int >= 0, got "
+                                f"{self.rearrangements!r}")
         if self.picks is not None and (not isinstance(self.picks, int) or self.picks < 1):
             raise CampaignError(f"picks must be an int >= 1 or None, got {self.picks!r}")
         for name in ("max_time", "timeout_s"):
@@ -88,6 +93,8 @@ def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
         kwargs["compliant_bins"] = settings.compliant_bins
     if "standby" in names:
         kwargs["standby"] = settings.standby
+    if settings.rearrangements is not None:
+        kwargs["rearrangements"] = settings.rearrangements
     return CellOptions(pile=pile, mode="known" if known else "unknown", cycles=picks,
                        kinect=dataclasses.replace(KinectConfig(), random_seed=seed),
                        random_seed=seed, **kwargs)
@@ -118,11 +125,14 @@ def _base(experiment: str, seed: int, settings: TrialSettings) -> dict:
             "successes": 0, "success": [], "failure": [], "cycle_s": [], "planner_ms": [],
             "angle_error_deg": [], "placement_error_mm": [], "placement_angle_error_deg": [],
             "destination": [], "accounting": None, "fault_events": [], "faults_wired": None,
-            "pile_redrops": 0, "floor_parts": []}
+            "pile_redrops": 0, "floor_parts": [], "rearrangements": []}
 
 
 def _fill(out: dict, run, experiment: str) -> None:
-    records = list(run.state.records)
+    # the rearrangements are not picks: listed on their own, left out of the attempts
+    records = [r for r in run.state.records if r.kind == "pick"]
+    out["rearrangements"] = [{"part": r.part, "failure": r.failure, "cycle_s": _finite(r.cycle_s)}
+                             for r in run.state.records if r.kind == "rearrange"]
     out["sim_time"] = float(run.sim_time)
     end = run.state.end.value
     out["end"] = "time_budget" if end == "running" else end

@@ -77,6 +77,10 @@ def make_parser() -> argparse.ArgumentParser:
                    help="unknown mode: wait for each pose at home (known mode's default) "
                         "instead of moving to the standby pose "
                         "near the bin while vision works (as before session 8)")
+    p.add_argument("--rearrangements", type=int_at_least(0),
+                   help="known mode: outer-grasp rearrangements of the pile allowed when no "
+                        "inner grasp is valid, before the run ends no_valid_pose "
+                        "(CellOptions.rearrangements)")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py; e.g. "
                         "models/gripper/examples/long_jaws.yaml); default: the cell's")

@@ -73,6 +73,8 @@ def options_from_args(args) -> CellOptions:
         options = dataclasses.replace(options, cycles=args.cycles)
     if getattr(args, "no_standby", False):
         options = dataclasses.replace(options, standby=False)
+    if getattr(args, "rearrangements", None) is not None:
+        options = dataclasses.replace(options, rearrangements=args.rearrangements)
     if args.user_parts is not None:
         if not args.user_parts.is_dir():
             raise FileNotFoundError(f"--user-parts: {args.user_parts} is not a directory")

@@ -80,6 +80,14 @@ INNER_RIM_DEPTH = True
 ENTANGLED_CHECK = True
 
 
+# A rearrangement's outer grasp only has to lift a rod a few centimetres and move it over
+# the bin: a slip changes the pile as well.  So it is planned with a shallower minimum
+# approach depth than a pick (10 mm, the inner grasps' epsilon_p, against 15) and without
+# the friction-cone check (contact_obliquity).  Bin picking seed 43's pile had no outer
+# pose either with the pick's settings: 3 too shallow (one at 14.8 mm), 2 oblique, 1 flat.
+REARRANGE_PLANNING = {"epsilon_p": GRIPPER.epsilon_p_inner, "contact_obliquity": False}
+
+
 def inner_planning_gripper(spec: GripperSpec, bore: float = PISTON_ROD.big_end_bore,
                            margin: float = INNER_WALL_MARGIN) -> GripperSpec:
     """``spec`` as Algorithm 1 plans inner grasps into the known part's bore: its
@@ -140,6 +148,11 @@ class CellOptions:
     # trials seated a rod with it, 48 without; 5 trials found no pose after a failure with
     # it, none without; cause not found: results/session8/README.md)
     standby: bool | None = None
+    # known mode: when no inner grasp is valid (the run would end no_valid_pose) while rods
+    # are left, up to this many rearrangements (SupervisorConfig.max_rearrangements): an
+    # outer grasp planned by a second matched filter lifts a rod and releases it over the
+    # bin's centre, turned a quarter turn, and picking goes on.  Ignored in unknown mode.
+    rearrangements: int = 0
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -153,6 +166,9 @@ class CellOptions:
             raise CellOptionsError("planner 'antipodal' plans outer grasps only; the known "
                                    "mode grasps the rods' bores from inside: use mode "
                                    "'unknown'")
+        if not (isinstance(self.rearrangements, int) and self.rearrangements >= 0):
+            raise CellOptionsError(f"rearrangements must be an int >= 0, got "
+                                   f"{self.rearrangements!r}")
         if self.mode == "known":
             check_inner_grasp_fits(GRIPPER)
         self.pile.validate()
@@ -282,7 +298,9 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                                standby=options.mode == "unknown" if options.standby is None
                                else bool(options.standby),
                                known_mass=PART_LIBRARY["piston_rod"].mass
-                               if options.mode == "known" and ENTANGLED_CHECK else None)
+                               if options.mode == "known" and ENTANGLED_CHECK else None,
+                               max_rearrangements=options.rearrangements
+                               if options.mode == "known" else 0)
     q0 = np.asarray(sup_cfg.home_q)
     for name, qi in zip(robot.arm_joint_names, q0):
         plant.GetJointByName(name, robot.rx60).set_default_angle(qi)
@@ -318,6 +336,8 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                            container=tuple(tuple(c) for c in bin_interior_bounds()),
                            inner_rim_depth=inner and INNER_RIM_DEPTH,
                            random_seed=options.random_seed)
+    rearrange_params = dataclasses.replace(params, mode=GraspMode.OUTER, inner_rim_depth=False,
+                                           **REARRANGE_PLANNING)
     if options.planner == "antipodal":
         from systems.planner.antipodal_system import AntipodalParams, AntipodalPlanner
 
@@ -353,6 +373,17 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     insert_faults(builder, {
         "depth": (kinect.depth_corrected, planner.get_depth_image_input_port()),
         "plan": (planner.get_best_pose_output_port(), sup.plan_port)}, options.faults)
+    if sup_cfg.max_rearrangements > 0:
+        # the rearrangements' outer grasps: Algorithm 1 on the same image, asked only when
+        # no inner grasp was valid
+        rearrange = builder.AddNamedSystem("rearrange_planner", GripperPosePlanner(
+            intrinsics, outer_grasp.planning_gripper(GRIPPER), rearrange_params,
+            kinect.X_WC_value, keep_debug=False))
+        builder.ConnectToSame(planner.get_depth_image_input_port(),
+                              rearrange.get_depth_image_input_port())
+        builder.Connect(kinect.X_WC, rearrange.get_X_WC_input_port())
+        builder.Connect(sup.rearrange_request_port, rearrange.get_request_input_port())
+        builder.Connect(rearrange.get_best_pose_output_port(), sup.rearrange_plan_port)
     builder.Connect(plant.get_reaction_forces_output_port(), sup.forces_port)
     builder.Connect(plant.get_body_poses_output_port(), sup.poses_port)
 

@@ -91,6 +91,7 @@ class CellSupervisor(LeafSystem):
         - gripper_state
         - kinect_sequence
         - best_pose
+        - rearrange_pose
         - estimate
         - pose_result
         - reaction_forces
@@ -100,6 +101,7 @@ class CellSupervisor(LeafSystem):
         - gripper_command
         - kinect_acquire
         - planner_request
+        - rearrange_request
         - estimation_enable
         - estimation_reset
         - estimator_mode
@@ -109,14 +111,17 @@ class CellSupervisor(LeafSystem):
 
     Inputs: ``q_desired`` (6, rad) of the OtgController; ``otg_status`` (OtgState);
     ``gripper_state`` (GripperState); ``kinect_sequence`` (1: completed acquisitions);
-    ``best_pose`` (planner BestPose); ``estimate`` (EstimateInfo, optional: unconnected
+    ``best_pose`` (planner BestPose); ``rearrange_pose`` (optional: the BestPose of the
+    outer-grasp planner of rearrangements, ``SupervisorConfig.max_rearrangements``);
+    ``estimate`` (EstimateInfo, optional: unconnected
     means no estimate); ``pose_result`` (PoseResult, optional: InertialPose's chosen
     pose X_GO, evaluated only when the supervisor places); ``reaction_forces`` (the
     plant's list of SpatialForce; the F/T weld's entry is the wrench on the tool at S,
     in S); ``body_poses`` (the plant's list of RigidTransform: ground truth for the log
     only, never for control).
     Outputs: ``otg_target`` (JointTarget); ``gripper_command`` (1: 1 = close);
-    ``kinect_acquire`` and ``planner_request`` (1: request sequence numbers);
+    ``kinect_acquire``, ``planner_request`` and ``rearrange_request`` (1: request
+    sequence numbers; the last for the rearrangement planner);
     ``estimation_enable`` (1) and ``estimation_reset`` (1: a change resets the estimator);
     ``estimator_mode`` (1: 0 idle, 1 calibrate the F/T and IMU offsets with the empty
     gripper during the approach, 2 estimate during the transfer);
@@ -162,6 +167,9 @@ class CellSupervisor(LeafSystem):
         self.plan_port = self.DeclareAbstractInputPort(
             "best_pose", AbstractValue.Make(BestPose.from_result(
                 PlanResult(PlanStatus.NOT_REQUESTED))))
+        self.rearrange_plan_port = self.DeclareAbstractInputPort(
+            "rearrange_pose", AbstractValue.Make(BestPose.from_result(
+                PlanResult(PlanStatus.NOT_REQUESTED))))
         self.estimate_port = self.DeclareAbstractInputPort(
             "estimate", AbstractValue.Make(EstimateInfo()))
         self.pose_port = self.DeclareAbstractInputPort(
@@ -178,6 +186,8 @@ class CellSupervisor(LeafSystem):
                                               lambda s: float(s.gripper_close), st)
         self.acquire_port = self._vec("kinect_acquire", lambda s: float(s.acquire_request), st)
         self.request_port = self._vec("planner_request", lambda s: float(s.plan_request), st)
+        self.rearrange_request_port = self._vec("rearrange_request",
+                                                lambda s: float(s.rearrange_request), st)
         self.enable_port = self._vec("estimation_enable",
                                      lambda s: float(s.estimation_active), st)
         self.reset_port = self._vec("estimation_reset", lambda s: float(s.estimation_reset), st)
@@ -246,5 +256,7 @@ class CellSupervisor(LeafSystem):
             arm_in_view=lambda: arm_in_view(q), truth=self._truth,
             X_GO=lambda: self._chosen_pose(context),
             pose_status=lambda: self._pose_status(context),
-            pose_chi2=lambda: self._pose_chi2(context), tau_S=tau_S)
+            pose_chi2=lambda: self._pose_chi2(context), tau_S=tau_S,
+            rearrange_plan=self.rearrange_plan_port.Eval(context)
+            if s.rearrange and self.rearrange_plan_port.HasValue(context) else None)
         state.get_mutable_abstract_state(self._state).set_value(self._logic.step(s, inputs))

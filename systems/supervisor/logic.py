@@ -20,7 +20,7 @@ from typing import Protocol
 
 import numpy as np
 
-from models.bins import INSIDE_MARGIN, drop_bin_interior_bounds, inside_box
+from models.bins import INSIDE_MARGIN, bin_interior_bounds, drop_bin_interior_bounds, inside_box
 from models.specs import GRIPPER, LAYOUT
 from systems.motion import primitives as prim
 from systems.motion.gripper_driver import GripperState
@@ -103,6 +103,8 @@ class SupervisorInputs:
     # that pose's model-fit chi^2 (PoseResult.fit_chi2; NaN: no fit), for the switch's gate
     pose_chi2: Callable[[], float] = lambda: math.nan
     tau_S: np.ndarray | None = None  # F/T torque on the tool about So, in S [N m]
+    # the rearrangement planner's BestPose (outer grasps; SupervisorConfig.max_rearrangements)
+    rearrange_plan: object = None
 
 
 @dataclass(frozen=True)
@@ -267,6 +269,10 @@ class CycleLogic:
                               else standby_pose(config.home_q, config.view_margin))
 
     # ---------------------------------------------------------------- helpers
+    def _grasp(self, s: SupervisorState) -> str:
+        """The grasp of the attempt under way: the cell's, or a rearrangement's outer one."""
+        return "outer" if s.cycle.kind == "rearrange" else self.cfg.grasp
+
     def _targets(self, s: SupervisorState, primitive: prim.Primitive, phase: Phase):
         steps = []
         seq = s.seq
@@ -289,7 +295,7 @@ class CycleLogic:
         that does too, none (the next motion starts at the release pose).  A fallback is
         logged in ``CycleRecord.retreat``."""
         X_WG = fk_gripper(q)
-        tries = ("along_tool", "vertical") if self.cfg.grasp == "inner" else ("vertical",)
+        tries = ("along_tool", "vertical") if self._grasp(s) == "inner" else ("vertical",)
         for how in tries:
             try:
                 primitive = prim.retreat(X_WG, q, self.pcfg_lift,
@@ -307,7 +313,7 @@ class CycleLogic:
         # stop where the arm is first (a blended line would carry it on down), then release
         seq = s.seq + 1
         stop = Step(Phase.ABORT, target=JointTarget.velocity(np.zeros(6), seq))
-        release = Step(Phase.ABORT, gripper_close=self.cfg.grasp == "inner")
+        release = Step(Phase.ABORT, gripper_close=self._grasp(s) == "inner")
         X_WG = fk_gripper(q)
         steps = [stop, release]
         s = replace(s, seq=seq)
@@ -346,21 +352,27 @@ class CycleLogic:
         if s.vision is VisionPhase.IDLE:
             settled = s.phase is Phase.ABORT \
                 and t >= s.abort_release_t + self.cfg.abort_settle_time
-            if s.plan is None and s.end is EndReason.RUNNING \
-                    and (s.phase in ACQUIRE_PHASES or settled) and not inp.arm_in_view():
+            # a rearranged part is released over the pile: no image until it has settled
+            phase_ok = s.phase is Phase.RETREAT if s.cycle.kind == "rearrange" \
+                and s.phase is not Phase.ABORT else (s.phase in ACQUIRE_PHASES or settled)
+            if s.plan is None and s.end is EndReason.RUNNING and t >= s.no_image_before \
+                    and phase_ok and not inp.arm_in_view():
                 return replace(s, vision=VisionPhase.ACQUIRING, vision_t0=t,
                                acquire_request=s.acquire_request + 1)
         elif s.vision is VisionPhase.ACQUIRING:
             if inp.kinect_seq > s.kinect_seq_seen:
                 rec = PhaseRecord("acquire", s.vision_t0, t, "vision")
+                s = replace(s, rearrange_request=s.rearrange_request + 1) if s.rearrange \
+                    else replace(s, plan_request=s.plan_request + 1)
                 return replace(s, vision=VisionPhase.PLANNING, vision_t0=t, plan_acquired_t=t,
-                               kinect_seq_seen=inp.kinect_seq, plan_request=s.plan_request + 1,
+                               kinect_seq_seen=inp.kinect_seq,
                                plan_ready_t=math.inf, phases=s.phases + (rec,))
             if inp.arm_in_view():  # the arm entered the view: these frames are spoilt
                 return replace(s, vision=VisionPhase.IDLE)
         elif s.vision is VisionPhase.PLANNING:
-            plan = inp.plan
-            if math.isinf(s.plan_ready_t) and getattr(plan, "request_seq", -1) == s.plan_request:
+            plan, request = (inp.rearrange_plan, s.rearrange_request) if s.rearrange \
+                else (inp.plan, s.plan_request)
+            if math.isinf(s.plan_ready_t) and getattr(plan, "request_seq", -1) == request:
                 latency = float(getattr(plan, "cpu_s", plan.total_s))  # CPU: load-independent
                 overrun = latency > self.cfg.planner_latency_budget
                 if self.cfg.planner_latency == "budget" and not overrun:
@@ -381,7 +393,7 @@ class CycleLogic:
         ``max_retries`` are dropped before the robot takes one; they count as failures when
         it does, so a run ends ``no_valid_pose`` after as many images as before.  Kept for
         the robot when the bin is empty (it ends the run with that reason)."""
-        if s.plan is None or s.plan.status is PlanStatus.FOUND \
+        if s.plan is None or s.plan.status is PlanStatus.FOUND or s.rearrange \
                 or s.phase in (Phase.START, Phase.CALIBRATE, Phase.WAIT_PLAN, Phase.STANDBY) \
                 or s.early_no_pose >= self.cfg.max_retries or inp.truth.parts_in_bin() == 0:
             return s
@@ -403,13 +415,17 @@ class CycleLogic:
         t, plan = inp.t, s.plan
         s = replace(s, plan=None, vision=VisionPhase.IDLE, early_no_pose=0,
                     consecutive_failures=s.consecutive_failures + s.early_no_pose)
+        rearrange = s.rearrange  # the plan is the rearrangement planner's (outer grasp)
+        if rearrange:
+            s = replace(s, rearrange=False, rearrangements=s.rearrangements + 1)
         if plan.status is not PlanStatus.FOUND:
             if inp.truth.parts_in_bin() == 0:
                 return self._finish(s, t, EndReason.BIN_EMPTY)
             fails = s.consecutive_failures + 1
-            if fails > self.cfg.max_retries:
-                return self._finish(s, t, EndReason.NO_VALID_POSE)
+            if rearrange or fails > self.cfg.max_retries:
+                return self._no_pose_left(s, inp)
             return replace(s, consecutive_failures=fails)  # take a new image
+        grasp = "outer" if rearrange else self.cfg.grasp
         pose = plan.pose
         X_WG = pose.X_WG.GetAsMatrix4()
         try:
@@ -420,8 +436,8 @@ class CycleLogic:
             s = replace(s, cycle=cycle, consecutive_failures=s.consecutive_failures + 1)
             return self._close_cycle(s, t, Phase.WAIT_PLAN)
         # the jaws take their approach shape while the arm moves to the pre-grasp pose
-        preshape = [] if s.gripper_close == (self.cfg.grasp == "inner") else [
-            Step(Phase.APPROACH, gripper_close=self.cfg.grasp == "inner", wait=False)]
+        preshape = [] if s.gripper_close == (grasp == "inner") else [
+            Step(Phase.APPROACH, gripper_close=grasp == "inner", wait=False)]
         steps1, seq = self._targets(s, pre, Phase.APPROACH)
         insertion = min(pose.approach_depth - self.pcfg.depth_clearance, GRIPPER.jaw_size[2])
         s = replace(s, pregrasp_seq=seq, wrench_ref=None, drop_shift=None,
@@ -430,12 +446,45 @@ class CycleLogic:
         steps2, _ = self._targets(s2, down, Phase.APPROACH)
         cycle = replace(s.cycle, planner_ms=1e3 * float(plan.total_s),
                         planner_cpu_ms=1e3 * float(getattr(plan, "cpu_s", math.nan)),
-                        d_a=float(pose.d_a),
-                        grasp=self.cfg.grasp)
+                        d_a=float(pose.d_a), grasp=grasp,
+                        kind="rearrange" if rearrange else "pick")
         X_WG_grasp = pose.X_WG_grasp.GetAsMatrix4() if pose.X_WG_grasp is not None else X_WG
         s = replace(s, cycle=cycle, f_ref=inp.f_S.copy(),
                     grasp_plan=GraspPlan(s.grasp_plan.seq + 1, X_WG_grasp))
         return self._enter(s, t, Phase.APPROACH, [*preshape, *steps1, *steps2])
+
+    def _no_pose_left(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
+        """No valid pose after ``max_retries`` images (or failed attempts): the run ends
+        ``no_valid_pose``, unless a rearrangement is left (``max_rearrangements``) and so
+        are parts: then the next image is planned for a rearrangement."""
+        if s.rearrangements < self.cfg.max_rearrangements and inp.truth.parts_in_bin() > 0:
+            return replace(s, rearrange=True, consecutive_failures=0, early_no_pose=0)
+        return self._finish(s, inp.t, EndReason.NO_VALID_POSE)
+
+    def _rearrange_steps(self, s: SupervisorState, inp: SupervisorInputs):
+        """A rearrangement's motion after its depart: over the bin's centre, the part
+        turned a quarter turn about the vertical, down to ``rearrange_release_height``
+        (released there by the PLACE branch): the pile the next image sees has changed."""
+        X_WG = fk_gripper(inp.q).copy()
+        x, y = LAYOUT.bin_center_xy
+        X_WG[:3, 3] = (x, y, LAYOUT.bin_floor_top_z + self.cfg.rearrange_release_height)
+        R0 = X_WG[:3, :3].copy()
+        error = None
+        for turn in (0.5 * math.pi, -0.5 * math.pi):  # the jaws' symmetry: either works
+            c, si = math.cos(turn), math.sin(turn)
+            X_WG[:3, :3] = np.array([[c, -si, 0.0], [si, c, 0.0], [0.0, 0.0, 1.0]]) @ R0
+            try:
+                transfer = prim.transfer(X_WG, inp.q, None, self.pcfg)
+                steps, seq = self._targets(s, transfer, Phase.TRANSFER)
+                down, _ = self._targets(replace(s, seq=seq),
+                                        prim.place(X_WG, transfer.q_end, self.pcfg),
+                                        Phase.PLACE)
+            except UnreachablePoseError as e:
+                error = e
+                continue
+            return steps + down, replace(s, place_target=None,
+                                         cycle=replace(s.cycle, destination="bin"))
+        raise error
 
     def _await_pose(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         """No pose yet: move to the standby pose, or wait (dead time) once there.  (Called
@@ -490,9 +539,9 @@ class CycleLogic:
                 else self._await_pose(s, inp)
         if s.phase is Phase.APPROACH:
             return self._enter(s, t, Phase.GRASP,
-                               [Step(Phase.GRASP, gripper_close=cfg.grasp == "outer")])
+                               [Step(Phase.GRASP, gripper_close=self._grasp(s) == "outer")])
         if s.phase is Phase.GRASP:
-            ok = GripperState.CLOSED_ON_OBJECT if cfg.grasp == "outer" else \
+            ok = GripperState.CLOSED_ON_OBJECT if self._grasp(s) == "outer" else \
                 GripperState.OPEN_ON_OBJECT
             if inp.gripper is not ok:
                 return self._fail(s, t, "empty_grasp", inp.q)
@@ -517,6 +566,12 @@ class CycleLogic:
             # without an estimate or a reachable place pose goes to the drop bin)
             s = replace(s, depart_snapshot=(fk_gripper(inp.q)[:3, 3].copy(),
                                             inp.truth.part_positions()))
+            if s.cycle.kind == "rearrange":
+                try:
+                    steps, s = self._rearrange_steps(s, inp)
+                except UnreachablePoseError as error:
+                    return self._fail(s, t, f"unreachable: {error}", inp.q)
+                return self._enter(s, t, Phase.TRANSFER, steps)
             if cfg.mode == "known":
                 X_WG = self.targets.X_WO_feeder.copy()
                 X_WG[:3, :3] = fk_gripper(inp.q)[:3, :3]
@@ -546,8 +601,10 @@ class CycleLogic:
         if s.phase is Phase.PLACE:
             s = self._confirm_held_part(s, inp)
             s = self._log_drift(s, inp)
+            if s.cycle.kind == "rearrange":  # the next image once the part has settled
+                s = replace(s, no_image_before=t + cfg.abort_settle_time)
             return self._enter(s, t, Phase.RELEASE,
-                               [Step(Phase.RELEASE, gripper_close=cfg.grasp == "inner")])
+                               [Step(Phase.RELEASE, gripper_close=self._grasp(s) == "inner")])
         if s.phase is Phase.RELEASE:
             return self._retreat(s, t, inp.q)
         if s.phase is Phase.RETREAT:
@@ -558,7 +615,7 @@ class CycleLogic:
         if s.phase is Phase.ABORT:
             s = self._close_cycle(s, t, Phase.WAIT_PLAN)
             if s.consecutive_failures > cfg.max_retries:
-                return self._finish(s, t, EndReason.NO_VALID_POSE)
+                return self._no_pose_left(s, inp)
             return s
         return s
 
@@ -594,6 +651,12 @@ class CycleLogic:
     def _evaluate_placement(self, s: SupervisorState, inp: SupervisorInputs):
         part = s.grasped_part
         c = s.cycle
+        if c.kind == "rearrange":  # not a pick: where the part is now, and picking goes on
+            inside = bool(part) and inside_box(inp.truth.X_WO(part)[:3, 3],
+                                               bin_interior_bounds(), margin=INSIDE_MARGIN)
+            failure = c.failure or ("" if inside else "rearranged_out_of_bin")
+            return replace(s, cycle=replace(c, success=False, failure=failure),
+                           consecutive_failures=0, calibrated=False)
         if not part:
             return replace(s, cycle=replace(c, success=False, failure=c.failure or "lost"))
         X_WO = inp.truth.X_WO(part)

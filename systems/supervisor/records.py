@@ -30,6 +30,10 @@ class CycleRecord:
     """One pick attempt: from the start of its approach to the next attempt's start."""
 
     index: int
+    # "pick", or "rearrange": an outer grasp that lifts a part and releases it back in the
+    # bin elsewhere because no inner grasp was valid (SupervisorConfig.max_rearrangements);
+    # not a pick (never a success), left out of the pick totals
+    kind: str = "pick"
     part: str = ""  # name of the part the gripper closed on ("" if none)
     success: bool = False
     retries: int = 0  # attempts before this one that failed for the same pick
@@ -117,7 +121,9 @@ def _median(values: list[float]) -> float:
 
 
 def summarize(cycles: list[CycleRecord], sim_time_s: float) -> dict:
-    """Totals over a run: picks, successes, cycle times, picks per hour."""
+    """Totals over a run: picks, successes, cycle times, picks per hour (the pick
+    attempts; rearrangements are counted on their own, their waits in the dead time)."""
+    everything, cycles = cycles, [c for c in cycles if c.kind == "pick"]
     successes = [c for c in cycles if c.success]
     cycle_times = [c.cycle_s for c in successes]
     mean_cycle = sum(cycle_times) / len(cycle_times) if cycle_times else math.nan
@@ -132,7 +138,8 @@ def summarize(cycles: list[CycleRecord], sim_time_s: float) -> dict:
             "mean_cycle_s": mean_cycle,
             "median_cycle_s": _median(cycle_times),
             "picks_per_hour": 3600.0 / mean_cycle if cycle_times else 0.0,
-            "dead_time_s_total": sum(c.dead_time_s for c in cycles),
+            "rearrangements": len(everything) - len(cycles),
+            "dead_time_s_total": sum(c.dead_time_s for c in everything),
             "dead_time_s_median": _median([c.dead_time_s for c in cycles]),
             "angle_error_deg_mean": (
                 sum(angle_errors) / len(angle_errors) if angle_errors else math.nan

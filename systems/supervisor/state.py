@@ -127,6 +127,13 @@ class SupervisorConfig:
     # measured wall-clock time (honest to the last microsecond, not reproducible).
     planner_latency: str = "budget"
     planner_latency_budget: float = 0.05  # [s]
+    # Inner grasps: when no valid pose remains (the run would end ``no_valid_pose``) while
+    # parts are left, up to this many rearrangements: the next image is planned for an
+    # outer grasp (``rearrange_pose``), the part is lifted, lowered over the bin's centre
+    # turned by a quarter turn and released there, and picking goes on with a new image
+    # (CycleRecord.kind "rearrange").  0: off (the run ends).
+    max_rearrangements: int = 0
+    rearrange_release_height: float = 0.08  # G above the bin floor at the release [m]
 
     def __post_init__(self) -> None:
         if self.mode not in ("known", "unknown"):
@@ -138,13 +145,20 @@ class SupervisorConfig:
         if not (isinstance(self.max_retries, int) and self.max_retries >= 0):
             raise SupervisorConfigError(f"max_retries must be an int >= 0, got "
                                         f"{self.max_retries!r}")
+        if not (isinstance(self.max_rearrangements, int) and self.max_rearrangements >= 0):
+            raise SupervisorConfigError(f"max_rearrangements must be an int >= 0, got "
+                                        f"{self.max_rearrangements!r}")
+        if self.max_rearrangements and self.grasp != "inner":
+            raise SupervisorConfigError("max_rearrangements must be 0 for outer grasps (a "
+                                        "rearrangement is an outer grasp for an inner-grasp "
+                                        f"cell), got {self.max_rearrangements}")
         if not (isinstance(self.estimation_delay, int | float)
                 and 0.0 <= self.estimation_delay < self.estimation_timeout):
             raise SupervisorConfigError("estimation_delay must be a number in [0, "
                                         f"estimation_timeout), got {self.estimation_delay!r}")
         for name in ("grasp_timeout", "release_time", "collision_force", "estimation_timeout",
                      "view_margin", "drop_height", "planner_latency_budget",
-                     "abort_settle_time", "calibration_time"):
+                     "abort_settle_time", "calibration_time", "rearrange_release_height"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
                 raise SupervisorConfigError(f"{name} must be a finite number > 0, got {value!r}")
@@ -244,6 +258,13 @@ class SupervisorState:
     calibrated: bool = False  # known mode: rested for the calibration since the last failure
     abort_release_t: float = math.inf  # when a failed attempt's release began [s]
     successes: int = 0
+    # rearrangements (SupervisorConfig.max_rearrangements): the next plan is an outer grasp
+    # of the rearrangement planner (its own request counter); how many were started; no
+    # image is taken before this time (a released part settling in the bin) [s]
+    rearrange: bool = False
+    rearrangements: int = 0
+    rearrange_request: int = 0
+    no_image_before: float = -math.inf
     end: EndReason = EndReason.RUNNING
     grasped_part: str = ""
     # (p_WG [m], {part: origin in W [m]}) at the grasp: the held part is the one that rises
