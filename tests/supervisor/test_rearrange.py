@@ -12,8 +12,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from models.fixtures.feeder import X_WO_feeder
 from models.bins import bin_interior_bounds, inside_box
+from models.fixtures.feeder import X_WO_feeder
 from models.specs import LAYOUT
 from systems.motion.gripper_driver import GripperState
 from systems.motion.kinematics import fk_gripper
