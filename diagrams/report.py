@@ -42,9 +42,12 @@ def plot_timeline(cycles: list[CycleRecord], path: Path) -> Path:
             ax.barh(lanes.get(p.resource, 1), p.duration, left=p.t_start, height=0.6,
                     color=colour, edgecolor="white", label=label)
         ax.axvline(c.t_start, color="0.6", lw=0.6, ls=":")
+        if c.kind == "rearrange":  # not a pick: an outer grasp that rearranged the pile
+            ax.text(c.t_start, 1.42, "rearrange", fontsize=7, color="0.3", va="bottom")
     ax.set_yticks(list(lanes.values()), list(lanes.keys()))
     ax.set_xlabel("simulated time [s]")
-    ax.set_title("Cycle timeline (paper Fig. 6): dotted lines start pick attempts")
+    ax.set_title("Cycle timeline (paper Fig. 6): dotted lines start pick attempts "
+                 "(and rearrangements)")
     if seen:
         ax.legend(ncol=min(len(seen), 6), fontsize=7, loc="upper center",
                   bbox_to_anchor=(0.5, -0.35))

@@ -54,6 +54,9 @@ class Scenario:
     grasp: str = "inner"  # "inner" (jaws open in a bore) or "outer" (jaws close on it)
     known_part: str = "piston_rod"  # library part whose f_Q is the reference (known mode)
     cycles: int = 10  # pick-and-place cycles to run [-], >= 1
+    # known mode: outer-grasp rearrangements of the pile allowed when no inner grasp is
+    # valid, before the run ends no_valid_pose (CellOptions.rearrangements) [-], >= 0
+    rearrangements: int = 2
     # gripper-pose planner: "matched-filter" (Algorithm 1, paper Sec. II) or "antipodal"
     # (point-cloud sampler of the manipulation package; outer grasps, mode "unknown")
     planner: str = "matched-filter"
@@ -127,6 +130,8 @@ def validate_scenario(s: Scenario, where: str = "scenario") -> None:
         raise ScenarioError(f"{where}: grasp must be one of {GRASPS}, got {s.grasp!r}")
     if s.cycles < 1:
         raise ScenarioError(f"{where}: cycles must be >= 1, got {s.cycles}")
+    if s.rearrangements < 0:
+        raise ScenarioError(f"{where}: rearrangements must be >= 0, got {s.rearrangements}")
     if s.planner not in PLANNERS:
         raise ScenarioError(f"{where}: planner must be one of {PLANNERS}, got {s.planner!r}")
     if s.planner == "antipodal" and s.mode == "known":
@@ -204,6 +209,7 @@ def cell_options(s: Scenario):
         kinect=dataclasses.replace(s.kinect),
         estimation=s.mode == "known",
         planner=s.planner,
+        rearrangements=s.rearrangements,
         random_seed=s.random_seed,
     )
 

@@ -152,7 +152,8 @@ class CellOptions:
     # are left, up to this many rearrangements (SupervisorConfig.max_rearrangements): an
     # outer grasp planned by a second matched filter lifts a rod and releases it over the
     # bin's centre, turned a quarter turn, and picking goes on.  Ignored in unknown mode.
-    rearrangements: int = 0
+    # 2: bin picking seeds 0-99 (session 12) needed at most REARRANGEMENTS_NEEDED.
+    rearrangements: int = 2
     random_seed: int = 0
 
     def validate(self) -> None:

@@ -416,15 +416,17 @@ class CycleLogic:
         s = replace(s, plan=None, vision=VisionPhase.IDLE, early_no_pose=0,
                     consecutive_failures=s.consecutive_failures + s.early_no_pose)
         rearrange = s.rearrange  # the plan is the rearrangement planner's (outer grasp)
-        if rearrange:
-            s = replace(s, rearrange=False, rearrangements=s.rearrangements + 1)
         if plan.status is not PlanStatus.FOUND:
             if inp.truth.parts_in_bin() == 0:
                 return self._finish(s, t, EndReason.BIN_EMPTY)
             fails = s.consecutive_failures + 1
-            if rearrange or fails > self.cfg.max_retries:
-                return self._no_pose_left(s, inp)
+            if fails > self.cfg.max_retries:
+                # (no outer grasp either after as many images: nothing to rearrange with)
+                return self._finish(s, t, EndReason.NO_VALID_POSE) if rearrange \
+                    else self._no_pose_left(s, inp)
             return replace(s, consecutive_failures=fails)  # take a new image
+        if rearrange:
+            s = replace(s, rearrange=False, rearrangements=s.rearrangements + 1)
         grasp = "outer" if rearrange else self.cfg.grasp
         pose = plan.pose
         X_WG = pose.X_WG.GetAsMatrix4()
@@ -606,7 +608,13 @@ class CycleLogic:
             return self._enter(s, t, Phase.RELEASE,
                                [Step(Phase.RELEASE, gripper_close=self._grasp(s) == "inner")])
         if s.phase is Phase.RELEASE:
-            return self._retreat(s, t, inp.q)
+            s = self._retreat(s, t, inp.q)
+            if s.cycle.kind == "rearrange":  # then home, out of the camera's view of the bin
+                seq = max([st.target.seq for st in s.queue if st.target is not None],
+                          default=s.seq) + 1
+                home = Step(Phase.RETREAT, target=JointTarget.position(cfg.home_q, seq))
+                s = replace(s, queue=(*s.queue, home))
+            return s
         if s.phase is Phase.RETREAT:
             s = self._close_cycle(self._evaluate_placement(s, inp), t, Phase.WAIT_PLAN)
             if s.successes >= cfg.max_cycles:

@@ -57,6 +57,8 @@ def test_random_seed_seeds_the_pile_and_derives_component_seeds():
         ("cycle: 3", r"unknown key 'cycle'; expected one of"),
         ("cycles: ten", r"cycles must be of type int, got 'ten'"),
         ("cycles: 0", r"cycles must be >= 1"),
+        ("rearrangements: -1", r"rearrangements must be >= 0, got -1"),
+        ("rearrangements: two", r"rearrangements must be of type int"),
         ("mode: guess", r"mode must be one of \('known', 'unknown'\)"),
         ("grasp: pinch", r"grasp must be one of"),
         ("known_part: sprocket", r"known_part must be one of .*'sprocket'"),
@@ -83,6 +85,7 @@ def test_cell_options_mirror_the_scenario():
     assert options.pile == s.pile and options.kinect == s.kinect
     assert (options.mode, options.cycles, options.estimation) == ("unknown", s.cycles, False)
     assert options.random_seed == s.random_seed and options.user_parts_dir is None
+    assert options.rearrangements == s.rearrangements
     options.validate()
 
 

@@ -83,7 +83,8 @@ def _run_known(cfg: SupervisorConfig, cell: KnownFakeCell, t_end: float = 40.0,
     s, t, trace = SupervisorState(), 0.0, []
     while t < t_end and s.end is EndReason.RUNNING and len(s.records) < n_records:
         s = logic.step(s, cell.inputs(t, s, truth))
-        trace.append((t, s.phase.value, s.cycle.kind, fk_gripper(cell.q)[:3, 3].copy()))
+        trace.append((t, s.phase.value, s.cycle.kind, fk_gripper(cell.q)[:3, 3].copy(),
+                      cell.q.copy()))
         t += DT
     return s, trace
 
@@ -120,12 +121,17 @@ def test_a_rearrangement_lifts_a_part_with_an_outer_grasp_and_picking_goes_on():
     assert (True, "grasp") in valve and (False, "release") in valve
     # released over the bin's centre at rearrange_release_height, inside the bin
     t_rel = next(p.t_start for p in rearr.phases if p.name == "release")
-    p_rel = next(p for t, _, _, p in trace if t >= t_rel)
+    p_rel = next(p for t, _, _, p, _ in trace if t >= t_rel)
+    cell_q = [(t, q) for t, _, _, _, q in trace]
     cfg = SupervisorConfig()
     np.testing.assert_allclose(p_rel, [*LAYOUT.bin_center_xy,
                                        LAYOUT.bin_floor_top_z + cfg.rearrange_release_height],
                                atol=1e-3)
     assert inside_box(p_rel, bin_interior_bounds())
+    # then the arm goes home, out of the camera's view, where the rearrangement ends
+    t_end = rearr.t_end
+    q_end = next(q for t, q in cell_q if t >= t_end - 1e-9)
+    np.testing.assert_allclose(q_end, SupervisorConfig().home_q, atol=1e-9)
     # no image of the pile while the part is carried over it or settling after the release
     acquires = [p for p in s.phases if p.resource == "vision" and p.name == "acquire"]
     t_app = next(p.t_start for p in rearr.phases if p.name == "approach")
@@ -144,11 +150,12 @@ def test_rearrangements_are_bounded_and_the_run_ends_no_valid_pose():
     assert s.rearrangements == 2 and cell.rearrange_req == 2
 
 
-def test_a_rearrangement_planner_that_finds_nothing_uses_up_a_rearrangement():
+def test_no_outer_grasp_either_after_max_retries_images_ends_the_run():
     cell = KnownFakeCell(rearrange_finds=False, no_pose_from=1)
     s, _ = _run_known(SupervisorConfig(**KNOWN, max_rearrangements=3), cell)
     assert s.end is EndReason.NO_VALID_POSE and s.records == ()
-    assert s.rearrangements == 3 and cell.rearrange_req == 3
+    # max_retries + 1 = 2 images each: the inner planner's, then the rearrangement's
+    assert cell.plan_req == 2 and cell.rearrange_req == 2 and s.rearrangements == 0
 
 
 def test_a_part_released_outside_the_bin_is_logged():

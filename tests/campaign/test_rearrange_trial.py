@@ -1,0 +1,35 @@
+"""A rearrangement on a real cell: bin-picking seed 43's six rods show no valid inner grasp
+in the first images (session 11: 3 bores too shallow, 1 open hole, 2 palm collisions), so
+without rearrangements the trial ends no_valid_pose with every rod in the bin.  With them
+an outer grasp lifts a rod and releases it over the bin's centre (held by friction, not
+welded), and a rod is then seated in the feeder.  (~30 s of CPU.)"""
+
+from diagrams.campaign_stats import aggregate, seated_in_feeder
+from diagrams.campaign_trial import TrialSettings, cell_options_for, run_trial
+from diagrams.station import build_cell
+
+
+def test_without_rearrangements_seed_43_ends_with_no_valid_pose():
+    t = run_trial("bin-picking", 43, TrialSettings(rearrangements=0))
+    assert t["status"] == "ok" and t["end"] == "no_valid_pose"
+    assert t["attempts"] == 0 and t["rearrangements"] == []
+    assert len(t["accounting"]["bin"]) == 6
+
+
+def test_a_rearrangement_lets_seed_43_seat_a_rod():
+    options = cell_options_for("bin-picking", 43, TrialSettings(rearrangements=2))
+    cell = build_cell(options)  # the second planner is in the diagram, wired
+    assert cell.diagram.HasSubsystemNamed("rearrange_planner")
+    ctx = cell.diagram.CreateDefaultContext()
+    assert cell.supervisor.rearrange_plan_port.HasValue(cell.supervisor.GetMyContextFromRoot(ctx))
+    t = run_trial("bin-picking", 43, TrialSettings(rearrangements=2))
+    assert t["status"] == "ok" and t["end"] == "cycles_done", t["error"]
+    assert 1 <= len(t["rearrangements"]) <= 2
+    assert seated_in_feeder(t)
+    acc = t["accounting"]
+    assert len(acc["feeder"]) == 1 and len(acc["bin"]) == 5 and not acc["lost"]
+    # a rearrangement is not a grasp attempt: the attempts are the picks
+    assert t["attempts"] == len(t["success"]) == len(t["failure"])
+    report = aggregate([t], "bin-picking")
+    assert report["rearrangements"]["total"] == len(t["rearrangements"])
+    assert report["all_seated"]
