@@ -13,7 +13,9 @@ a shared machine):
     No Meshcat recording unless ``--record``.
   * ``cycle_s_median``: pick-to-pick cycle time, median over the successful picks of both
     modes (``CycleRecord.cycle_s``: start of an attempt to the next attempt's start).
-  * ``dead_time_s_median``: robot idle waiting for vision, median over all attempts;
+  * ``dead_time_s_median``: robot idle waiting for vision, median over all pick attempts
+    (the known mode's rearrangements of the pile are not attempts: each mode's entry lists
+    their count and waits, ``rearrangements`` and ``rearrangement_dead_time_s``);
     ``dead_time_s_median_after_first`` leaves out each run's first attempt (its image
     cannot be hidden behind any motion: the run starts with it, n/30 s + the planner
     budget), i.e. the pipeline's steady state, and ``first_attempt_dead_time_s`` lists
@@ -105,8 +107,10 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
     t_first, w_first, c_first = first[0] if first else (0.0, t0, cpu_end)
     loop_wall = max(t0 + wall - w_first, 1e-9)
     loop_cpu = max(cpu_end - c_first, 1e-9)
-    cycles_done = list(result.state.records)
-    summary = summarize(cycles_done, result.sim_time)
+    summary = summarize(list(result.state.records), result.sim_time)
+    # the pick attempts (a rearrangement of the pile is not one: counted, its wait listed)
+    cycles_done = [c for c in result.state.records if c.kind == "pick"]
+    rearranged = [c for c in result.state.records if c.kind != "pick"]
     transfers = [p.duration for c in cycles_done for p in c.phases if p.name == "transfer"]
     phase_s: dict[str, list[float]] = {}
     for c in cycles_done:
@@ -126,6 +130,8 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
         "summary": summary,
         "cycle_s": [round(c.cycle_s, 3) for c in cycles_done if c.success],
         "dead_time_s": [round(c.dead_time_s, 3) for c in cycles_done],
+        "rearrangements": len(rearranged),
+        "rearrangement_dead_time_s": [round(c.dead_time_s, 3) for c in rearranged],
         "transfer_phase_s": [round(x, 3) for x in transfers],
         "phase_s_median": {k: _median(v) for k, v in phase_s.items()},
         "accounting": {k: (len(v) if isinstance(v, list) else v)

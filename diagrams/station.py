@@ -152,7 +152,8 @@ class CellOptions:
     # are left, up to this many rearrangements (SupervisorConfig.max_rearrangements): an
     # outer grasp planned by a second matched filter lifts a rod and releases it over the
     # bin's centre, turned a quarter turn, and picking goes on.  Ignored in unknown mode.
-    # 2: bin picking seeds 0-99 (session 12) needed at most REARRANGEMENTS_NEEDED.
+    # 2: bin picking, seeds 0-99 (session 12): 5 trials rearranged, 4 of them then seated
+    # a rod after 1 (seed 81 still found no pose after 2); the other 95 trials unchanged.
     rearrangements: int = 2
     random_seed: int = 0
 
