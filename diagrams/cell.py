@@ -136,9 +136,11 @@ def main(argv: list[str] | None = None) -> int:
     rate = totals.get("success_rate")
     rate_text = "n/a" if rate is None or (isinstance(rate, float) and math.isnan(rate)) \
         else f"{100 * rate:.0f} %"
+    rearranged = totals.get("rearrangements") or 0
+    rearranged_text = f"{rearranged} rearranged, " if rearranged else ""
     print(f"{totals['attempts']} attempts, {totals['picks']} picks ({rate_text}), "
-          f"end: {totals['end']}, sim {result.sim_time:.1f} s in {wall:.1f} s wall; "
-          f"wrote {args.out}/summary.json"
+          f"{rearranged_text}end: {totals['end']}, sim {result.sim_time:.1f} s in "
+          f"{wall:.1f} s wall; wrote {args.out}/summary.json"
           + ("" if args.no_recording else f" and {args.out}/recording.html"))
     return 0
 
