@@ -55,7 +55,7 @@ class KnownFakeCell(FakeCell):
         self.rearrange_req = 0
         self.rearrange_plan = BestPose(PlanStatus.NOT_REQUESTED, None, 0, 0.0, 0.0, 0.0)
         self.close = True  # inner grasps start with the jaws closed
-        self.grasp_close_at = []  # (t, close) of every valve change
+        self.grasp_close_at = []  # (t, close, phase, kind) of every valve change
 
     def inputs(self, t, s, truth):
         if s.gripper_close != self.close:
