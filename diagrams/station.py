@@ -338,8 +338,6 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                            container=tuple(tuple(c) for c in bin_interior_bounds()),
                            inner_rim_depth=inner and INNER_RIM_DEPTH,
                            random_seed=options.random_seed)
-    rearrange_params = dataclasses.replace(params, mode=GraspMode.OUTER, inner_rim_depth=False,
-                                           **REARRANGE_PLANNING)
     if options.planner == "antipodal":
         from systems.planner.antipodal_system import AntipodalParams, AntipodalPlanner
 
@@ -378,6 +376,8 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     if sup_cfg.max_rearrangements > 0:
         # the rearrangements' outer grasps: Algorithm 1 on the same image, asked only when
         # no inner grasp was valid
+        rearrange_params = dataclasses.replace(params, mode=GraspMode.OUTER,
+                                               inner_rim_depth=False, **REARRANGE_PLANNING)
         rearrange = builder.AddNamedSystem("rearrange_planner", GripperPosePlanner(
             intrinsics, outer_grasp.planning_gripper(GRIPPER), rearrange_params,
             kinect.X_WC_value, keep_debug=False))

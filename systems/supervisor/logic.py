@@ -288,26 +288,34 @@ class CycleLogic:
             s = replace(s, phase=phase, phase_t0=t)
         return replace(s, phases=phases, queue=tuple(steps), active=None)
 
-    def _retreat(self, s: SupervisorState, t: float, q: np.ndarray) -> SupervisorState:
+    def _retreat(self, s: SupervisorState, t: float, q: np.ndarray,
+                 then_home: bool = False) -> SupervisorState:
         """Enter the retreat from a release.  Inner grasps leave the bore along the jaws'
         axis (a tilted place: B6); where that line leaves the workspace (a steeply tilted
         place near the reach's edge: bin-picking seed 23 in session 11), straight up; where
         that does too, none (the next motion starts at the release pose).  A fallback is
-        logged in ``CycleRecord.retreat``."""
+        logged in ``CycleRecord.retreat``.  ``then_home``: the arm goes on to home_q (out
+        of the camera's view of the bin) before the retreat ends."""
         X_WG = fk_gripper(q)
         tries = ("along_tool", "vertical") if self._grasp(s) == "inner" else ("vertical",)
-        for how in tries:
+        steps, seq, how = [], s.seq, "none"
+        for way in tries:
             try:
                 primitive = prim.retreat(X_WG, q, self.pcfg_lift,
-                                         along_tool=how == "along_tool")
+                                         along_tool=way == "along_tool")
             except UnreachablePoseError:
                 continue
-            if how != tries[0]:
-                s = replace(s, cycle=replace(s.cycle, retreat=how))
-            return self._enter(s, t, Phase.RETREAT, self._targets(s, primitive,
-                                                                  Phase.RETREAT)[0])
-        return self._enter(replace(s, cycle=replace(s.cycle, retreat="none")), t,
-                           Phase.RETREAT)
+            steps, seq = self._targets(s, primitive, Phase.RETREAT)
+            how = way
+            break
+        if how != tries[0]:
+            s = replace(s, cycle=replace(s.cycle, retreat=how))
+        if then_home:
+            steps.append(self._home_step(Phase.RETREAT, seq + 1))
+        return self._enter(s, t, Phase.RETREAT, steps)
+
+    def _home_step(self, phase: Phase, seq: int) -> Step:
+        return Step(phase, target=JointTarget.position(self.cfg.home_q, seq))
 
     def _fail(self, s: SupervisorState, t: float, cause: str, q: np.ndarray) -> SupervisorState:
         # stop where the arm is first (a blended line would carry it on down), then release
@@ -326,7 +334,7 @@ class CycleLogic:
         # home, not standby: bin picking at da8f44f (aborts ending at standby), seeds 0-49,
         # 5 trials ended no_valid_pose right after one or two failures, none with the
         # standby off (results/session8)
-        steps.append(Step(Phase.ABORT, target=JointTarget.position(self.cfg.home_q, seq)))
+        steps.append(self._home_step(Phase.ABORT, seq))
         cycle = replace(s.cycle, failure=cause, success=False)
         # the failed attempt may have moved parts: a pose planned before it is stale
         if s.vision in (VisionPhase.PLANNING, VisionPhase.READY):
@@ -476,16 +484,12 @@ class CycleLogic:
             c, si = math.cos(turn), math.sin(turn)
             X_WG[:3, :3] = np.array([[c, -si, 0.0], [si, c, 0.0], [0.0, 0.0, 1.0]]) @ R0
             try:
-                transfer = prim.transfer(X_WG, inp.q, None, self.pcfg)
-                steps, seq = self._targets(s, transfer, Phase.TRANSFER)
-                down, _ = self._targets(replace(s, seq=seq),
-                                        prim.place(X_WG, transfer.q_end, self.pcfg),
-                                        Phase.PLACE)
+                steps = self._transfer_and_place(s, X_WG, inp.q, self.pcfg)
             except UnreachablePoseError as e:
                 error = e
                 continue
-            return steps + down, replace(s, place_target=None,
-                                         cycle=replace(s.cycle, destination="bin"))
+            return steps, replace(s, place_target=None,
+                                  cycle=replace(s.cycle, destination="bin"))
         raise error
 
     def _await_pose(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
@@ -518,12 +522,19 @@ class CycleLogic:
                 and float(np.linalg.norm(s.drop_shift)) > PIVOT_OFFSET:
             pcfg = replace(pcfg, transfer_limit_scale=pcfg.transfer_limit_scale
                            * PIVOT_TRANSFER_SCALE)  # held near its end: carry it gently
-        transfer = prim.transfer(X_WG, inp.q, None, pcfg)
-        steps, seq = self._targets(s, transfer, Phase.TRANSFER)
-        s2 = replace(s, seq=seq)
-        down, _ = self._targets(s2, prim.place(X_WG, transfer.q_end, self.pcfg), Phase.PLACE)
+        steps = self._transfer_and_place(s, X_WG, inp.q, pcfg)
         cycle = replace(s.cycle, destination=dest)
-        return steps + down, replace(s, place_target=X_WO, cycle=cycle)
+        return steps, replace(s, place_target=X_WO, cycle=cycle)
+
+    def _transfer_and_place(self, s: SupervisorState, X_WG: np.ndarray, q: np.ndarray,
+                            transfer_config: prim.PrimitiveConfig) -> list:
+        """The queue steps of a (plain) transfer to above ``X_WG`` with ``transfer_config``
+        and the straight place down to it."""
+        transfer = prim.transfer(X_WG, q, None, transfer_config)
+        steps, seq = self._targets(s, transfer, Phase.TRANSFER)
+        down, _ = self._targets(replace(s, seq=seq), prim.place(X_WG, transfer.q_end, self.pcfg),
+                                Phase.PLACE)
+        return steps + down
 
     def _on_queue_empty(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:
         t, cfg = inp.t, self.cfg
@@ -607,14 +618,8 @@ class CycleLogic:
                 s = replace(s, no_image_before=t + cfg.abort_settle_time)
             return self._enter(s, t, Phase.RELEASE,
                                [Step(Phase.RELEASE, gripper_close=self._grasp(s) == "inner")])
-        if s.phase is Phase.RELEASE:
-            s = self._retreat(s, t, inp.q)
-            if s.cycle.kind == "rearrange":  # then home, out of the camera's view of the bin
-                seq = max([st.target.seq for st in s.queue if st.target is not None],
-                          default=s.seq) + 1
-                home = Step(Phase.RETREAT, target=JointTarget.position(cfg.home_q, seq))
-                s = replace(s, queue=(*s.queue, home))
-            return s
+        if s.phase is Phase.RELEASE:  # a rearrangement: then home, out of the camera's view
+            return self._retreat(s, t, inp.q, then_home=s.cycle.kind == "rearrange")
         if s.phase is Phase.RETREAT:
             s = self._close_cycle(self._evaluate_placement(s, inp), t, Phase.WAIT_PLAN)
             if s.successes >= cfg.max_cycles:
