@@ -83,7 +83,7 @@ def typical_cycle(cfg: MotionBenchmarkConfig | None = None,
     pre, line = approach(X_pick, cfg.d_a, Q_HOME, pcfg)
     up = depart(line.waypoints[-1].X_WG, line.q_end, pcfg)
     tr = transfer(X_place, up.q_end, None, pcfg)
-    down = place(X_place, tr.q_end, pcfg)
+    down = place(X_place, tr.q_end, pcfg, tr.speed_end)
     back = retreat(X_place, down.q_end, pcfg)
     return {"approach_joint": pre, "approach": line, "depart": up, "transfer": tr,
             "place": down, "retreat": back}

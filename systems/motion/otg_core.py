@@ -227,6 +227,40 @@ def validate_target(target: JointTarget, limits: MotionLimits, tol: float = 1e-9
     return ""
 
 
+def excitation_limits(limits: MotionLimits, exc: ExcitationParams | None = None):
+    """(v, a, j) [rad/s, rad/s^2, rad/s^3] left for a joint move: the limits, less the
+    excitation's bounds on the hand joints."""
+    v, a, j = limits.v_max.copy(), limits.a_max.copy(), limits.j_max.copy()
+    if exc is not None:
+        b = excitation_bounds(exc)
+        v[_HAND] -= b[1]
+        a[_HAND] -= b[2]
+        j[_HAND] -= b[3]
+    return v, a, j
+
+
+def target_state_fits(limits: MotionLimits, target: JointTarget) -> bool:
+    """Whether ruckig accepts the target's (v, a) under the limits the OTG plans a joint
+    move to it with (``limit_scale`` of them, less a superposed excitation's share unless
+    it is fitted): a target state from which the motion would have come faster than those
+    limits (e.g. a line entry speed planned for the full limits) is refused
+    (ErrorInvalidInput)."""
+    exc = target.excitation
+    v, a, j = (x * target.limit_scale for x in
+               excitation_limits(limits, None if exc is None or exc.fit else exc))
+    inp = InputParameter(N)
+    inp.current_position = target.q
+    inp.current_velocity = np.zeros(N)
+    inp.current_acceleration = np.zeros(N)
+    inp.target_position, inp.target_velocity, inp.target_acceleration = \
+        target.q, target.v, target.a
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = v, a, j
+    try:
+        return bool(inp.validate(False, True))
+    except RuckigError:
+        return False
+
+
 def _smoothstep_with_derivatives(x: float) -> tuple[float, float, float]:
     """S(x) = 10x^3 - 15x^4 + 6x^5 clamped to [0, 1], and S', S''."""
     if x <= 0.0:
@@ -285,13 +319,7 @@ class OtgPlanner:
         _PLANNERS.add(self)
 
     def _hand_limits(self, exc: ExcitationParams | None):
-        v, a, j = self.limits.v_max.copy(), self.limits.a_max.copy(), self.limits.j_max.copy()
-        if exc is not None:
-            b = excitation_bounds(exc)
-            v[_HAND] -= b[1]
-            a[_HAND] -= b[2]
-            j[_HAND] -= b[3]
-        return v, a, j
+        return excitation_limits(self.limits, exc)
 
     def plan(self, origin: np.ndarray, target: JointTarget) -> tuple[Trajectory, Result]:
         """The (memoised) ruckig trajectory from ``origin`` (p, v, a) to ``target``."""

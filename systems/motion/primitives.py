@@ -34,7 +34,7 @@ from models.specs import GRIPPER
 from systems.motion.excitation import ExcitationParams
 from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
 from systems.motion.kinematics import fk_gripper, make_pose, rot_z
-from systems.motion.otg_core import JointTarget, MotionLimits
+from systems.motion.otg_core import JointTarget, MotionLimits, target_state_fits
 from systems.motion.path import JointPath, path_limits, reachable_speed
 
 R_DOWN = np.diag([1.0, -1.0, -1.0])  # RotX(pi): z_G along world -z
@@ -111,6 +111,9 @@ class Primitive:
     excitation: ExcitationParams | None = None
     straight: bool = False  # Cartesian straight line: pieces are straight joint moves
     limit_scale: float = 1.0  # the OTG plans the joint moves with this share of the limits
+    # G's speed [m/s] along the next line at the end (a transfer: the place line's entry
+    # speed, ``preplace_speed`` unless lowered to fit ``limit_scale`` of the limits)
+    speed_end: float = 0.0
 
     @property
     def q_end(self) -> np.ndarray | None:
@@ -345,20 +348,35 @@ def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,
     cfg = _cfg(cfg)
     X_pre = _shift(X_WG_place, cfg.preplace_height)
     q_pre = _ik(X_pre, q_now, "pre-place pose")
-    v_pre, a_pre = line_start_velocity(X_pre, X_WG_place, q_pre, cfg.preplace_speed, cfg,
-                                       "place")
+
+    def arrival(speed):
+        v, a = line_start_velocity(X_pre, X_WG_place, q_pre, speed, cfg, "place")
+        target = JointTarget.position(q_pre, 0, v, excitation, False, a,
+                                      cfg.transfer_limit_scale)
+        return v, a, target_state_fits(_LIMITS, target)
+
+    speed = cfg.preplace_speed
+    v_pre, a_pre, fits = arrival(speed)
+    if not fits:  # the entry speed does not fit the transfer's (scaled) limits: lower it
+        lo, hi = 0.0, speed
+        for _ in range(12):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if arrival(mid)[2] else (lo, mid)
+        speed = lo
+        v_pre, a_pre, _ = arrival(speed)
     name = "transfer_excited" if excitation is not None else "transfer"
     return Primitive(name, [Waypoint(q_pre, v_pre, X_pre, a_pre)], excitation=excitation,
-                     limit_scale=cfg.transfer_limit_scale)
+                     limit_scale=cfg.transfer_limit_scale, speed_end=speed)
 
 
 def place(X_WG_place: np.ndarray, q_now: np.ndarray,
-          cfg: PrimitiveConfig | None = None) -> Primitive:
-    """Straight down from the pre-place pose to X_WG_place."""
+          cfg: PrimitiveConfig | None = None, v_start: float | None = None) -> Primitive:
+    """Straight down from the pre-place pose to X_WG_place, entered at ``v_start`` [m/s]
+    (default ``preplace_speed``; pass the transfer's ``speed_end``)."""
     cfg = _cfg(cfg)
     X_pre = _shift(X_WG_place, cfg.preplace_height)
     return _line_primitive("place", X_pre, X_WG_place, q_now, cfg,
-                           v_start=cfg.preplace_speed)
+                           v_start=cfg.preplace_speed if v_start is None else v_start)
 
 
 def place_pose_from_grasp(X_WO_target: np.ndarray, X_GO: np.ndarray) -> np.ndarray:

@@ -532,8 +532,8 @@ class CycleLogic:
         and the straight place down to it."""
         transfer = prim.transfer(X_WG, q, None, transfer_config)
         steps, seq = self._targets(s, transfer, Phase.TRANSFER)
-        down, _ = self._targets(replace(s, seq=seq), prim.place(X_WG, transfer.q_end, self.pcfg),
-                                Phase.PLACE)
+        place = prim.place(X_WG, transfer.q_end, self.pcfg, transfer.speed_end)
+        down, _ = self._targets(replace(s, seq=seq), place, Phase.PLACE)
         return steps + down
 
     def _on_queue_empty(self, s: SupervisorState, inp: SupervisorInputs) -> SupervisorState:

@@ -2,21 +2,30 @@
 
 import numpy as np
 import pytest
+from ruckig import Result
 
 from models.specs import GRIPPER, LAYOUT
 from systems.motion.excitation import default_excitation, estimation_excitation
 from systems.motion.ik import UnreachablePoseError, solve_ik_gripper
 from systems.motion.kinematics import fk_gripper, make_pose, pose_error, rot_z
-from systems.motion.otg_core import MotionLimits, OtgPlanner, OtgState
+from systems.motion.otg_core import (
+    JointTarget,
+    MotionLimits,
+    OtgPlanner,
+    OtgState,
+    target_state_fits,
+)
 from systems.motion.primitives import (
     GripperCommand,
     PrimitiveConfig,
     PrimitiveConfigError,
+    _shift,
     advance,
     approach,
     close,
     depart,
     gripper_pose,
+    line_start_velocity,
     open_gripper,
     place,
     place_pose_from_grasp,
@@ -162,3 +171,31 @@ def test_transfer_limit_scale_slows_the_transfer_within_the_scaled_limits():
     assert len(runs[1.0]) < len(runs[0.7]) < len(runs[1.0]) / 0.7 * 1.05
     with pytest.raises(PrimitiveConfigError, match="transfer_limit_scale"):
         PrimitiveConfig(transfer_limit_scale=0.0)
+
+
+def test_a_transfer_scaled_below_its_place_entry_speed_enters_the_place_line_slower():
+    """At 0.1 of the limits the place line's entry at preplace_speed is a target state
+    ruckig refuses (ErrorInvalidInput: the move would have come faster than the limits):
+    the transfer lowers its arrival speed, the place enters the line at that speed."""
+    X_place = gripper_pose(FEEDER + [0, 0, 0.02], LAYOUT.feeder_yaw)
+    q0 = solve_ik_gripper(gripper_pose((BIN_X, BIN_Y, 0.15), 0.0), Q_HOME).q
+    cfg = PrimitiveConfig(transfer_limit_scale=0.1)
+    q_pre = transfer(X_place, q0).q_end
+    v, a = line_start_velocity(_shift(X_place, CFG.preplace_height), X_place, q_pre,
+                               CFG.preplace_speed)
+    full = JointTarget.position(q_pre, 0, v, None, False, a, 0.1)
+    assert not target_state_fits(L, full)
+    assert OtgPlanner(L).plan(np.r_[q0, np.zeros(12)], full)[1] is Result.ErrorInvalidInput
+    tr = transfer(X_place, q0, cfg=cfg)
+    assert transfer(X_place, q0).speed_end == CFG.preplace_speed
+    assert 0.3 * CFG.preplace_speed < tr.speed_end < CFG.preplace_speed
+    assert target_state_fits(L, tr.targets(0)[0])
+    s, _ = _follow(OtgPlanner(L), q0, tr)
+    assert np.all(np.abs(s.v) <= 0.1 * L.v_max * (1 + 1e-6))
+    pl = place(X_place, s.p, cfg, tr.speed_end)
+    # the place line is entered at the transfer's speed: no jump in the joint velocity
+    assert np.abs(pl.waypoints[0].path.state(0.0, pl.waypoints[0].path.speed_start, 0.0)[1]
+                  - s.v).max() < 0.05 * np.abs(s.v).max()
+    s2, _ = _follow(OtgPlanner(L), s.p, pl)
+    dp, dr = pose_error(fk_gripper(s2.p), X_place)
+    assert dp < 1e-9 and dr < 1e-9
