@@ -608,8 +608,9 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
         width = b - a + px
         if width < g.opening_min:
             return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a)
-        if width > g.opening_max:  # the band is cut at the open jaws' inner faces: what
-            # reaches them at the tips' depth is at least as wide as the opening
+        if width + p.width_clearance_px * px > g.opening_max:  # the band is cut at the
+            # open jaws' inner faces: what reaches them at the tips' depth is at least as
+            # wide as the opening; the true edges lie up to a pixel beyond b and a
             return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_WIDE, phi=phi, d_a=d_a,
                               width=width)
     else:

@@ -149,6 +149,13 @@ class PlannerParams:
     # gripper.friction and the parts' (diagrams.plant_config.combined_friction; 31.6 deg for
     # the cell's 0.8 pads on 0.5 parts) (OBLIQUE_CONTACT)
     contact_obliquity: bool = True
+    # Outer grasps: the measured width (the band's extreme pixel centres b - a, plus one
+    # pixel) plus this many pixels must fit in the opening.  The object's edges lie up to
+    # a pixel beyond the extreme pixel centres that see it, so its true width is below
+    # b - a + 2 px: with 1 the open jaws, centred between those pixels, clear it (a 65 mm
+    # "width" at the 65 mm opening put a jaw on the part's own edge: results/session13);
+    # 0 accepts widths up to the opening.
+    width_clearance_px: float = 1.0
     roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
     # The container's interior, an axis-aligned box (lo_W, hi_W) in the world frame [m] (e.g.
     # models.bins.bin_interior_bounds()), hi_W[2] = its wall tops; needs the camera pose.
@@ -175,6 +182,11 @@ class PlannerParams:
                 or not np.isfinite(self.strip_valley) or self.strip_valley <= 0):
             raise PlannerInputError(f"strip_valley must be a finite number > 0 [m] or None, "
                                     f"got {self.strip_valley!r}")
+        if not (isinstance(self.width_clearance_px, (int, float))
+                and not isinstance(self.width_clearance_px, bool)
+                and np.isfinite(self.width_clearance_px) and self.width_clearance_px >= 0):
+            raise PlannerInputError(f"width_clearance_px must be a finite number >= 0 [px], "
+                                    f"got {self.width_clearance_px!r}")
         if not isinstance(self.contact_obliquity, bool):
             raise PlannerTypeError(f"contact_obliquity must be a bool, "
                                    f"got {self.contact_obliquity!r}")

@@ -57,9 +57,11 @@ DROP_MIN_LOAD = 0.1  # [N]
 # its end: it pivots in the jaws and slips when the transfer brakes (unknown-objects
 # campaign: a piston rod held 96 mm from its big bore, 0.3 N m on the pads, slipped as the
 # transfer decelerated over the drop bin).  Its transfer runs at PIVOT_TRANSFER_SCALE of
-# the transfer's limits.
+# the transfer's limits: on the 35 piston-rod piles of the unknown-objects campaign such
+# grasps slipped in 7 of 41 transfers at 0.5, in 4 of 43 at 0.25 (two of them two rods
+# lifted together), the carried ones' cycles 3.86 -> 4.65 s median (results/session13).
 PIVOT_OFFSET = 0.04  # (assumed) [m]
-PIVOT_TRANSFER_SCALE = 0.5  # (assumed) [-]
+PIVOT_TRANSFER_SCALE = 0.25  # (assumed) [-]
 # The next image is taken only when nothing the robot does before using it can change the
 # pile: while it waits, or once the part is out of the bin (paper Fig. 6); after a
 # failed attempt once the released part had time to settle (SupervisorConfig).

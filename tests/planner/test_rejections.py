@@ -104,3 +104,25 @@ def test_outer_grasp_never_wider_than_the_open_jaws(intrinsics, diameter):
     result = plan(render([cyl], intrinsics, Z_FLOOR), intrinsics)
     assert result.hypotheses  # judged, not skipped
     assert all(p.width <= GRIPPER.opening_max for p in result.poses)
+
+
+def test_an_object_within_a_pixel_of_the_opening_is_rejected(intrinsics):
+    """The measured width (extreme pixel centres plus a pixel) can be short of the true
+    one by up to a pixel: a 64 mm box measures 63.4 mm at the Kinect's 1.9 mm pixels, and
+    the open jaws (65 mm) would clear it by 0.5 mm a side.  width_clearance_px = 1 asks
+    the measured width plus a pixel to fit; 0 takes it."""
+    px = Z_FLOOR * 2.0 / (intrinsics.fx + intrinsics.fy)
+    wide = render([Box(0.0005, 0.0, 0.064, 0.15, 0.0, Z_FLOOR - 0.04, Z_FLOOR)], intrinsics,
+                  Z_FLOOR)
+    loose = plan(wide, intrinsics, params=PlannerParams(width_clearance_px=0.0))
+    assert loose.status is PlanStatus.FOUND
+    assert 0.064 - px < loose.best.width < 0.064 < GRIPPER.opening_max
+    assert loose.best.width + px > GRIPPER.opening_max
+    assert PlannerParams().width_clearance_px == 1.0
+    assert plan(wide, intrinsics).status is PlanStatus.NO_CANDIDATE
+    narrow = render([Box(0.0005, 0.0, 0.060, 0.15, 0.0, Z_FLOOR - 0.04, Z_FLOOR)], intrinsics,
+                    Z_FLOOR)
+    best = plan(narrow, intrinsics).best
+    assert best is not None and best.width + px <= GRIPPER.opening_max
+    with pytest.raises(ValueError, match="width_clearance_px"):
+        PlannerParams(width_clearance_px=-1.0)
