@@ -312,19 +312,38 @@ def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_li
     """(minimum valid depth under the palm footprint or None, valid fraction) over the whole
     rotated palm rectangle centred at camera (xc, yc) [m]: every crop pixel that can lie
     under it at a depth up to ``z_lim`` is tested with its own depth."""
-    g, intr = scene.gripper, scene.intrinsics
+    g = scene.gripper
     hx, hy = g.palm_size[0] / 2.0, g.palm_size[1] / 2.0
-    # The rectangle's corners (those of _rectangle(hx, hy)) projected at the nearest and
-    # the farthest depth: in Python floats (the same IEEE operations as numpy's, without
-    # a dozen calls on 4-element arrays).
+    return _rects_min(scene, xc, yc, cphi, sphi, ((-hx, hx, hy),), z_lim)
+
+
+def _jaws_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, lo: float,
+              hi: float, z_lim: float) -> float | None:
+    """The minimum valid depth under the two jaw rectangles lo <= |x_G| <= hi,
+    |y_G| <= jaw_y / 2 about the grasp centre (xc, yc), over the whole crop (as the palm's):
+    the hypothesis' window (the kernel's support around it) cuts off the outer jaw's far
+    part when the centring moved the grasp far from the hypothesis."""
+    hy = scene.gripper.jaw_size[1] / 2.0
+    return _rects_min(scene, xc, yc, cphi, sphi, ((lo, hi, hy), (-hi, -lo, hy)), z_lim)[0]
+
+
+def _rects_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float,
+               rects: tuple, z_lim: float):
+    """(minimum valid depth under the union of rectangles (x0, x1, hy): x0 <= x_G <= x1,
+    |y_G| <= hy about camera (xc, yc) [m], or None; valid fraction)."""
+    intr = scene.intrinsics
+    # The rectangles' corners projected at the nearest and the farthest depth: in Python
+    # floats (the same IEEE operations as numpy's, without a dozen calls on 4-element
+    # arrays).
     z_near = scene.z_near if scene.z_near > 0 else scene.M_d
     inv = (1.0 / z_near, 1.0 / max(z_lim, z_near))
     us, vs = [], []
-    for x, y in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)):
-        cx_m = xc + cphi * x - sphi * y
-        cy_m = yc + sphi * x + cphi * y
-        us += [cx_m * i * intr.fx + intr.cx for i in inv]
-        vs += [cy_m * i * intr.fy + intr.cy for i in inv]
+    for x0, x1, hy in rects:
+        for x, y in ((x0, -hy), (x1, -hy), (x1, hy), (x0, hy)):
+            cx_m = xc + cphi * x - sphi * y
+            cy_m = yc + sphi * x + cphi * y
+            us += [cx_m * i * intr.fx + intr.cx for i in inv]
+            vs += [cy_m * i * intr.fy + intr.cy for i in inv]
     h_img, w_img = scene.depth.shape
     u0, u1 = max(math.floor(min(us)), 0), min(math.ceil(max(us)) + 1, w_img)
     v0, v1 = max(math.floor(min(vs)), 0), min(math.ceil(max(vs)) + 1, h_img)
@@ -334,13 +353,16 @@ def _palm_min(scene: Scene, xc: float, yc: float, cphi: float, sphi: float, z_li
     valid = scene.valid[v0:v1, u0:u1]
     dX = scene.u_offset[:, u0:u1] * D / intr.fx - xc
     dY = scene.v_offset[v0:v1] * D / intr.fy - yc
-    palm = (np.abs(cphi * dX + sphi * dY) <= hx) & (np.abs(-sphi * dX + cphi * dY) <= hy)
-    n = np.count_nonzero(palm)
-    palm &= valid
-    n_valid = np.count_nonzero(palm)
+    xg, yg = cphi * dX + sphi * dY, np.abs(-sphi * dX + cphi * dY)
+    inside = np.zeros(D.shape, dtype=bool)
+    for x0, x1, hy in rects:
+        inside |= (xg >= x0) & (xg <= x1) & (yg <= hy)
+    n = np.count_nonzero(inside)
+    inside &= valid
+    n_valid = np.count_nonzero(inside)
     if n == 0 or n_valid == 0:
         return None, 0.0
-    return float(D[palm].min()), n_valid / n
+    return float(D[inside].min()), n_valid / n
 
 
 def _rim_depth(D: np.ndarray, valid: np.ndarray, xg: np.ndarray, strip: np.ndarray,
@@ -629,6 +651,10 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
     d_a = approach()
     if d_a is None:
         return Evaluation(patch=patch_dbg, verdict=Verdict.NO_DATA, phi=phi)
+    if p.full_jaw_footprints:  # the jaws' whole footprints, beyond the window too
+        jaws = _jaws_min(scene, xc, yc, cphi, sphi, lo, hi, z_ref + d_max)
+        if jaws is not None:
+            d_a = min(d_a, jaws - z_ref)
     if d_a <= p.epsilon_p:
         return Evaluation(patch=patch_dbg, verdict=Verdict.APPROACH_TOO_SHALLOW, phi=phi, d_a=d_a)
     d = min(d, d_a)

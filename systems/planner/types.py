@@ -156,6 +156,11 @@ class PlannerParams:
     # "width" at the 65 mm opening put a jaw on the part's own edge: results/session13);
     # 0 accepts widths up to the opening.
     width_clearance_px: float = 1.0
+    # The jaws' footprints at the final grasp centre checked over the whole image, as the
+    # palm's (d_a the nearer of it and the window's), not only within the hypothesis'
+    # window: the centring can move the grasp far enough that the far jaw's outer part
+    # lies beyond the window, where a neighbour it lands on went unseen (results/session13)
+    full_jaw_footprints: bool = True
     roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
     # The container's interior, an axis-aligned box (lo_W, hi_W) in the world frame [m] (e.g.
     # models.bins.bin_interior_bounds()), hi_W[2] = its wall tops; needs the camera pose.
@@ -187,6 +192,9 @@ class PlannerParams:
                 and np.isfinite(self.width_clearance_px) and self.width_clearance_px >= 0):
             raise PlannerInputError(f"width_clearance_px must be a finite number >= 0 [px], "
                                     f"got {self.width_clearance_px!r}")
+        if not isinstance(self.full_jaw_footprints, bool):
+            raise PlannerTypeError(f"full_jaw_footprints must be a bool, "
+                                   f"got {self.full_jaw_footprints!r}")
         if not isinstance(self.contact_obliquity, bool):
             raise PlannerTypeError(f"contact_obliquity must be a bool, "
                                    f"got {self.contact_obliquity!r}")

@@ -126,3 +126,50 @@ def test_an_object_within_a_pixel_of_the_opening_is_rejected(intrinsics):
     assert best is not None and best.width + px <= GRIPPER.opening_max
     with pytest.raises(ValueError, match="width_clearance_px"):
         PlannerParams(width_clearance_px=-1.0)
+
+
+def test_a_neighbour_under_the_far_jaw_beyond_the_window_is_seen(intrinsics, monkeypatch):
+    """The jaws' footprints are checked over the whole image at the final grasp centre: a
+    hypothesis' window (the kernel's support about it) can end inside a jaw once the
+    centring moved the grasp (unknown-objects seed 20 of session 13: d_a 37.2 mm from the
+    window, 17.1 mm over the whole jaw, a jaw landed on a rod).  Here the window is
+    narrowed to a 38 mm support, so that it ends inside the jaws (32.5..44.5 mm out), and
+    a 35 mm neighbour stands under the -x jaw's outer 5 mm beside a 40 mm box."""
+    import dataclasses
+
+    import systems.planner.core as core
+    from systems.planner.evaluate import evaluate
+
+    box = Box(0.0, 0.0, 0.04, 0.10, 0.0, Z_FLOOR - 0.04, Z_FLOOR)
+    neighbour = Box(-0.0425, 0.0, 0.005, 0.10, 0.0, Z_FLOOR - 0.035, Z_FLOOR)
+
+    def centre_verdict(objects, params):
+        scenes = []
+        real = core.evaluate
+
+        def capture(scene, u, v, want_patch):
+            scenes.append(scene)
+            return real(scene, u, v, want_patch)
+
+        monkeypatch.setattr(core, "evaluate", capture)
+        plan(render(objects, intrinsics, Z_FLOOR), intrinsics, None, GRIPPER, params)
+        monkeypatch.undo()
+        scene = scenes[0]
+        narrow = dataclasses.replace(scene, radii=dataclasses.replace(scene.radii,
+                                                                      support=0.038))
+        return (evaluate(scene, intrinsics.cx, intrinsics.cy, False),
+                evaluate(narrow, intrinsics.cx, intrinsics.cy, False))
+
+    old = PlannerParams(full_jaw_footprints=False)
+    for params in (old, PlannerParams()):  # alone: 40 mm deep either way
+        assert all(ev.verdict is Verdict.ACCEPTED and ev.d_a == pytest.approx(0.04, abs=1e-3)
+                   for ev in centre_verdict([box], params))
+    full, narrow = centre_verdict([box, neighbour], old)
+    assert full.verdict is Verdict.APPROACH_TOO_SHALLOW and full.d_a == pytest.approx(0.005,
+                                                                                       abs=1e-3)
+    assert narrow.verdict is Verdict.ACCEPTED  # the neighbour was beyond the window
+    for ev in centre_verdict([box, neighbour], PlannerParams()):
+        assert ev.verdict is Verdict.APPROACH_TOO_SHALLOW
+        assert ev.d_a == pytest.approx(0.005, abs=1e-3)
+    with pytest.raises(TypeError, match="full_jaw_footprints"):
+        PlannerParams(full_jaw_footprints=1)
