@@ -153,7 +153,7 @@ class PlannerParams:
     # pixel) plus this many pixels must fit in the opening.  The object's edges lie up to
     # a pixel beyond the extreme pixel centres that see it, so its true width is below
     # b - a + 2 px: with 1 the open jaws, centred between those pixels, clear it (a 65 mm
-    # "width" at the 65 mm opening put a jaw on the part's own edge: results/session13);
+    # "width" at the 65 mm opening put a jaw on a rod that reached under it: session 13);
     # 0 accepts widths up to the opening.
     width_clearance_px: float = 1.0
     # The jaws' footprints at the final grasp centre checked over the whole image, as the
