@@ -5,9 +5,10 @@
 Runs the campaign's trial SEED (unknown-objects by default) through ``run_cell`` as the
 campaign does, with a simulator monitor (it does not change the run) that, at every 2 ms
 step while the supervisor is in an approach, prints each contact of a robot geometry
-(hydroelastic and point) above 1 N: both geometries, the force, G's height, and the F/T
-force change the supervisor compares with ``collision_force``.  Each phase change and each
-closed cycle record is printed too."""
+(hydroelastic and point) above 1 N: both geometries, the force and where, and G's
+height.  At each phase or vision change it prints the parts' positions and the pending
+plan; at each approach's start the jaw footprints of its pose (``jaw_report``); and each
+closed cycle record.  The logs in this directory are its output."""
 
 import sys
 
@@ -20,11 +21,12 @@ from systems.motion.kinematics import fk_gripper
 
 
 def jaw_report(cell, snap) -> None:
-    """The planner's own jaw footprints of the pose the approach follows, on the image it
-    was planned from: per open jaw the pixels with lo <= |x_G| <= hi, |y_G| <= jaw_y / 2
-    (pixel offsets at the reference depth, as ``systems.planner.evaluate``), the share that
-    is invalid, and the highest valid surface there as a depth above the jaw tips' planned
-    end (approach_depth below the reference surface): > 0 is an obstacle in the image."""
+    """The jaw footprints of the pose the approach follows, on the image it was planned
+    from: per open jaw the pixels with lo <= |x_G| <= hi, |y_G| <= jaw_y / 2, the share
+    that is invalid, and the highest valid surface there as a height above the jaw tips'
+    planned end (approach_depth below the reference surface): > 0 is an obstacle in the
+    image.  An approximation of ``systems.planner.evaluate``'s footprints: pixel offsets
+    at the reference depth (the planner back-projects each pixel at its own depth)."""
     from models.specs import GRIPPER
 
     pose, D = snap.get("pose"), snap.get("pose_D")
