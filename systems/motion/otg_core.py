@@ -318,9 +318,6 @@ class OtgPlanner:
         self._last: tuple | None = None
         _PLANNERS.add(self)
 
-    def _hand_limits(self, exc: ExcitationParams | None):
-        return excitation_limits(self.limits, exc)
-
     def plan(self, origin: np.ndarray, target: JointTarget) -> tuple[Trajectory, Result]:
         """The (memoised) ruckig trajectory from ``origin`` (p, v, a) to ``target``."""
         return self._plan(origin, target)[:2]
@@ -331,7 +328,7 @@ class OtgPlanner:
         return self._plan(origin, target)[2]
 
     def _calc(self, origin, target, exc=None, minimum_duration=None, share=None):
-        v, a, j = (x * target.limit_scale for x in self._hand_limits(exc))
+        v, a, j = (x * target.limit_scale for x in excitation_limits(self.limits, exc))
         if share is not None:  # the hand joints planned with share x their limits
             v[_HAND] *= share
             a[_HAND] *= share

@@ -349,8 +349,16 @@ def transfer(X_WG_place: np.ndarray, q_now: np.ndarray,
     X_pre = _shift(X_WG_place, cfg.preplace_height)
     q_pre = _ik(X_pre, q_now, "pre-place pose")
 
+    # the place line's joint path (its geometry does not depend on the entry speed): the
+    # arrival state at a lower speed is its state there (as line_start_velocity's)
+    path = (line_path(X_pre, X_WG_place, q_pre, cfg, "place", v_start=cfg.preplace_speed)
+            if cfg.blend and cfg.preplace_speed > 0 else None)
+
     def arrival(speed):
-        v, a = line_start_velocity(X_pre, X_WG_place, q_pre, speed, cfg, "place")
+        if path is None or speed <= 0:
+            v, a = np.zeros(6), np.zeros(6)
+        else:
+            _, v, a = path.state(0.0, min(speed, path.speed_start), 0.0)
         target = JointTarget.position(q_pre, 0, v, excitation, False, a,
                                       cfg.transfer_limit_scale)
         return v, a, target_state_fits(_LIMITS, target)
