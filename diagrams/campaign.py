@@ -47,6 +47,16 @@ def _positive_float(text: str) -> float:
     return value
 
 
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {value}")
+    return value
+
+
 def make_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m diagrams.campaign", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -76,6 +86,10 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--rearrangements", type=int_at_least(0), default=None,
                    help="bin picking: outer-grasp rearrangements of the pile allowed per "
                         "trial when no inner grasp is valid (default: CellOptions')")
+    p.add_argument("--max-lever", type=_non_negative_float, default=None, metavar="MM",
+                   help="unknown objects: reject outer grasps whose lever (G to the centroid "
+                        "of the object's visible top along the jaws) exceeds MM [mm]; 0: no "
+                        "check (default: CellOptions.max_lever)")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py); every "
                         "worker uses it (on a Ray cluster the file must exist on each node)")
@@ -200,7 +214,8 @@ def main(argv: list[str] | None = None) -> int:
                                      planner=planner, faults=args.faults,
                                      compliant_bins=not args.rigid_bins,
                                      standby=False if args.no_standby else None,
-                                     rearrangements=args.rearrangements)
+                                     rearrangements=args.rearrangements,
+                                     max_lever_mm=args.max_lever)
             out = args.out / planner if len(planners) > 1 else args.out
             reports[planner] = run_campaign(
                 args.experiment, seeds, settings, out, args.workers, args.ray_address,

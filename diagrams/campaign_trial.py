@@ -42,6 +42,8 @@ class TrialSettings:
     compliant_bins: bool = True  # CellOptions.compliant_bins
     standby: bool | None = None  # CellOptions.standby (None: the mode's default)
     rearrangements: int | None = None  # CellOptions.rearrangements (None: its default)
+    # CellOptions.max_lever in mm (unknown objects' outer grasps); None: its default, 0: off
+    max_lever_mm: float | None = None
 
     def validate(self) -> None:
         if self.planner not in PLANNERS:
@@ -50,6 +52,12 @@ class TrialSettings:
                 isinstance(self.rearrangements, int) and self.rearrangements >= 0):
             raise CampaignError(f"rearrangements must be None or an int >= 0, got "
                                 f"{self.rearrangements!r}")
+        if self.max_lever_mm is not None and not (
+                isinstance(self.max_lever_mm, int | float)
+                and not isinstance(self.max_lever_mm, bool)
+                and math.isfinite(self.max_lever_mm) and self.max_lever_mm >= 0):
+            raise CampaignError(f"max_lever_mm must be None or a finite number >= 0 [mm], "
+                                f"got {self.max_lever_mm!r}")
         if self.picks is not None and (not isinstance(self.picks, int) or self.picks < 1):
             raise CampaignError(f"picks must be an int >= 1 or None, got {self.picks!r}")
         for name in ("max_time", "timeout_s"):
@@ -95,6 +103,8 @@ def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
         kwargs["standby"] = settings.standby
     if settings.rearrangements is not None:
         kwargs["rearrangements"] = settings.rearrangements
+    if settings.max_lever_mm is not None and "max_lever" in names:
+        kwargs["max_lever"] = 1e-3 * settings.max_lever_mm or None
     return CellOptions(pile=pile, mode="known" if known else "unknown", cycles=picks,
                        kinect=dataclasses.replace(KinectConfig(), random_seed=seed),
                        random_seed=seed, **kwargs)
@@ -154,7 +164,7 @@ def _fill(out: dict, run, experiment: str) -> None:
         ("preplace_yaw_error_deg", r.preplace_yaw_error_deg),
         ("transfer_drift_mm", r.transfer_drift_mm), ("switch_time_s", r.switch_time_s),
         ("fit_chi2", r.fit_chi2), ("load_kg", r.load_kg), ("load_offset_mm", r.load_offset_mm),
-        ("load_tilt_deg", r.load_tilt_deg))}
+        ("load_tilt_deg", r.load_tilt_deg), ("lever_mm", r.lever_mm))}
         | {"estimate_gate": r.estimate_gate, "retreat": r.retreat} for r in records]
     out["accounting"] = run.accounting
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])

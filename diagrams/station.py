@@ -155,6 +155,10 @@ class CellOptions:
     # 2: bin picking, seeds 0-99 (session 12): 5 trials rearranged, 4 of them then seated
     # a rod after 1 (seed 81 still found no pose after 2); the other 95 trials unchanged.
     rearrangements: int = 2
+    # unknown mode (outer grasps): PlannerParams.max_lever, the largest lever of a planned
+    # pose (G to the centroid of the object's visible top along G_y) [m]; None: no check
+    # (Algorithm 1 as in the paper).  Default diagrams.outer_grasp.MAX_LEVER.
+    max_lever: float | None = outer_grasp.MAX_LEVER
     random_seed: int = 0
 
     def validate(self) -> None:
@@ -171,6 +175,11 @@ class CellOptions:
         if not (isinstance(self.rearrangements, int) and self.rearrangements >= 0):
             raise CellOptionsError(f"rearrangements must be an int >= 0, got "
                                    f"{self.rearrangements!r}")
+        if self.max_lever is not None and not (
+                isinstance(self.max_lever, int | float) and not isinstance(self.max_lever, bool)
+                and math.isfinite(self.max_lever) and self.max_lever > 0):
+            raise CellOptionsError(f"max_lever must be None or a finite number > 0 [m], got "
+                                   f"{self.max_lever!r}")
         if self.mode == "known":
             check_inner_grasp_fits(GRIPPER)
         self.pile.validate()
@@ -337,6 +346,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                            roi=bin_roi(kinect.X_WC_value, intrinsics),
                            container=tuple(tuple(c) for c in bin_interior_bounds()),
                            inner_rim_depth=inner and INNER_RIM_DEPTH,
+                           max_lever=None if inner else options.max_lever,
                            random_seed=options.random_seed)
     if options.planner == "antipodal":
         from systems.planner.antipodal_system import AntipodalParams, AntipodalPlanner
@@ -377,7 +387,8 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
         # the rearrangements' outer grasps: Algorithm 1 on the same image, asked only when
         # no inner grasp was valid
         rearrange_params = dataclasses.replace(params, mode=GraspMode.OUTER,
-                                               inner_rim_depth=False, **REARRANGE_PLANNING)
+                                               inner_rim_depth=False, max_lever=None,
+                                               **REARRANGE_PLANNING)
         rearrange = builder.AddNamedSystem("rearrange_planner", GripperPosePlanner(
             intrinsics, outer_grasp.planning_gripper(GRIPPER), rearrange_params,
             kinect.X_WC_value, keep_debug=False))

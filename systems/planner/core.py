@@ -76,7 +76,8 @@ def _pose(ev, intrinsics, X_WC, score) -> GraspPose:
         X_WG_grasp = X_WG @ RigidTransform([0.0, 0.0, ev.approach_depth])
     return GraspPose(u=ev.u, v=ev.v, phi=ev.phi, z=float(ev.p_CG[2]), d_a=ev.d_a,
                      approach_depth=ev.approach_depth, score=score, width=ev.width,
-                     p_CG=ev.p_CG, X_WG=X_WG, X_WG_grasp=X_WG_grasp, clearance=ev.clearance)
+                     p_CG=ev.p_CG, X_WG=X_WG, X_WG_grasp=X_WG_grasp, clearance=ev.clearance,
+                     lever=ev.lever)
 
 
 def checked_depth(depth, intrinsics: CameraIntrinsics):
@@ -228,6 +229,8 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
         v = (rr + sr0 + dv + 0.5) * k - 0.5
         score = float(S[rr, cc])
         ev = evaluate(scene, u, v, want_patch=params.keep_debug)
+        if ev.verdict is Verdict.OFF_CENTRE and params.recentre:
+            ev = _recentred(scene, ev, params.keep_debug)
         if ev.verdict is Verdict.ACCEPTED and not (ru0 <= ev.u < ru1 and rv0 <= ev.v < rv1):
             ev.verdict = Verdict.OUTSIDE_ROI
         if ev.patch is not None and debug is not None:
@@ -255,6 +258,24 @@ def plan(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform | None = None
     return result
 
 
+def _recentred(scene: Scene, ev, want_patch: bool):
+    """An OFF_CENTRE evaluation tried again nearer the object's centroid: at the points a
+    share ``_RECENTRE`` of its lever along G_y away (the centroid first); the first
+    accepted evaluation there, else ``ev``.  Each is a full evaluation of its own (centre,
+    Phi, footprints and lever recomputed at that point)."""
+    x, y, z = (float(c) for c in ev.p_CG)
+    crop = scene.intrinsics
+    gy = (-math.sin(ev.phi), math.cos(ev.phi))  # G_y in C
+    for share in _RECENTRE:
+        xs, ys = x + share * ev.lever * gy[0], y + share * ev.lever * gy[1]
+        again = evaluate(scene, xs * crop.fx / z + crop.cx, ys * crop.fy / z + crop.cy,
+                         want_patch=want_patch)
+        if again.verdict is Verdict.ACCEPTED:
+            return again
+    return ev
+
+
+_RECENTRE = (1.0, 0.5)  # (assumed) shares of the lever an OFF_CENTRE grasp is moved by
 _SCALE_BIN = 0.01  # relative bin of M_d for the kernel cache
 _FILL_PX = 1  # (assumed) inner grasps: invalid pixels within this many px of data are filled
 

@@ -89,6 +89,13 @@ class Scene:
         h, w = self.depth.shape
         self.u_offset = np.arange(w, dtype=np.float32)[None, :] - self.intrinsics.cx
         self.v_offset = np.arange(h, dtype=np.float32)[:, None] - self.intrinsics.cy
+        self._smooth = None  # _no_depth_edge of the whole depth, on first use (lever)
+
+    def smooth(self) -> np.ndarray:
+        """``_no_depth_edge(depth, params.edge_jump)`` of the whole image (computed once)."""
+        if self._smooth is None:
+            self._smooth = _no_depth_edge(self.depth, self.params.edge_jump)
+        return self._smooth
 
 
 @dataclass
@@ -103,6 +110,30 @@ class Evaluation:
     v: float = float("nan")
     patch: PatchDebug | None = None
     clearance: float = float("nan")  # inner grasps: closed jaws to the hole's wall [m]
+    lever: float = float("nan")  # outer grasps: G to the object's centroid along G_y [m]
+
+
+def _lever(scene: Scene, r: int, c: int, lo: float, hi: float, xc: float, yc: float,
+           cphi: float, sphi: float) -> float:
+    """Outer grasps: the offset along G_y [m] from the grasp centre (xc, yc) to the
+    centroid of the object's visible top surface: the connected region, over the whole
+    image, of valid pixels with lo < depth < hi (the grasped level, the window's
+    ``structure``) not cut by a depth jump, seeded at crop pixel (r, c).  Each pixel is
+    back-projected at its depth and weighted by its area (depth squared).  NaN if the
+    seed has no such pixel near it."""
+    D = scene.depth
+    mask = scene.valid & (D > lo) & (D < hi) & scene.smooth()
+    found = _component_and_box(mask, r, c)
+    if found is None:
+        return float("nan")
+    comp, (bx, by, bw, bh) = found
+    rows, cols = np.nonzero(comp[by:by + bh, bx:bx + bw])
+    z = D[rows + by, cols + bx].astype(np.float64)
+    w = z * z
+    X = scene.u_offset[0, cols + bx] * z / scene.intrinsics.fx
+    Y = scene.v_offset[rows + by, 0] * z / scene.intrinsics.fy
+    xm, ym = float(np.dot(w, X) / w.sum()), float(np.dot(w, Y) / w.sum())
+    return -sphi * (xm - xc) + cphi * (ym - yc)
 
 
 def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
@@ -705,8 +736,14 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
             ex = np.maximum(np.abs(xg[wall]) - (g.opening_min / 2.0 + jaw_x), 0.0)
             ey = np.maximum(np.abs(yg[wall]) - g.jaw_size[1] / 2.0, 0.0)
             clearance = float(np.sqrt(ex * ex + ey * ey).min()) - 0.5 * px
+    lever = float("nan")
+    if outer:  # the object's level, as ``structure`` above
+        lever = _lever(scene, vi, ui, z0 - 0.5 * step, thr, xc, yc, cphi, sphi)
+        if p.max_lever is not None and abs(lever) > p.max_lever:
+            return Evaluation(patch=patch_dbg, verdict=Verdict.OFF_CENTRE, phi=phi, d_a=d_a,
+                              width=width, p_CG=np.array([xc, yc, z_ref]), lever=lever)
     u_ref = xc * intr.fx / z_ref + intr.cx
     v_ref = yc * intr.fy / z_ref + intr.cy
     return Evaluation(patch=patch_dbg, verdict=Verdict.ACCEPTED, phi=phi, d_a=d_a,
                       approach_depth=d, width=width, p_CG=np.array([xc, yc, z_ref]),
-                      u=u_ref, v=v_ref, clearance=clearance)
+                      u=u_ref, v=v_ref, clearance=clearance, lever=lever)

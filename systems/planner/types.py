@@ -67,6 +67,8 @@ class Verdict(enum.Enum):
     OPEN_HOLE = "open_hole"  # inner grasp: the low region is not enclosed by a wall (a gap)
     WALL_COLLISION = "wall_collision"  # palm or jaws would go below the container's wall tops
     # outside its interior at every depth > eps (params.container)
+    OFF_CENTRE = "off_centre"  # outer grasp: the visible object's centroid lies more than
+    # params.max_lever from G along the jaws' long axis G_y (it would pivot in the jaws)
 
 
 @dataclass(frozen=True)
@@ -161,6 +163,16 @@ class PlannerParams:
     # window: the centring can move the grasp far enough that the far jaw's outer part
     # lies beyond the window, where a neighbour it lands on went unseen (results/session13)
     full_jaw_footprints: bool = True
+    # Outer grasps: reject a pose whose lever (GraspPose.lever: the offset along G_y from G
+    # to the centroid of the object's visible top surface, the connected region at the
+    # grasped level, over the whole image) exceeds this [m]: the object's weight would
+    # turn it in the jaws about the closing axis, which only the pads' torsional friction
+    # resists (OFF_CENTRE).  None = no check (Algorithm 1); the cell sets it for unknown
+    # objects (diagrams.outer_grasp.MAX_LEVER)
+    max_lever: float | None = None
+    # an OFF_CENTRE hypothesis is evaluated again at the object's centroid (then halfway
+    # to it) along G_y, and the first of those accepted is taken (core._recentred)
+    recentre: bool = True
     roi: tuple[int, int, int, int] | None = None  # u0, v0, u1, v1 [px], half-open; None = all
     # The container's interior, an axis-aligned box (lo_W, hi_W) in the world frame [m] (e.g.
     # models.bins.bin_interior_bounds()), hi_W[2] = its wall tops; needs the camera pose.
@@ -192,6 +204,13 @@ class PlannerParams:
                 and np.isfinite(self.width_clearance_px) and self.width_clearance_px >= 0):
             raise PlannerInputError(f"width_clearance_px must be a finite number >= 0 [px], "
                                     f"got {self.width_clearance_px!r}")
+        if self.max_lever is not None and (
+                not isinstance(self.max_lever, (int, float)) or isinstance(self.max_lever, bool)
+                or not np.isfinite(self.max_lever) or self.max_lever <= 0):
+            raise PlannerInputError(f"max_lever must be a finite number > 0 [m] or None, "
+                                    f"got {self.max_lever!r}")
+        if not isinstance(self.recentre, bool):
+            raise PlannerTypeError(f"recentre must be a bool, got {self.recentre!r}")
         if not isinstance(self.full_jaw_footprints, bool):
             raise PlannerTypeError(f"full_jaw_footprints must be a bool, "
                                    f"got {self.full_jaw_footprints!r}")
@@ -251,6 +270,9 @@ class GraspPose:
     X_WG: RigidTransform | None  # at the reference point; None without a camera pose
     X_WG_grasp: RigidTransform | None  # moved by approach_depth along G_z
     clearance: float = float("nan")  # inner grasps: closed jaws to the hole's wall [m]
+    # outer grasps: signed offset along G_y from G to the centroid of the object's visible
+    # top surface (PlannerParams.max_lever) [m]; NaN for inner grasps
+    lever: float = float("nan")
 
     def as_dict(self) -> dict:
         out = {"u": float(self.u), "v": float(self.v), "phi": float(self.phi),
@@ -259,6 +281,8 @@ class GraspPose:
                "width": float(self.width), "p_CG": [float(x) for x in self.p_CG]}
         if np.isfinite(self.clearance):
             out["clearance"] = float(self.clearance)
+        if np.isfinite(self.lever):
+            out["lever"] = float(self.lever)
         if self.X_WG is not None:
             out["X_WG"] = self.X_WG.GetAsMatrix4().tolist()
             out["X_WG_grasp"] = self.X_WG_grasp.GetAsMatrix4().tolist()

@@ -459,6 +459,7 @@ class CycleLogic:
         cycle = replace(s.cycle, planner_ms=1e3 * float(plan.total_s),
                         planner_cpu_ms=1e3 * float(getattr(plan, "cpu_s", math.nan)),
                         d_a=float(pose.d_a), grasp=grasp,
+                        lever_mm=1e3 * float(getattr(pose, "lever", math.nan)),
                         kind="rearrange" if rearrange else "pick")
         X_WG_grasp = pose.X_WG_grasp.GetAsMatrix4() if pose.X_WG_grasp is not None else X_WG
         s = replace(s, cycle=cycle, f_ref=inp.f_S.copy(),

@@ -83,6 +83,9 @@ class CycleRecord:
     load_kg: float = math.nan
     load_offset_mm: float = math.nan
     load_tilt_deg: float = math.nan  # that load's angle to the vertical (logic.load_tilt)
+    # the planned pose's lever (outer grasps, GraspPose.lever): G to the centroid of the
+    # object's visible top along G_y [mm]
+    lever_mm: float = math.nan
     placement_error_mm: float = math.nan  # final part position vs its target
     placement_angle_error_deg: float = math.nan
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"

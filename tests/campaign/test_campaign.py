@@ -206,3 +206,17 @@ def test_failures_are_counted_by_cause_without_their_detail():
                                   "empty_grasp"])], "unknown-objects")
     assert report["failures"] == {"unreachable pose": 2, "empty_grasp": 1}
     assert report["attempts"] == 4 and report["successes"] == 1
+
+
+def test_max_lever_reaches_the_cells_planner():
+    from diagrams.campaign_trial import cell_options_for
+    from diagrams.outer_grasp import MAX_LEVER
+
+    def lever(mm):
+        return cell_options_for("unknown-objects", 0, TrialSettings(max_lever_mm=mm)).max_lever
+
+    assert lever(None) == MAX_LEVER  # the cell's default
+    assert lever(25.0) == pytest.approx(0.025)
+    assert lever(0.0) is None  # 0: no check
+    with pytest.raises(CampaignError, match="max_lever_mm"):
+        TrialSettings(max_lever_mm=-1.0).validate()

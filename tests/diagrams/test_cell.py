@@ -51,6 +51,9 @@ def test_bad_cell_options_name_the_field():
         build_cell(CellOptions(mode="sometimes"))
     with pytest.raises(CellOptionsError, match="cycles"):
         build_cell(CellOptions(cycles=0))
+    for bad in (0.0, -0.04, float("nan"), "4 cm"):
+        with pytest.raises(CellOptionsError, match="max_lever"):
+            build_cell(CellOptions(max_lever=bad))
 
 
 def test_cli_rejects_bad_arguments(capsys):
