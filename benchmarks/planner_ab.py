@@ -68,6 +68,10 @@ def main(argv=None) -> int:
                     help="grasp mode (inner: the rod frames only, the cell's epsilon_p_inner)")
     ap.add_argument("--container", action="store_true",
                     help="the bin's interior as params.container, as the cell plans")
+    ap.add_argument("--max-lever", type=float, default=None, metavar="MM",
+                    help="this tree's plan() with PlannerParams.max_lever = MM [mm] (the "
+                         "unknown mode's cell setting: off-centre grasps moved to the "
+                         "centroid), the reference without (it may not have the field)")
     ap.add_argument("--per-hypothesis", action="store_true",
                     help="time evaluate() alone: every hypothesis this tree's plan() "
                          "evaluates on the frames, evaluated by both versions on the same "
@@ -116,6 +120,9 @@ def main(argv=None) -> int:
             roi = bin_roi(X_WC, intr["new"])
             params = {n: m.PlannerParams(mode=m.GraspMode(args.mode), roi=roi, **extra)
                       for n, m in mods.items()}
+            if args.max_lever is not None:
+                params["new"] = dataclasses.replace(params["new"],
+                                                    max_lever=1e-3 * args.max_lever)
             for n, m in mods.items():  # warm-up: kernel caches
                 m.plan(data["depth"][0], intr[n], X_WC, GRIPPER, params[n])
             for _ in range(args.repeats):

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from diagrams.campaign_stats import aggregate, write_csv, write_plots
 from diagrams.campaign_trial import EXPERIMENTS, PLANNERS, CampaignError, TrialSettings
-from diagrams.cell import int_at_least
+from diagrams.cell import int_at_least, non_negative_float
 from diagrams.provenance import differences, environment
 from models.specs import GRIPPER, GripperSpec
 
@@ -44,16 +44,6 @@ def _positive_float(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}") from None
     if not value > 0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {value}")
-    return value
-
-
-def _non_negative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
-    if not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {value}")
     return value
 
 
@@ -86,7 +76,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--rearrangements", type=int_at_least(0), default=None,
                    help="bin picking: outer-grasp rearrangements of the pile allowed per "
                         "trial when no inner grasp is valid (default: CellOptions')")
-    p.add_argument("--max-lever", type=_non_negative_float, default=None, metavar="MM",
+    p.add_argument("--max-lever", type=non_negative_float, default=None, metavar="MM",
                    help="unknown objects: reject outer grasps whose lever (G to the centroid "
                         "of the object's visible top along the jaws) exceeds MM [mm]; 0: no "
                         "check (default: CellOptions.max_lever)")

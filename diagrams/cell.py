@@ -49,6 +49,17 @@ def int_at_least(minimum: int):
     return parse
 
 
+def non_negative_float(text: str) -> float:
+    """An argparse type: a finite number >= 0, with a message naming the form."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not 0.0 <= value < math.inf:
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {value}")
+    return value
+
+
 _positive_int = int_at_least(1)
 _seed = int_at_least(0)
 
@@ -81,6 +92,11 @@ def make_parser() -> argparse.ArgumentParser:
                    help="known mode: outer-grasp rearrangements of the pile allowed when no "
                         "inner grasp is valid, before the run ends no_valid_pose "
                         "(CellOptions.rearrangements)")
+    p.add_argument("--max-lever", type=non_negative_float, metavar="MM",
+                   help="unknown mode: an outer grasp whose lever (G to the centroid of the "
+                        "object's visible top along the jaws) exceeds MM is tried again at "
+                        "the centroid, else rejected; 0: no check, as Algorithm 1 "
+                        "(CellOptions.max_lever, default 40)")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py; e.g. "
                         "models/gripper/examples/long_jaws.yaml); default: the cell's")

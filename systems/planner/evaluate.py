@@ -114,13 +114,15 @@ class Evaluation:
 
 
 def _lever(scene: Scene, r: int, c: int, lo: float, hi: float, xc: float, yc: float,
-           cphi: float, sphi: float) -> float:
+           cphi: float, sphi: float, half_strip: float) -> float:
     """Outer grasps: the offset along G_y [m] from the grasp centre (xc, yc) to the
     centroid of the object's visible top surface: the connected region, over the whole
     image, of valid pixels with lo < depth < hi (the grasped level, the window's
-    ``structure``) not cut by a depth jump, seeded at crop pixel (r, c).  Each pixel is
-    back-projected at its depth and weighted by its area (depth squared).  NaN if the
-    seed has no such pixel near it."""
+    ``structure``) not cut by a depth jump, seeded at crop pixel (r, c), within
+    ``half_strip`` of G along G_x (between the open jaws: a neighbour touching the
+    object at its level, which the depth cannot separate from it, counts only where it
+    crosses that strip).  Each pixel is back-projected at its depth and weighted by its
+    area (depth squared).  NaN if the seed has no such pixel near it."""
     D = scene.depth
     mask = scene.valid & (D > lo) & (D < hi) & scene.smooth()
     found = _component_and_box(mask, r, c)
@@ -132,8 +134,13 @@ def _lever(scene: Scene, r: int, c: int, lo: float, hi: float, xc: float, yc: fl
     w = z * z
     X = scene.u_offset[0, cols + bx] * z / scene.intrinsics.fx
     Y = scene.v_offset[rows + by, 0] * z / scene.intrinsics.fy
-    xm, ym = float(np.dot(w, X) / w.sum()), float(np.dot(w, Y) / w.sum())
-    return -sphi * (xm - xc) + cphi * (ym - yc)
+    X -= xc
+    Y -= yc
+    inside = np.abs(cphi * X + sphi * Y) <= half_strip
+    if not inside.any():
+        return float("nan")
+    w = w[inside]
+    return float(np.dot(w, -sphi * X[inside] + cphi * Y[inside]) / w.sum())
 
 
 def _component_at(mask: np.ndarray, r: int, c: int) -> np.ndarray | None:
@@ -738,7 +745,8 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
             clearance = float(np.sqrt(ex * ex + ey * ey).min()) - 0.5 * px
     lever = float("nan")
     if outer:  # the object's level, as ``structure`` above
-        lever = _lever(scene, vi, ui, z0 - 0.5 * step, thr, xc, yc, cphi, sphi)
+        lever = _lever(scene, vi, ui, z0 - 0.5 * step, thr, xc, yc, cphi, sphi,
+                       0.5 * g.opening_max)
         if p.max_lever is not None and abs(lever) > p.max_lever:
             return Evaluation(patch=patch_dbg, verdict=Verdict.OFF_CENTRE, phi=phi, d_a=d_a,
                               width=width, p_CG=np.array([xc, yc, z_ref]), lever=lever)

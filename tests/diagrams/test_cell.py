@@ -146,3 +146,23 @@ def test_every_rod_that_reaches_the_feeder_within_its_lead_ins_is_seated(tmp_pat
     for c in within:
         assert c["success"], c
         assert c["placement_error_mm"] < 3.0 and c["placement_angle_error_deg"] < 3.0
+
+
+def test_max_lever_reaches_the_outer_planner_only():
+    """--max-lever MM (CellOptions.max_lever [m]) sets the unknown mode's outer planner;
+    the known mode's inner planner and its rearrangement planner never check it."""
+    from diagrams.cell import make_parser
+    from diagrams.cell_run import options_from_args
+    from diagrams.outer_grasp import MAX_LEVER
+
+    assert options_from_args(make_parser().parse_args([])).max_lever == MAX_LEVER
+    assert options_from_args(make_parser().parse_args(["--max-lever", "25"])).max_lever \
+        == pytest.approx(0.025)
+    assert options_from_args(make_parser().parse_args(["--max-lever", "0"])).max_lever is None
+    rods = PileConfig(pile_type="piston_rods", n_parts=2)
+    unknown = build_cell(CellOptions(pile=rods, mode="unknown", max_lever=0.03))
+    assert unknown.planner._params.max_lever == pytest.approx(0.03)
+    known = build_cell(CellOptions(pile=rods))
+    assert known.planner._params.max_lever is None
+    rearrange = known.diagram.GetSubsystemByName("rearrange_planner")
+    assert rearrange._params.max_lever is None

@@ -71,3 +71,18 @@ def test_the_lever_does_not_join_a_neighbour_across_a_depth_jump(intrinsics):
 def test_max_lever_must_be_a_positive_length(bad):
     with pytest.raises(PlannerInputError, match="max_lever"):
         PlannerParams(max_lever=bad)
+
+
+def test_a_neighbour_at_the_same_level_counts_only_between_the_jaws(intrinsics):
+    # a second bar, 20 mm high too, touching the first one's end at a right angle: the
+    # depth cannot separate them, but only its 65 mm (the open jaws) across the first
+    # bar's axis enter the lever, not its whole 240 mm
+    cross = Box(BAR_X + 0.015 + 0.12, BAR_Y + 0.105, 0.24, 0.03, 0.0, Z_FLOOR - 0.02,
+                Z_FLOOR)
+    result = plan(_bar_depth(intrinsics, [cross]), intrinsics,
+                  params=PlannerParams(max_poses=20))
+    on_bar = [p for p in result.poses if abs(p.p_CG[0] - BAR_X) < 0.005
+              and abs(p.p_CG[1] - BAR_Y) < 0.06 and abs(np.sin(p.phi)) < 0.1]
+    assert on_bar
+    for pose in on_bar:  # the crossing bar's 32.5 x 30 mm inside the strip pulls a little
+        assert abs(pose.lever - _expected_lever(pose)) < 0.015
