@@ -58,12 +58,15 @@ DEFAULT_MARGINS = OuterGraspMargins()
 
 # The cell's outer grasps (unknown objects) are planned with PlannerParams.max_lever = this:
 # a pose whose lever (G to the centroid of the object's visible top along the jaws' G_y)
-# exceeds it is rejected and the next maximum of C is tried.  The matched filter's first
+# exceeds it is evaluated again at the centroid (PlannerParams.recentre), else rejected and
+# the next maximum of C is tried.  The matched filter's first
 # maxima on a long part lie at its ends (the synthetic 240 mm bar of
 # tests/planner/test_lever.py: ~90 mm from its centre); there the part's weight turns it
 # in the jaws about the closing axis, which only the pads' torsional friction resists
-# (a piston rod held ~100 mm from its centre swung to hanging during the depart and fell
-# in the transfer: results/session14/held_seed28.log).  CellOptions.max_lever.
+# (a piston rod held with its big bore 100 mm from G swung to hanging in the depart and fell
+# in the transfer: results/session14/held_seed28.log).  Unknown objects, the same 140
+# seeds: 97.8 % of 279 attempts with it, 95.8 % of 285 without (results/session14).
+# CellOptions.max_lever.
 MAX_LEVER = 0.04  # (assumed) [m]
 
 

@@ -83,7 +83,8 @@ def main(seed: int, experiment: str, every: int) -> None:
             for b1, b2, f, p in rows:
                 if f <= 0.5:
                     continue
-                if (b1.index() in held and not is_jaw(b2)) or (b2.index() in held and not is_jaw(b1)):
+                if (b1.index() in held and not is_jaw(b2)) or \
+                        (b2.index() in held and not is_jaw(b1)):
                     n1 = plant.GetModelInstanceName(b1.model_instance()) + "::" + b1.name()
                     n2 = plant.GetModelInstanceName(b2.model_instance()) + "::" + b2.name()
                     print(f"      {n1} | {n2} {f:.2f} N at {np.round(1e3 * np.asarray(p), 1)}")

@@ -67,6 +67,9 @@ def test_tiny_campaign_aggregates_and_resumes(tmp_path, capsys):
         a = t["accounting"]
         assert sum(len(a.get(key, [])) for key in ("bin", "feeder", "rejected", "drop_bin",
                                                    "gripper", "lost")) == a["total"] == 1
+    # each attempt logs its planned lever, within the cell's max_lever (outer grasps)
+    levers = [g["lever_mm"] for t in ok for g in t["grasp_log"]]
+    assert levers and all(abs(x) <= 40.0 for x in levers)
     rows = list(csv.DictReader(open(out / "trials.csv")))
     assert [int(r["seed"]) for r in rows] == [0, 1]
     # each trial's CPU time is its own process's (a spawned worker), not the pool's: positive
