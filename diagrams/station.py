@@ -388,6 +388,7 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
         # no inner grasp was valid
         rearrange_params = dataclasses.replace(params, mode=GraspMode.OUTER,
                                                inner_rim_depth=False, max_lever=None,
+                                               thin_wall_width=None,
                                                **REARRANGE_PLANNING)
         rearrange = builder.AddNamedSystem("rearrange_planner", GripperPosePlanner(
             intrinsics, outer_grasp.planning_gripper(GRIPPER), rearrange_params,

@@ -67,6 +67,8 @@ class Verdict(enum.Enum):
     OPEN_HOLE = "open_hole"  # inner grasp: the low region is not enclosed by a wall (a gap)
     WALL_COLLISION = "wall_collision"  # palm or jaws would go below the container's wall tops
     # outside its interior at every depth > eps (params.container)
+    THIN_WALL = "thin_wall"  # outer grasp: a wall narrower than params.thin_wall_width and
+    # more than params.thin_wall_aspect times as tall as that (its thickness is unresolved)
     OFF_CENTRE = "off_centre"  # outer grasp: the visible object's centroid lies more than
     # params.max_lever from G along the jaws' long axis G_y (it would pivot in the jaws)
 
@@ -163,6 +165,14 @@ class PlannerParams:
     # window: the centring can move the grasp far enough that the far jaw's outer part
     # lies beyond the window, where a neighbour it lands on went unseen (results/session13)
     full_jaw_footprints: bool = True
+    # Outer grasps: reject a wall (THIN_WALL) whose measured width is below thin_wall_width
+    # while its highest point in the jaw strip stands more than thin_wall_aspect times that
+    # width above the surroundings (the annulus' median).  The Kinect's 1.85 mm pixels (3
+    # frames averaged, despiked) show the 4 mm upright legs of the angle steels and
+    # brackets 7.6-14.9 mm wide and ~32 mm tall: their thickness is not resolved, and the
+    # closed jaws stop at 5 mm, so such grasps closed on air (session 14).  None = no check
+    thin_wall_width: float | None = 0.016  # (assumed) [m]
+    thin_wall_aspect: float = 2.5  # (assumed) [-]
     # Outer grasps: reject a pose whose lever (GraspPose.lever: the offset along G_y from G
     # to the centroid of the object's visible top surface, the connected region at the
     # grasped level, over the whole image) exceeds this [m]: the object's weight would
@@ -209,6 +219,17 @@ class PlannerParams:
                 or not np.isfinite(self.max_lever) or self.max_lever <= 0):
             raise PlannerInputError(f"max_lever must be a finite number > 0 [m] or None, "
                                     f"got {self.max_lever!r}")
+        if self.thin_wall_width is not None and (
+                not isinstance(self.thin_wall_width, (int, float))
+                or isinstance(self.thin_wall_width, bool)
+                or not np.isfinite(self.thin_wall_width) or self.thin_wall_width <= 0):
+            raise PlannerInputError(f"thin_wall_width must be a finite number > 0 [m] or "
+                                    f"None, got {self.thin_wall_width!r}")
+        if not (isinstance(self.thin_wall_aspect, (int, float))
+                and not isinstance(self.thin_wall_aspect, bool)
+                and np.isfinite(self.thin_wall_aspect) and self.thin_wall_aspect > 0):
+            raise PlannerInputError(f"thin_wall_aspect must be a finite number > 0 [-], "
+                                    f"got {self.thin_wall_aspect!r}")
         if not isinstance(self.recentre, bool):
             raise PlannerTypeError(f"recentre must be a bool, got {self.recentre!r}")
         if not isinstance(self.full_jaw_footprints, bool):

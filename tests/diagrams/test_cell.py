@@ -166,3 +166,5 @@ def test_max_lever_reaches_the_outer_planner_only():
     assert known.planner._params.max_lever is None
     rearrange = known.diagram.GetSubsystemByName("rearrange_planner")
     assert rearrange._params.max_lever is None
+    assert rearrange._params.thin_wall_width is None  # (known mode as in session 13)
+    assert unknown.planner._params.thin_wall_width == pytest.approx(0.016)
