@@ -669,7 +669,7 @@ def evaluate(scene: Scene, u: float, v: float, want_patch: bool) -> Evaluation:
         if width < g.opening_min:
             return Evaluation(patch=patch_dbg, verdict=Verdict.TOO_NARROW, phi=phi, d_a=d_a)
         if p.thin_wall_width is not None and width < p.thin_wall_width and \
-                z_s - float(D[band].min()) > p.thin_wall_aspect * width:
+                z_ref + d - float(D[band].min()) > p.thin_wall_aspect * width:
             return Evaluation(patch=patch_dbg, verdict=Verdict.THIN_WALL, phi=phi, d_a=d_a,
                               width=width)
         if width + p.width_clearance_px * px > g.opening_max:  # the band is cut at the

@@ -166,13 +166,14 @@ class PlannerParams:
     # lies beyond the window, where a neighbour it lands on went unseen (results/session13)
     full_jaw_footprints: bool = True
     # Outer grasps: reject a wall (THIN_WALL) whose measured width is below thin_wall_width
-    # while its highest point in the jaw strip stands more than thin_wall_aspect times that
-    # width above the surroundings (the annulus' median).  The Kinect's 1.85 mm pixels (3
-    # frames averaged, despiked) show the 4 mm upright legs of the angle steels and
-    # brackets 7.6-14.9 mm wide and ~32 mm tall: their thickness is not resolved, and the
-    # closed jaws stop at 5 mm, so such grasps closed on air (session 14).  None = no check
+    # while the jaws would span more than thin_wall_aspect times that width of it: from its
+    # highest point between the open jaws down to the jaw tips (d_a, capped at the jaws'
+    # length).  The Kinect's 1.85 mm pixels (3 frames averaged, despiked) show the 4 mm
+    # upright legs of the angle steels and brackets 7.6-14.9 mm wide and ~30 mm tall
+    # between the jaws: their thickness is not resolved, and the closed jaws stop at 5 mm,
+    # so such grasps closed on air (session 14).  None = no check
     thin_wall_width: float | None = 0.016  # (assumed) [m]
-    thin_wall_aspect: float = 2.5  # (assumed) [-]
+    thin_wall_aspect: float = 2.0  # (assumed) [-]
     # Outer grasps: reject a pose whose lever (GraspPose.lever: the offset along G_y from G
     # to the centroid of the object's visible top surface, the connected region at the
     # grasped level, over the whole image) exceeds this [m]: the object's weight would
