@@ -104,7 +104,9 @@ def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
     if settings.rearrangements is not None:
         kwargs["rearrangements"] = settings.rearrangements
     if settings.max_lever_mm is not None and "max_lever" in names:
-        kwargs["max_lever"] = 1e-3 * settings.max_lever_mm or None
+        from diagrams.outer_grasp import max_lever_from_mm
+
+        kwargs["max_lever"] = max_lever_from_mm(settings.max_lever_mm)
     return CellOptions(pile=pile, mode="known" if known else "unknown", cycles=picks,
                        kinect=dataclasses.replace(KinectConfig(), random_seed=seed),
                        random_seed=seed, **kwargs)

@@ -76,7 +76,9 @@ def options_from_args(args) -> CellOptions:
     if getattr(args, "rearrangements", None) is not None:
         options = dataclasses.replace(options, rearrangements=args.rearrangements)
     if getattr(args, "max_lever", None) is not None:
-        options = dataclasses.replace(options, max_lever=1e-3 * args.max_lever or None)
+        from diagrams.outer_grasp import max_lever_from_mm
+
+        options = dataclasses.replace(options, max_lever=max_lever_from_mm(args.max_lever))
     if args.user_parts is not None:
         if not args.user_parts.is_dir():
             raise FileNotFoundError(f"--user-parts: {args.user_parts} is not a directory")

@@ -70,6 +70,11 @@ DEFAULT_MARGINS = OuterGraspMargins()
 MAX_LEVER = 0.04  # (assumed) [m]
 
 
+def max_lever_from_mm(mm: float) -> float | None:
+    """CellOptions.max_lever [m] from the command lines' MM (0: None, no check)."""
+    return 1e-3 * mm or None
+
+
 def planning_gripper(spec: GripperSpec, margins: OuterGraspMargins | None = None
                      ) -> GripperSpec:
     """``spec`` with the jaws enlarged by the planning margins (module docstring)."""

@@ -11,13 +11,15 @@ plan; at each approach's start the jaw footprints of its pose (``jaw_report``); 
 closed cycle record.  The logs in this directory are its output."""
 
 import sys
+from pathlib import Path
 
 import numpy as np
 from pydrake.systems.framework import EventStatus
 
-import diagrams.cell_run as cr
-from diagrams.campaign_trial import TrialSettings, cell_options_for
 from systems.motion.kinematics import fk_gripper
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "session14"))
+from watch import run_watched  # noqa: E402 (results/session14/watch.py)
 
 
 def jaw_report(cell, snap) -> None:
@@ -57,12 +59,10 @@ def jaw_report(cell, snap) -> None:
 
 
 def main(seed: int, experiment: str) -> None:
-    options = cell_options_for(experiment, seed, TrialSettings())
     snap: dict = {}
     last = [None, 0, None]
 
-    def start_and_watch(*args, **kwargs):
-        cell, simulator, root = start(*args, **kwargs)
+    def make_monitor(cell):
         plant = cell.plant
         parts = {int(i) for i in cell.part_instances}
 
@@ -136,13 +136,9 @@ def main(seed: int, experiment: str) -> None:
                           f"{np.round(1e3 * np.asarray(p), 1)} mm", flush=True)
             return EventStatus.Succeeded()
 
-        simulator.set_monitor(monitor)
-        return cell, simulator, root
+        return monitor
 
-    start = cr.start_cell
-    cr.start_cell = start_and_watch
-    run = cr.run_cell(options, None, max_time=TrialSettings().max_time, record=False)
-    print("end", run.state.end.value)
+    print("end", run_watched(experiment, seed, make_monitor).state.end.value)
 
 
 if __name__ == "__main__":

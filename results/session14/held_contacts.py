@@ -12,21 +12,18 @@ import sys
 
 import numpy as np
 from pydrake.systems.framework import EventStatus
+from watch import run_watched  # (this directory: the script's own, first on sys.path)
 
-import diagrams.cell_run as cr
-from diagrams.campaign_trial import TrialSettings, cell_options_for
 from systems.motion.kinematics import fk_gripper
 
 PHASES = ("grasp", "depart", "transfer", "place")
 
 
 def main(seed: int, experiment: str, every: int) -> None:
-    options = cell_options_for(experiment, seed, TrialSettings())
     last = [None, 0]
     count = [0]
 
-    def start_and_watch(*args, **kwargs):
-        cell, simulator, root = start(*args, **kwargs)
+    def make_monitor(cell):
         plant = cell.plant
         parts = {int(i) for i in cell.part_instances}
 
@@ -90,13 +87,9 @@ def main(seed: int, experiment: str, every: int) -> None:
                     print(f"      {n1} | {n2} {f:.2f} N at {np.round(1e3 * np.asarray(p), 1)}")
             return EventStatus.Succeeded()
 
-        simulator.set_monitor(monitor)
-        return cell, simulator, root
+        return monitor
 
-    start = cr.start_cell
-    cr.start_cell = start_and_watch
-    run = cr.run_cell(options, None, max_time=TrialSettings().max_time, record=False)
-    print("end", run.state.end.value)
+    print("end", run_watched(experiment, seed, make_monitor).state.end.value)
 
 
 if __name__ == "__main__":

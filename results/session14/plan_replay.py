@@ -21,17 +21,12 @@ import numpy as np
 
 def capture(seed: int, out: Path) -> None:
     from pydrake.systems.framework import EventStatus
-
-    import diagrams.cell_run as cr
-    from diagrams.campaign_trial import TrialSettings, cell_options_for
+    from watch import run_watched  # (this directory)
 
     out.mkdir(parents=True, exist_ok=True)
-    options = cell_options_for("unknown-objects", seed, TrialSettings())
     snap, saved = {}, []
-    start = cr.start_cell
 
-    def start_and_watch(*args, **kwargs):
-        cell, simulator, root = start(*args, **kwargs)
+    def make_monitor(cell):
         intr = cell.planner._intrinsics
 
         def monitor(ctx):
@@ -54,11 +49,9 @@ def capture(seed: int, out: Path) -> None:
                 saved.append(len(saved))
             return EventStatus.Succeeded()
 
-        simulator.set_monitor(monitor)
-        return cell, simulator, root
+        return monitor
 
-    cr.start_cell = start_and_watch
-    run = cr.run_cell(options, None, max_time=TrialSettings().max_time, record=False)
+    run = run_watched("unknown-objects", seed, make_monitor)
     print(seed, [(r.success, r.failure) for r in run.state.records], f"{len(saved)} saved")
 
 
