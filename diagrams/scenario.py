@@ -56,7 +56,7 @@ class Scenario:
     cycles: int = 10  # pick-and-place cycles to run [-], >= 1
     # known mode: outer-grasp rearrangements of the pile allowed when no inner grasp is
     # valid, before the run ends no_valid_pose (CellOptions.rearrangements) [-], >= 0
-    rearrangements: int = 2
+    rearrangements: int = 4
     # gripper-pose planner: "matched-filter" (Algorithm 1, paper Sec. II) or "antipodal"
     # (point-cloud sampler of the manipulation package; outer grasps, mode "unknown")
     planner: str = "matched-filter"

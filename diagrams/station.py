@@ -152,9 +152,10 @@ class CellOptions:
     # are left, up to this many rearrangements (SupervisorConfig.max_rearrangements): an
     # outer grasp planned by a second matched filter lifts a rod and releases it over the
     # bin's centre, turned a quarter turn, and picking goes on.  Ignored in unknown mode.
-    # 2: bin picking, seeds 0-99 (session 12): 5 trials rearranged, 4 of them then seated
-    # a rod after 1 (seed 81 still found no pose after 2); the other 95 trials unchanged.
-    rearrangements: int = 2
+    # 4: bin picking, seeds 0-99 (session 12): 5 trials rearranged, 4 of them then seated
+    # a rod after 1; seed 81 found no pose after 2 (the first one's grasp was empty) and
+    # seats its rod after 3 (session 15).  A trial that never needs the limit is unchanged.
+    rearrangements: int = 4
     # unknown mode (outer grasps): PlannerParams.max_lever, the largest lever of a planned
     # pose (G to the centroid of the object's visible top along G_y) [m]; None: no check
     # (Algorithm 1 as in the paper).  Default diagrams.outer_grasp.MAX_LEVER.

@@ -10,7 +10,7 @@ mode: known             # known object: inertial pose estimation and feeder plac
 grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
 known_part: piston_rod  # reference features f_Q from its geometry ("CAD data")
 cycles: 2               # rods seated in the feeder before the run ends [-]
-rearrangements: 2       # outer-grasp rearrangements allowed when no inner grasp is valid
+rearrangements: 4       # outer-grasp rearrangements allowed when no inner grasp is valid
 pile:
   pile_type: piston_rods  # (a) identical metal parts
   n_parts: 6              # parts dropped into the bin [-]

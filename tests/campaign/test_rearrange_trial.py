@@ -4,6 +4,8 @@ without rearrangements the trial ends no_valid_pose with every rod in the bin.  
 an outer grasp lifts a rod and releases it over the bin's centre (held by friction, not
 welded), and a rod is then seated in the feeder.  (~30 s of CPU.)"""
 
+import pytest
+
 from diagrams.campaign_stats import aggregate, seated_in_feeder
 from diagrams.campaign_trial import TrialSettings, cell_options_for, run_trial
 from diagrams.station import build_cell
@@ -33,3 +35,27 @@ def test_a_rearrangement_lets_seed_43_seat_a_rod():
     report = aggregate([t], "bin-picking")
     assert report["rearrangements"]["total"] == len(t["rearrangements"])
     assert report["all_seated"]
+
+
+def test_the_default_rearrangements_are_four():
+    """CellOptions and the scenario default agree (seed 81 below needs three)."""
+    from diagrams.scenario import load_scenario
+    from diagrams.station import CellOptions
+
+    assert CellOptions().rearrangements == 4
+    assert load_scenario("default").rearrangements == 4
+
+
+@pytest.mark.slow
+def test_seed_81_seats_a_rod_after_three_rearrangements():
+    """Held-out seed 81 (session 12): no valid inner grasp in the pile; the first
+    rearrangement's grasp is empty, the second moves a rod and still no inner pose is valid:
+    with 2 allowed the trial ended no_valid_pose.  The default of 4 lets a third one move
+    another rod, and the rod then grasped is seated (~4 min of CPU)."""
+    t = run_trial("bin-picking", 81, TrialSettings())
+    assert t["status"] == "ok" and t["end"] == "cycles_done", t["error"]
+    assert len(t["rearrangements"]) == 3
+    assert [r["failure"] for r in t["rearrangements"]][1:] == ["", ""]
+    assert seated_in_feeder(t)
+    acc = t["accounting"]
+    assert len(acc["feeder"]) == 1 and len(acc["bin"]) == 5 and not acc["lost"]
