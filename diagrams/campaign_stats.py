@@ -113,7 +113,11 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
     places = ("bin", "feeder", "rejected", "drop_bin", "gripper", "lost")
     accounting = dict.fromkeys(places, 0) | {"total": 0}
     lost = []
-    for t in ok:
+    # ok trials, and trials stopped by an error or their time budget whose last completed
+    # step was read (diagrams.campaign_trial._fill_partial)
+    accounted_trials = [t for t in trials if t["status"] == "ok" or t.get("accounting")]
+    accounted_ids = {id(t) for t in accounted_trials}
+    for t in accounted_trials:
         a = t["accounting"] or {}
         for key in places:
             accounting[key] += len(a.get(key, []))
@@ -142,7 +146,11 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "wall_s_per_trial": describe(t["wall_s"] for t in trials),
         "cpu_s_per_trial": describe(t.get("cpu_s", math.nan) for t in trials),
         "parts": dict(accounting, lost_parts=lost,
-                      accounted=accounting["total"] == sum(accounting[k] for k in places)),
+                      accounted=accounting["total"] == sum(accounting[k] for k in places),
+                      # trials whose parts nobody could read (stopped before the first step)
+                      trials_unaccounted=sorted(
+                          t["seed"] for t in trials if id(t) not in accounted_ids
+                          and t["status"] != "not_available")),
         "fault_events": _count(e["fault"] for e in events),
         # the part types left in the bin when the trials ended (no_valid_pose: what the
         # planner found no grasp on), and the piles dropped again because they did not settle

@@ -174,6 +174,26 @@ def _fill(out: dict, run, experiment: str) -> None:
     out["floor_parts"] = list(getattr(run, "floor_parts", []) or [])
 
 
+def _fill_partial(out: dict, error: BaseException, experiment: str) -> None:
+    """A trial stopped by ``error`` mid-run (``run_cell`` attaches the run up to its last
+    completed step as ``error.partial_run``): where every part was then (``accounting``,
+    counted in the campaign's parts), the simulated time, and its pick attempts so far
+    under ``partial`` only: a stopped trial's attempts are not in the campaign's rates."""
+    run = getattr(error, "partial_run", None)
+    if run is None:
+        return
+    done = _base(experiment, out["seed"], TrialSettings())
+    try:
+        _fill(done, run, experiment)
+    except Exception:  # noqa: BLE001 - keep the record as it is
+        return
+    out["accounting"] = done["accounting"]
+    out["sim_time"] = done["sim_time"]
+    out["floor_parts"] = done["floor_parts"]
+    out["partial"] = {k: done[k] for k in ("attempts", "successes", "success", "failure",
+                                           "cycle_s", "rearrangements")}
+
+
 def run_trial(experiment: str, seed: int, settings: TrialSettings) -> dict:
     """Run one seeded trial and return its record (see the module docstring)."""
     out = _base(experiment, seed, settings)
@@ -206,9 +226,11 @@ def run_trial(experiment: str, seed: int, settings: TrialSettings) -> dict:
         _fill(out, run, experiment)
     except TrialTimeout as error:
         out.update(status="timeout", error=str(error))
+        _fill_partial(out, error, experiment)
     except Exception as error:  # noqa: BLE001 - a trial's failure is data, never a crash
         out.update(status="error", error=f"{type(error).__name__}: {error}",
                    traceback=traceback.format_exc(limit=8))
+        _fill_partial(out, error, experiment)
     finally:
         out["wall_s"] = time.perf_counter() - t0
         out["cpu_s"] = time.process_time() - c0

@@ -235,39 +235,52 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
     rng = np.random.default_rng([options.faults.random_seed, 1]) if options.faults else None
     t, period = 0.0, options.sleep.period
     next_report = CHUNK
-    while t < max_time - 1e-9:
-        t = min(t + period, max_time)
-        simulator.AdvanceTo(t)
-        cell.sleeper.update(context)
-        if t + 1e-9 < next_report and t < max_time:
-            continue
-        next_report += CHUNK
-        state = cell.supervisor.get_state(sup_context)
-        _unload_feeder(cell, plant_context, state, shelved, rejected)
-        retire_floor_parts(cell, context, t, floor_parts)
-        if options.faults is not None:
-            events += apply_runner_faults(cell, context, t, options.faults, rng, dt=CHUNK)
-        if progress is not None:
-            progress(t, state)
-        if state.end is not EndReason.RUNNING:
-            break
-    state = cell.supervisor.get_state(sup_context)
+
+    def finish() -> CellRun:
+        threshold = float("nan")
+        if cell.estimation is not None:
+            threshold = float(getattr(cell.estimation, "jkl_threshold", float("nan")))
+        accounting = account_for_parts(cell, plant_context, shelved, rejected)
+        f_Q = None
+        if cell.estimation is not None:
+            from models.parts import PART_LIBRARY
+
+            f_Q = tuple(float(v) for v in PART_LIBRARY["piston_rod"].f_Q)
+        return CellRun(cell.supervisor.get_state(sup_context), context.get_time(), accounting,
+                       _options_dict(options), threshold, events, f_Q,
+                       pile_redrops=int(getattr(cell.pile, "redrops", 0)),
+                       floor_parts=floor_parts)
+
+    try:
+        while t < max_time - 1e-9:
+            t = min(t + period, max_time)
+            simulator.AdvanceTo(t)
+            cell.sleeper.update(context)
+            if t + 1e-9 < next_report and t < max_time:
+                continue
+            next_report += CHUNK
+            state = cell.supervisor.get_state(sup_context)
+            _unload_feeder(cell, plant_context, state, shelved, rejected)
+            retire_floor_parts(cell, context, t, floor_parts)
+            if options.faults is not None:
+                events += apply_runner_faults(cell, context, t, options.faults, rng, dt=CHUNK)
+            if progress is not None:
+                progress(t, state)
+            if state.end is not EndReason.RUNNING:
+                break
+    except Exception as error:
+        # what the run did up to its last completed step (the simulator leaves the context
+        # there when a step fails): its records and where every part is
+        try:
+            error.partial_run = finish()
+        except Exception:  # noqa: BLE001 - the original error is the one to report
+            pass
+        raise
     if record and cell.meshcat_visualizer is not None and out is not None:
         cell.meshcat_visualizer.StopRecording()
         cell.meshcat_visualizer.PublishRecording()
         (Path(out) / "recording.html").write_text(meshcat.StaticHtml())
-    threshold = float("nan")
-    if cell.estimation is not None:
-        threshold = float(getattr(cell.estimation, "jkl_threshold", float("nan")))
-    accounting = account_for_parts(cell, plant_context, shelved, rejected)
-    f_Q = None
-    if cell.estimation is not None:
-        from models.parts import PART_LIBRARY
-
-        f_Q = tuple(float(v) for v in PART_LIBRARY["piston_rod"].f_Q)
-    return CellRun(state, context.get_time(), accounting,
-                   _options_dict(options), threshold, events, f_Q,
-                   pile_redrops=int(getattr(cell.pile, "redrops", 0)), floor_parts=floor_parts)
+    return finish()
 
 
 def _options_dict(options: CellOptions) -> dict:

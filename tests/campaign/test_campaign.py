@@ -8,7 +8,7 @@ import pytest
 from scipy.stats import binomtest
 
 from diagrams.campaign import main, run_campaign
-from diagrams.campaign_stats import describe, mean_interval, wilson_interval
+from diagrams.campaign_stats import aggregate, describe, mean_interval, wilson_interval
 from diagrams.campaign_trial import CampaignError, TrialSettings, run_trial
 from diagrams.provenance import environment
 
@@ -116,6 +116,8 @@ def test_a_trial_that_raises_is_recorded(tmp_path):
         {"error": 2}
     assert report["success_rate"] == 0.0 and report["all_seated"] is False
     assert [e["seed"] for e in report["errors"]] == [4, 5]
+    # no pile, no parts: said so, not silently counted as none
+    assert report["parts"]["trials_unaccounted"] == [4, 5]
     row = next(csv.DictReader(open(tmp_path / "trials.csv")))
     assert row["status"] == "error" and "PileError" in row["error"]
 
@@ -138,6 +140,9 @@ def test_workers_are_replaced_after_their_share_of_trials():
 def test_trial_timeout_and_bad_experiment_are_records():
     rec = run_trial("unknown-objects", 0, TrialSettings(n_parts=1, timeout_s=1e-3))
     assert rec["status"] == "timeout" and "wall-time budget" in rec["error"]
+    # stopped at its first report: its part is where the last completed step left it
+    assert rec["accounting"]["total"] == 1 and len(rec["accounting"]["bin"]) == 1
+    assert rec["partial"]["attempts"] == 0 and 0.0 < rec["sim_time"] <= 0.5
     rec = run_trial("sorting", 3, TINY)
     assert rec["status"] == "error" and "experiment" in rec["error"] and rec["seed"] == 3
     # the antipodal planner plans outer grasps only (or its extra is missing): a record
@@ -223,3 +228,30 @@ def test_max_lever_reaches_the_cells_planner():
     assert lever(0.0) is None  # 0: no check
     with pytest.raises(CampaignError, match="max_lever_mm"):
         TrialSettings(max_lever_mm=-1.0).validate()
+
+
+def test_a_trial_that_raises_mid_run_keeps_its_parts_and_attempts(monkeypatch):
+    """An error inside the simulation (here: raised by the run loop's floor check once a
+    pick attempt has ended) is recorded with where every part was at the last completed
+    step and the attempts so far; the campaign counts its parts, not its attempts."""
+    import diagrams.cell_run as cell_run
+
+    real = cell_run.retire_floor_parts
+
+    def failing(cell, context, t, floor_parts):
+        state = cell.supervisor.get_state(cell.supervisor.GetMyContextFromRoot(context))
+        if state.records:
+            raise RuntimeError("solver diverged (test)")
+        return real(cell, context, t, floor_parts)
+
+    monkeypatch.setattr(cell_run, "retire_floor_parts", failing)
+    rec = run_trial("unknown-objects", 0, TrialSettings(n_parts=2, max_time=8.0))
+    assert rec["status"] == "error" and "solver diverged (test)" in rec["error"]
+    acc = rec["accounting"]
+    assert acc["total"] == 2
+    assert sum(len(acc[k]) for k in ("bin", "drop_bin", "gripper", "lost")) == 2
+    assert rec["partial"]["attempts"] >= 1 and rec["attempts"] == 0
+    report = aggregate([rec], "unknown-objects")
+    assert report["parts"]["total"] == 2 and report["parts"]["accounted"]
+    assert report["parts"]["trials_unaccounted"] == []
+    assert report["attempts"] == 1 and report["failures"] == {"trial_error": 1}
