@@ -23,6 +23,15 @@ a free gripper body; it lives in a private Diagram and Context of this system (a
 workspace: each candidate sets the body's pose, nothing carries over between plans).
 Randomness: ``np.random.default_rng((random_seed, request))`` per request.
 
+Latency in the simulation: the sampler's CPU time (190 ms median on the cached rod frames)
+is far above the supervisor's 50 ms budget and varies from run to run by milliseconds,
+which would make a seed's run depend on the machine's load.  So a plan also reports
+``work_model_s``, the time of its work on this project's reference machine (2-core AMD
+EPYC): ``CLOUD_S_PER_POINT`` per cloud point plus ``SAMPLE_S_PER_CANDIDATE`` per sampled
+candidate (least squares on the medians of three timings of the 50 cached rod frames,
+``results/session15/antipodal_cost.py``: median error 15 %, p90 40 %), and the
+supervisor's "budget" latency uses it (``SupervisorConfig.planner_latency``).
+
 Needs the optional ``bench`` extra (``pip install -e '.[bench]'``: the ``manipulation``
 package); without it the constructor raises ``PlannerDependencyError``.
 """
@@ -53,6 +62,14 @@ from systems.planner.types import (
 
 BENCH_EXTRA = "pip install -e '.[bench]'"
 MIN_POINTS = 10  # fewer cloud points in the bin: nothing to grasp
+# the latency model (module docstring; session 15 on the reference machine) [s]
+CLOUD_S_PER_POINT = 1.42e-5
+SAMPLE_S_PER_CANDIDATE = 2.84e-3
+
+
+def work_model_s(points: int, samples: int) -> float:
+    """The modelled time of a plan's work [s]: its cloud points and sampled candidates."""
+    return CLOUD_S_PER_POINT * points + SAMPLE_S_PER_CANDIDATE * samples
 
 
 class PlannerDependencyError(ImportError):
@@ -170,6 +187,7 @@ def plan_antipodal(depth, intrinsics: CameraIntrinsics, X_WC: RigidTransform, sc
     result.correlation_s, result.correlation_cpu_s = t1 - t0, c1 - c0
     result.evaluation_s, result.evaluation_cpu_s = t2 - t1, c2 - c1
     result.total_s = time.perf_counter() - t0
+    result.work_model_s = work_model_s(0 if cloud is None else cloud.size(), samples)
     return result
 
 

@@ -362,6 +362,10 @@ class PlanResult:
     evaluation_cpu_s: float = 0.0  # CPU time of this thread in the evaluation phase [s]
     debug: PlanDebug | None = None
     request_seq: int = 0  # LeafSystem: the request this result answers
+    # a planner whose measured time varies with its random work (the antipodal sampler)
+    # also gives the time its work takes on the reference machine, from a calibrated
+    # model: the simulation's latency, so that a seed gives the same run [s]; None: none
+    work_model_s: float | None = None
 
     def __deepcopy__(self, memo):
         """A result is never changed once it is latched (the LeafSystem replaces it whole),
@@ -392,6 +396,7 @@ class BestPose:
     evaluation_s: float  # hypothesis evaluation [s]
     message: str = ""
     cpu_s: float = 0.0  # CPU time of the planning thread [s]
+    work_model_s: float | None = None  # PlanResult.work_model_s [s]
 
     def __deepcopy__(self, memo):  # immutable (frozen, its pose frozen): copies share it
         return self
@@ -400,4 +405,4 @@ class BestPose:
     def from_result(result: PlanResult) -> BestPose:
         return BestPose(result.status, result.best, result.request_seq, result.total_s,
                         result.correlation_s, result.evaluation_s, result.message,
-                        result.cpu_s)
+                        result.cpu_s, result.work_model_s)

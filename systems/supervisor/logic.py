@@ -384,9 +384,14 @@ class CycleLogic:
                 else (inp.plan, s.plan_request)
             if math.isinf(s.plan_ready_t) and getattr(plan, "request_seq", -1) == request:
                 latency = float(getattr(plan, "cpu_s", plan.total_s))  # CPU: load-independent
-                overrun = latency > self.cfg.planner_latency_budget
+                model = getattr(plan, "work_model_s", None)
+                budget = self.cfg.planner_latency_budget
+                if self.cfg.planner_latency == "budget" and model is not None:
+                    # a slow planner's work as timed by its calibrated model: deterministic
+                    latency = max(budget, float(model))
+                overrun = latency > budget
                 if self.cfg.planner_latency == "budget" and not overrun:
-                    latency = self.cfg.planner_latency_budget
+                    latency = budget
                 s = replace(s, plan=plan, plan_ready_t=s.vision_t0 + latency,
                             latency_overruns=s.latency_overruns + int(overrun))
             if t >= s.plan_ready_t:

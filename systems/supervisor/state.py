@@ -123,8 +123,11 @@ class SupervisorConfig:
     place_clearance: float = 0.003  # release the rod this far above its seat
     # When a plan becomes available: acquisition end + the planner's processing time.
     # "budget": the fixed budget below unless the measured time exceeds it (then the
-    # measured one, logged as an overrun): deterministic runs.  "measured": always the
-    # measured wall-clock time (honest to the last microsecond, not reproducible).
+    # measured one, logged as an overrun): deterministic runs; a plan that gives the
+    # modelled time of its work (``work_model_s``: the antipodal sampler, far above the
+    # budget) takes that instead of its measured time, deterministic as well.
+    # "measured": always the measured time (honest to the last microsecond, not
+    # reproducible).
     planner_latency: str = "budget"
     planner_latency_budget: float = 0.05  # [s]
     # Inner grasps: when no valid pose remains (the run would end ``no_valid_pose``) while

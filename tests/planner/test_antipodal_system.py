@@ -2,6 +2,7 @@
 ports and BestPose output; the cell built with it plans on a real pile frame."""
 
 import importlib.util
+import re
 
 import numpy as np
 import pytest
@@ -72,6 +73,12 @@ def test_same_ports_and_output_type_as_the_matched_filter(intrinsics, X_WC):
     best = planner.get_best_pose_output_port().Eval(context)
     assert isinstance(best, BestPose) and best.status is PlanStatus.FOUND, best.message
     assert best.request_seq == 1 and best.cpu_s > 0 and best.total_s >= best.correlation_s
+    # the latency the simulation uses: the modelled time of its work, from its counts
+    from systems.planner.antipodal_system import work_model_s
+
+    valid, samples = (int(x) for x in re.match(r"(\d+) valid of (\d+)", best.message).groups())
+    assert 1 <= valid <= samples
+    assert best.work_model_s > work_model_s(0, samples) > 0.0  # and the cloud's points
     pose = best.pose
     # X_WG_grasp (the candidate) = X_WG moved by approach_depth along the approach G_z
     moved = pose.X_WG.translation() + pose.approach_depth * pose.X_WG.rotation().col(2)

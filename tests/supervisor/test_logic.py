@@ -214,3 +214,34 @@ def test_home_pose_is_out_of_view_and_pick_pose_in_view():
 def test_bad_config_names_the_field(field, value):
     with pytest.raises(SupervisorConfigError, match=field):
         SupervisorConfig(**{field: value})
+
+
+@dataclass
+class SlowPlannerCell(FakeCell):
+    """Plans that measure ``cpu_s`` and model their work as ``work_model_s`` (the
+    antipodal sampler's BestPose)."""
+
+    cpu_s: float = 0.9
+    work_model_s: float | None = 0.3
+
+    def inputs(self, t, s, truth):
+        inp = super().inputs(t, s, truth)
+        if inp.plan.status is PlanStatus.FOUND:
+            inp = replace(inp, plan=replace(inp.plan, cpu_s=self.cpu_s,
+                                            work_model_s=self.work_model_s))
+        return inp
+
+
+@pytest.mark.parametrize("latency,model,expected", [
+    ("budget", 0.3, 0.3),  # the modelled work, not the measured 0.9 s: deterministic
+    ("budget", 0.01, 0.05),  # a model under the budget: the budget
+    ("budget", None, 0.9),  # no model: the measured time of an overrun
+    ("measured", 0.3, 0.9),  # measured: always the measured time
+])
+def test_a_slow_plans_latency_is_its_modelled_work_in_budget_mode(latency, model, expected):
+    cell = SlowPlannerCell(work_model_s=model)
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1,
+                              planner_latency=latency), cell)
+    plan = next(p for p in s.records[0].phases if p.name == "plan")
+    assert plan.duration == pytest.approx(expected, abs=DT + 1e-9)
+    assert (s.latency_overruns > 0) == (expected > 0.05)  # (the next image is planned too)
