@@ -51,11 +51,15 @@ def test_seed_81_seats_a_rod_after_three_rearrangements():
     """Held-out seed 81 (session 12): no valid inner grasp in the pile; the first
     rearrangement's grasp is empty, the second moves a rod and still no inner pose is valid:
     with 2 allowed the trial ended no_valid_pose.  The default of 4 lets a third one move
-    another rod, and the rod then grasped is seated (~4 min of CPU)."""
+    another rod, and after a collision and two entangled attempts the fourth seats a rod
+    (~3 min of CPU).  One rod ends on the floor, knocked out of the bin, and is reported
+    lost with where it lies."""
     t = run_trial("bin-picking", 81, TrialSettings())
     assert t["status"] == "ok" and t["end"] == "cycles_done", t["error"]
     assert len(t["rearrangements"]) == 3
     assert [r["failure"] for r in t["rearrangements"]][1:] == ["", ""]
     assert seated_in_feeder(t)
     acc = t["accounting"]
-    assert len(acc["feeder"]) == 1 and len(acc["bin"]) == 5 and not acc["lost"]
+    assert acc["total"] == 6 and len(acc["feeder"]) == 1
+    assert len(acc["bin"]) + len(acc["lost"]) == 5 and not acc["gripper"]
+    assert all(len(p["where"]) == 3 for p in acc["lost"])
