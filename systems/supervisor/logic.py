@@ -27,6 +27,7 @@ from systems.motion.gripper_driver import GripperState
 from systems.motion.ik import UnreachablePoseError
 from systems.motion.kinematics import fk_gripper, fk_sensor
 from systems.motion.otg_core import JointTarget, OtgState
+from systems.motion.path import JointPathError
 from systems.planner.types import PlanStatus
 from systems.supervisor.records import CycleRecord, PhaseRecord
 from systems.supervisor.state import (
@@ -530,9 +531,40 @@ class CycleLogic:
                 and float(np.linalg.norm(s.drop_shift)) > PIVOT_OFFSET:
             pcfg = replace(pcfg, transfer_limit_scale=pcfg.transfer_limit_scale
                            * PIVOT_TRANSFER_SCALE)  # held near its end: carry it gently
-        steps = self._transfer_and_place(s, X_WG, inp.q, pcfg)
+        if X_WO is not None:
+            steps = self._transfer_and_place(s, X_WG, inp.q, pcfg)
+        else:
+            steps = self._drop_steps(s, X_WG, inp.q, pcfg)
         cycle = replace(s.cycle, destination=dest)
         return steps, replace(s, place_target=X_WO, cycle=cycle)
+
+    def _drop_steps(self, s: SupervisorState, X_WG: np.ndarray, q: np.ndarray,
+                    pcfg: prim.PrimitiveConfig) -> list:
+        """The transfer and place to the drop point ``X_WG`` (the grasp's orientation).  A
+        part only has to fall into the drop bin, so when the arm cannot get there with the
+        grasp's orientation (a tilted grasp of the antipodal planner: every IK branch out of
+        the joint limits, or a path the jerk limit cannot follow) the jaws are turned half
+        a turn about the vertical, then levelled (approach axis down), then both.  Raises
+        the first orientation's error if none works."""
+        R = X_WG[:3, :3]
+        turn = np.diag([-1.0, -1.0, 1.0])  # half a turn about the world vertical
+        x = np.array([R[0, 0], R[1, 0], 0.0])
+        level = None
+        if float(np.linalg.norm(x)) > 1e-6:  # approach down, the jaw axis as horizontal
+            x /= np.linalg.norm(x)
+            z = np.array([0.0, 0.0, -1.0])
+            level = np.column_stack([x, np.cross(z, x), z])
+        first = None
+        for Rc in (R, turn @ R, level, None if level is None else turn @ level):
+            if Rc is None:
+                continue
+            X = X_WG.copy()
+            X[:3, :3] = Rc
+            try:
+                return self._transfer_and_place(s, X, q, pcfg)
+            except (UnreachablePoseError, JointPathError) as error:
+                first = first or error
+        raise first
 
     def _transfer_and_place(self, s: SupervisorState, X_WG: np.ndarray, q: np.ndarray,
                             transfer_config: prim.PrimitiveConfig) -> list:
@@ -602,7 +634,10 @@ class CycleLogic:
                             estimation_reset=s.estimation_reset + 1,
                             transfer_t0=t, switched=False, X_GO_est=None, X_GO_true_est=None)
                 return self._enter(s, t, Phase.TRANSFER, steps)
-            steps, s = self._place_steps(s, inp, None)
+            try:
+                steps, s = self._place_steps(s, inp, None)
+            except (UnreachablePoseError, JointPathError) as error:  # released over the bin
+                return self._fail(s, t, f"unreachable: drop pose: {error}", inp.q)
             return self._enter(s, t, Phase.TRANSFER, steps)
         if s.phase is Phase.TRANSFER:  # the excited transfer ended without a switch
             est = inp.estimate

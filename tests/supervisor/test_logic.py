@@ -245,3 +245,47 @@ def test_a_slow_plans_latency_is_its_modelled_work_in_budget_mode(latency, model
     plan = next(p for p in s.records[0].phases if p.name == "plan")
     assert plan.duration == pytest.approx(expected, abs=DT + 1e-9)
     assert (s.latency_overruns > 0) == (expected > 0.05)  # (the next image is planned too)
+
+
+def _drop_attempts(monkeypatch, reachable):
+    """Patches the transfer-and-place so that only orientations ``reachable(R)`` reach the
+    drop point; returns the list of orientations tried there."""
+    from systems.motion.ik import UnreachablePoseError
+
+    tried = []
+    real = CycleLogic._transfer_and_place
+
+    def transfer_and_place(self, s, X_WG, q, cfg):
+        if np.allclose(X_WG[:3, 3], self.targets.p_W_drop):
+            tried.append(X_WG[:3, :3].copy())
+            if not reachable(X_WG[:3, :3]):
+                raise UnreachablePoseError("every IK branch violates a joint limit (test)")
+        return real(self, s, X_WG, q, cfg)
+
+    monkeypatch.setattr(CycleLogic, "_transfer_and_place", transfer_and_place)
+    return tried
+
+
+def test_a_drop_pose_out_of_reach_is_tried_turned_and_levelled(monkeypatch):
+    """A part only has to fall into the drop bin: when the grasp's orientation cannot
+    reach the drop point, the jaws are turned half a turn about the vertical, then
+    levelled (approach axis straight down)."""
+    tried = _drop_attempts(monkeypatch, lambda R: R[2, 2] < -1.0 + 1e-9 and len(tried) > 2)
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1), FakeCell())
+    assert s.records[0].success and s.records[0].destination == "drop_bin"
+    R0, R1, R2 = tried[:3]
+    np.testing.assert_allclose(R1, np.diag([-1.0, -1.0, 1.0]) @ R0, atol=1e-12)
+    np.testing.assert_allclose(R2[:, 2], [0.0, 0.0, -1.0], atol=1e-12)  # levelled
+    np.testing.assert_allclose(R2.T @ R2, np.eye(3), atol=1e-12)
+    assert np.linalg.det(R2) == pytest.approx(1.0)
+
+
+def test_an_unreachable_drop_pose_fails_the_attempt_instead_of_the_run(monkeypatch):
+    """No orientation reaches the drop point: the attempt fails as ``unreachable`` (the
+    part released over the bin) and the run goes on to its next attempt."""
+    tried = _drop_attempts(monkeypatch, lambda R: False)
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1), FakeCell(),
+             t_end=8.0)
+    first = s.records[0]
+    assert not first.success and first.failure.startswith("unreachable: drop pose")
+    assert len(tried) >= 3 and len(s.records) >= 2  # tried every orientation, then retried
