@@ -115,9 +115,10 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
     lost = []
     # ok trials, and trials stopped by an error or their time budget whose last completed
     # step was read (diagrams.campaign_trial._fill_partial)
-    accounted_trials = [t for t in trials if t["status"] == "ok" or t.get("accounting")]
-    accounted_ids = {id(t) for t in accounted_trials}
-    for t in accounted_trials:
+    def accounted(t):
+        return t["status"] == "ok" or bool(t.get("accounting"))
+
+    for t in filter(accounted, trials):
         a = t["accounting"] or {}
         for key in places:
             accounting[key] += len(a.get(key, []))
@@ -149,8 +150,8 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
                       accounted=accounting["total"] == sum(accounting[k] for k in places),
                       # trials whose parts nobody could read (stopped before the first step)
                       trials_unaccounted=sorted(
-                          t["seed"] for t in trials if id(t) not in accounted_ids
-                          and t["status"] != "not_available")),
+                          t["seed"] for t in trials
+                          if not accounted(t) and t["status"] != "not_available")),
         "fault_events": _count(e["fault"] for e in events),
         # the part types left in the bin when the trials ended (no_valid_pose: what the
         # planner found no grasp on), and the piles dropped again because they did not settle

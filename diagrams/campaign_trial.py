@@ -182,7 +182,7 @@ def _fill_partial(out: dict, error: BaseException, experiment: str) -> None:
     run = getattr(error, "partial_run", None)
     if run is None:
         return
-    done = _base(experiment, out["seed"], TrialSettings())
+    done = dict(out)  # filled as a finished trial's, then only its parts and time kept
     try:
         _fill(done, run, experiment)
     except Exception:  # noqa: BLE001 - keep the record as it is
