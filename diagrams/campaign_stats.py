@@ -152,6 +152,10 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
                       trials_unaccounted=sorted(
                           t["seed"] for t in trials
                           if not accounted(t) and t["status"] != "not_available")),
+        # parts that went into the drop bin with another part's successful attempt
+        # (lifted together, or hooked on the held one): in drop_bin, not in the attempts
+        "parts_delivered_along": sum(len(d) for t in ok for d, s in zip(
+            t.get("also_delivered") or [], t["success"]) if s),
         "fault_events": _count(e["fault"] for e in events),
         # the part types left in the bin when the trials ended (no_valid_pose: what the
         # planner found no grasp on), and the piles dropped again because they did not settle
@@ -185,8 +189,8 @@ def ok_i_values(pairs, key: str) -> list:
 CSV_FIELDS = ("experiment", "seed", "pile_type", "planner", "faults", "status", "attempts",
               "successes", "end", "mean_cycle_s", "angle_error_deg_mean",
               "placement_error_mm_mean", "failures", "bin", "feeder", "rejected", "drop_bin",
-              "gripper", "lost", "pile_redrops", "rearrangements", "sim_time", "wall_s",
-              "cpu_s", "error")
+              "gripper", "lost", "delivered_along", "pile_redrops", "rearrangements",
+              "sim_time", "wall_s", "cpu_s", "error")
 
 
 def _mean(values) -> float | str:
@@ -203,6 +207,8 @@ def csv_row(t: dict) -> dict:
                placement_error_mm_mean=_mean(t["placement_error_mm"][i] for i in succ),
                failures=";".join(f for f in t["failure"] if f),
                rearrangements=len(t.get("rearrangements") or []),
+               delivered_along=sum(len(d) for d, s in zip(t.get("also_delivered") or [],
+                                                          t["success"]) if s),
                **{k: len(a.get(k, [])) if a else "" for k in ("bin", "feeder", "rejected",
                                                                 "drop_bin", "gripper", "lost")})
     return row

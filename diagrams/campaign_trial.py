@@ -136,8 +136,8 @@ def _base(experiment: str, seed: int, settings: TrialSettings) -> dict:
             "error": "", "wall_s": 0.0, "cpu_s": 0.0, "sim_time": 0.0, "end": "", "attempts": 0,
             "successes": 0, "success": [], "failure": [], "cycle_s": [], "planner_ms": [],
             "angle_error_deg": [], "placement_error_mm": [], "placement_angle_error_deg": [],
-            "destination": [], "accounting": None, "fault_events": [], "faults_wired": None,
-            "pile_redrops": 0, "floor_parts": [], "rearrangements": []}
+            "destination": [], "also_delivered": [], "accounting": None, "fault_events": [],
+            "faults_wired": None, "pile_redrops": 0, "floor_parts": [], "rearrangements": []}
 
 
 def _fill(out: dict, run, experiment: str) -> None:
@@ -153,6 +153,8 @@ def _fill(out: dict, run, experiment: str) -> None:
     out["success"] = [bool(r.success) for r in records]
     out["failure"] = [r.failure for r in records]
     out["destination"] = [r.destination for r in records]
+    # the parts each attempt delivered into the drop bin with the one it held
+    out["also_delivered"] = [list(r.also_delivered) for r in records]
     out["cycle_s"] = [_finite(r.cycle_s) for r in records]
     out["planner_ms"] = [_finite(r.planner_ms) for r in records]
     out["angle_error_deg"] = [_finite(r.angle_error_deg) for r in records]

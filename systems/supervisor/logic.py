@@ -40,7 +40,7 @@ from systems.supervisor.state import (
     SupervisorState,
     VisionPhase,
 )
-from systems.supervisor.truth import arm_in_view, arm_occludes_markers, held_part
+from systems.supervisor.truth import arm_in_view, arm_occludes_markers, carried_parts, held_part
 
 SETTLED = (GripperState.OPEN, GripperState.CLOSED_EMPTY, GripperState.CLOSED_ON_OBJECT,
            GripperState.OPEN_ON_OBJECT)
@@ -694,15 +694,17 @@ class CycleLogic:
         (unknown objects, session 5, seed 64 attempt 0: a rod thrown up 0.15 m was checked
         and counted missed while the held rod lay in the drop bin); it fell back into the
         bin, so it did not come along.  Kept if no part moved with G (nothing to replace
-        it with)."""
+        it with).  The other parts that moved with G are logged as carried with it (two
+        rods lifted together: unknown objects, seed 64, attempt 3)."""
         snapshot, s = s.depart_snapshot, replace(s, depart_snapshot=None)
         if snapshot is None or s.place_target is not None:  # the feeder: left as it was
             return s
         p_WG0, before = snapshot
-        part = held_part(before, inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0)
-        if not part or part == s.grasped_part:
-            return s
-        return replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
+        after, dp_WG = inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0
+        part = held_part(before, after, dp_WG) or s.grasped_part
+        carried = tuple(p for p in carried_parts(before, after, dp_WG) if p != part)
+        return replace(s, grasped_part=part,
+                       cycle=replace(s.cycle, part=part, carried_with=carried))
 
     def _evaluate_placement(self, s: SupervisorState, inp: SupervisorInputs):
         part = s.grasped_part
@@ -728,9 +730,14 @@ class CycleLogic:
         else:
             # x-y of the part's origin in the interior, with the final accounting's margin
             lo, hi = self.targets_drop_bounds()
-            inside = inside_box(X_WO[:2, 3], (lo[:2], hi[:2]), margin=INSIDE_MARGIN)
+            def in_drop_bin(name: str) -> bool:
+                return inside_box(inp.truth.X_WO(name)[:2, 3], (lo[:2], hi[:2]),
+                                  margin=INSIDE_MARGIN)
+
+            inside = in_drop_bin(part)
             c = replace(c, success=inside and not c.failure, destination="drop_bin",
-                        failure=c.failure if inside else "missed_drop_bin")
+                        failure=c.failure if inside else "missed_drop_bin",
+                        also_delivered=tuple(p for p in c.carried_with if in_drop_bin(p)))
         successes = s.successes + (1 if c.success else 0)
         fails = 0 if c.success else s.consecutive_failures + 1
         return replace(s, cycle=c, successes=successes, consecutive_failures=fails)

@@ -86,6 +86,11 @@ class CycleRecord:
     # the planned pose's lever (outer grasps, GraspPose.lever): G to the centroid of the
     # object's visible top along G_y [mm]
     lever_mm: float = math.nan
+    # other parts that moved with G through the transfer to the drop bin (ground truth:
+    # lifted together or hooked on the held one), and those of them that lie in the drop
+    # bin at the attempt's end (delivered with it; not attempts of their own)
+    carried_with: tuple[str, ...] = ()
+    also_delivered: tuple[str, ...] = ()
     placement_error_mm: float = math.nan  # final part position vs its target
     placement_angle_error_deg: float = math.nan
     destination: str = ""  # "feeder", "drop_bin", "bin", "lost"
@@ -142,6 +147,8 @@ def summarize(cycles: list[CycleRecord], sim_time_s: float) -> dict:
             "median_cycle_s": _median(cycle_times),
             "picks_per_hour": 3600.0 / mean_cycle if cycle_times else 0.0,
             "rearrangements": len(everything) - len(cycles),
+            # parts delivered into the drop bin along with a held one (not attempts)
+            "parts_delivered_along": sum(len(c.also_delivered) for c in successes),
             "dead_time_s_total": sum(c.dead_time_s for c in everything),
             "dead_time_s_median": _median([c.dead_time_s for c in cycles]),
             "angle_error_deg_mean": (

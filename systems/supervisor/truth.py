@@ -30,6 +30,10 @@ HELD_RISE_FRACTION = 0.2
 # taken for the held one; the log and the feeder's placement check would follow it).
 # (assumed) [-]
 HELD_RISE_MAX = 1.15
+# A part carried along with the held one (hooked on it or lifted in the same jaws): it
+# moved with G through the transfer by at least this fraction of G's displacement [-]
+# (the transfer is about 0.8 m long, a part left in the bin moves millimetres)
+CARRIED_FRACTION = 0.5
 
 
 def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
@@ -52,6 +56,21 @@ def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
         if best_f < f <= HELD_RISE_MAX:
             best, best_f = name, f
     return best
+
+
+def carried_parts(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
+                  dp_WG: np.ndarray) -> list[str]:
+    """Every part that moved with the gripper between two snapshots (as ``held_part``):
+    displaced along ``dp_WG`` by ``CARRIED_FRACTION`` .. ``HELD_RISE_MAX`` of it, the one
+    that moved most first; [] if G did not move."""
+    d = np.asarray(dp_WG, dtype=float)
+    n2 = float(d @ d)
+    if n2 < 1e-6:
+        return []
+    moved = [(float((after[name] - p0) @ d) / n2, name) for name, p0 in before.items()
+             if name in after]
+    return [name for f, name in sorted(moved, key=lambda x: (-x[0], x[1]))
+            if CARRIED_FRACTION <= f <= HELD_RISE_MAX]
 
 
 class PlantTruth:

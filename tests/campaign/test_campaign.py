@@ -216,6 +216,33 @@ def test_failures_are_counted_by_cause_without_their_detail():
     assert report["attempts"] == 4 and report["successes"] == 1
 
 
+def test_parts_delivered_with_another_are_counted_apart_from_the_attempts():
+    """Two rods lifted together into the drop bin: one attempt, one success, two parts in
+    the drop bin; the second is counted as delivered along (records written before the
+    field existed count none)."""
+    from diagrams.campaign_stats import aggregate, csv_row
+
+    base = {"experiment": "unknown-objects", "pile_type": "piston_rods",
+            "planner": "matched-filter", "faults": "", "status": "ok", "error": "",
+            "wall_s": 1.0, "sim_time": 3.0, "end": "no_valid_pose",
+            "cycle_s": [3.5, 3.6], "planner_ms": [3.0, 3.0], "angle_error_deg": [None] * 2,
+            "placement_error_mm": [None] * 2, "placement_angle_error_deg": [None] * 2,
+            "fault_events": [], "faults_wired": None, "pile_redrops": 0}
+    two = dict(base, seed=0, attempts=2, successes=1, success=[True, False],
+               failure=["", "slip_on_transfer"], destination=["drop_bin", ""],
+               also_delivered=[["rod_b"], ["rod_c"]],
+               accounting={"bin": ["rod_c"], "feeder": [], "rejected": [], "gripper": [],
+                           "drop_bin": ["rod_a", "rod_b"], "lost": [], "total": 3})
+    old = dict(base, seed=1, attempts=2, successes=2, success=[True, True], failure=["", ""],
+               destination=["drop_bin"] * 2,
+               accounting={"bin": [], "feeder": [], "rejected": [], "gripper": [],
+                           "drop_bin": ["rod_d", "rod_e"], "lost": [], "total": 2})
+    report = aggregate([two, old], "unknown-objects")
+    assert report["parts_delivered_along"] == 1
+    assert report["parts"]["drop_bin"] == 4 and report["successes"] == 3
+    assert csv_row(two)["delivered_along"] == 1 and csv_row(old)["delivered_along"] == 0
+
+
 def test_max_lever_reaches_the_cells_planner():
     from diagrams.campaign_trial import cell_options_for
     from diagrams.outer_grasp import MAX_LEVER

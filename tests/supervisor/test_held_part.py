@@ -5,7 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from systems.supervisor.truth import HELD_RISE_FRACTION, HELD_RISE_MAX, held_part
+from systems.supervisor.truth import (
+    CARRIED_FRACTION,
+    HELD_RISE_FRACTION,
+    HELD_RISE_MAX,
+    carried_parts,
+    held_part,
+)
 
 
 def test_the_part_lifted_with_the_gripper_is_held_even_if_another_origin_is_nearer():
@@ -40,3 +46,18 @@ def test_a_neighbour_flung_up_further_than_the_gripper_is_not_held():
     after = {"A": before["A"] + dp - [0.0, 0.0, 0.005], "B": before["B"] + [0.02, 0.0, 0.19]}
     assert 0.19 / 0.12 > HELD_RISE_MAX
     assert held_part(before, after, dp) == "A"
+
+
+def test_a_second_part_carried_through_the_transfer_is_listed_after_the_held_one():
+    """Over the drop bin, 0.85 m from the depart's end: rod A in the jaws moved with G, rod
+    B hooked on it trails 40 mm behind, rod C was dragged 0.2 m and fell off, rod D stayed
+    in the bin."""
+    dp = np.array([-0.33, -0.42, 0.05])
+    before = {k: np.array([0.40, 0.0, 0.15]) for k in "ABCD"}
+    unit = dp / np.linalg.norm(dp)
+    after = {"A": before["A"] + dp, "B": before["B"] + dp - 0.04 * unit,
+             "C": before["C"] + 0.2 * unit, "D": before["D"] + [0.0, 0.0, -0.002]}
+    assert 0.2 / np.linalg.norm(dp) < CARRIED_FRACTION
+    assert carried_parts(before, after, dp) == ["A", "B"]
+    assert held_part(before, after, dp) == "A"
+    assert carried_parts(before, after, np.zeros(3)) == []

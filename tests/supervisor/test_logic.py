@@ -18,6 +18,7 @@ from systems.motion.kinematics import fk_gripper
 from systems.motion.otg_core import OtgState, OtgStatus
 from systems.planner.types import BestPose, GraspPose, PlanStatus
 from systems.supervisor.logic import CycleLogic, SupervisorInputs, Targets
+from systems.supervisor.records import summarize
 from systems.supervisor.state import (
     EndReason,
     EstimateInfo,
@@ -127,10 +128,10 @@ class FakeCell:
                                 arm_in_view=lambda: arm_in_view(q), truth=truth)
 
 
-def _run(cfg: SupervisorConfig, cell: FakeCell, t_end: float = 30.0):
+def _run(cfg: SupervisorConfig, cell: FakeCell, t_end: float = 30.0, truth=None):
     x, y = LAYOUT.drop_bin_center_xy
     logic = CycleLogic(cfg, Targets(np.eye(4), np.array([x, y, 0.13])))
-    s, truth, t = SupervisorState(), FakeTruth(), 0.0
+    s, truth, t = SupervisorState(), truth or FakeTruth(), 0.0
     while t < t_end and s.end is EndReason.RUNNING:
         s = logic.step(s, cell.inputs(t, s, truth))
         t += DT
@@ -154,6 +155,43 @@ def test_unknown_mode_cycles_in_paper_order_with_vision_hidden():
     assert vision[1].duration >= PLANNER_S - 1e-9  # the planner's time is not free
     for c in s.records:
         assert c.destination == "drop_bin" and c.planner_ms == pytest.approx(1e3 * PLANNER_S)
+
+
+class CarriedTruth(FakeTruth):
+    """Parts 00 and 01 hang from the jaws once they close (01 hooked on 00, 60 mm lower)
+    and stay where the gripper opens; part 02 never moves."""
+
+    def __init__(self, cell: FakeCell):
+        super().__init__()
+        self.cell = cell
+
+    def part_positions(self):
+        p = fk_gripper(self.cell.q)[:3, 3] if self.cell.close else np.array([0.38, 0.0, 0.02])
+        if not self.cell.close and self.cell.attempt:  # released: where the jaws opened
+            p = self.released
+        else:
+            self.released = p.copy()
+        return {"part_00": p - [0.0, 0.0, 0.01], "part_01": p - [0.0, 0.0, 0.07],
+                "part_02": np.array([0.30, 0.05, 0.02])}
+
+    def X_WO(self, part):
+        X = np.eye(4)
+        X[:3, 3] = self.part_positions()[part]
+        return X
+
+
+def test_a_part_carried_with_the_held_one_is_logged_as_delivered_along():
+    cell = FakeCell()
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1), cell,
+             truth=CarriedTruth(cell))
+    assert s.end is EndReason.CYCLES_DONE
+    (c,) = s.records
+    assert c.success and c.part == "part_00"
+    assert c.carried_with == ("part_01",) and c.also_delivered == ("part_01",)
+    assert summarize(s.records, 10.0)["parts_delivered_along"] == 1
+    # nothing moved with the gripper (FakeTruth): nothing carried along
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1), FakeCell())
+    assert s.records[0].carried_with == () and s.records[0].also_delivered == ()
 
 
 def test_empty_grasp_is_retried_at_once_and_logged():
