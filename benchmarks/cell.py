@@ -11,6 +11,10 @@ a shared machine):
     simulation loop (from the first progress report, i.e. after building the Diagram and
     the pile, to the end), pooled over both modes; ``rtf_with_build`` includes the build.
     No Meshcat recording unless ``--record``.
+  * ``rtf_held`` / ``rtf_free`` / ``rtf_by_phase``: the same per supervisor phase (0.1 s
+    chunks of simulated time, each counted to the phase at its end), pooled over the
+    phases with a part between the jaws (``HELD_PHASES``) and over the others: where the
+    wall time goes.
   * ``cycle_s_median``: pick-to-pick cycle time, median over the successful picks of both
     modes (``CycleRecord.cycle_s``: start of an attempt to the next attempt's start).
   * ``dead_time_s_median``: robot idle waiting for vision, median over all pick attempts
@@ -92,10 +96,16 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
                                           random_seed=seed),
                           mode=mode, cycles=cycles, random_seed=seed, **(overrides or {}))
     first: list[tuple[float, float, float]] = []
+    chunks: list[tuple[str, float, float]] = []  # (phase at the chunk's end, sim, wall)
+    mark = [0.0, 0.0]
 
     def progress(t, state):
+        now = time.perf_counter()
         if not first:
-            first.append((t, time.perf_counter(), time.process_time()))
+            first.append((t, now, time.process_time()))
+        else:
+            chunks.append((state.phase.value, t - mark[0], now - mark[1]))
+        mark[:] = [t, now]
         if last is not None:
             last.update(t=round(t, 3), phase=state.phase.value, vision=state.vision.value,
                         picks=state.successes, attempts=len(state.records))
@@ -134,9 +144,37 @@ def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
         "rearrangement_dead_time_s": [round(c.dead_time_s, 3) for c in rearranged],
         "transfer_phase_s": [round(x, 3) for x in transfers],
         "phase_s_median": {k: _median(v) for k, v in phase_s.items()},
+        "chunks": chunks,
         "accounting": {k: (len(v) if isinstance(v, list) else v)
                        for k, v in result.accounting.items()},
     }
+
+
+# the robot phases with a part between the jaws (inner grasps: the rod in the open jaws)
+HELD_PHASES = ("grasp", "depart", "transfer", "place", "release")
+
+
+def rtf_by_phase(chunks) -> dict:
+    """Real-time factor per supervisor phase, from the progress reports' chunks (0.1 s of
+    simulated time each, counted to the phase at the chunk's end), and pooled over the
+    phases with a part between the jaws (``held``) and the others (``free``)."""
+    out: dict[str, list[float]] = {}
+    for phase, sim, wall in chunks:
+        acc = out.setdefault(phase, [0.0, 0.0])
+        acc[0] += sim
+        acc[1] += wall
+    pooled = {"held": [0.0, 0.0], "free": [0.0, 0.0]}
+    for phase, (sim, wall) in out.items():
+        acc = pooled["held" if phase in HELD_PHASES else "free"]
+        acc[0] += sim
+        acc[1] += wall
+
+    def entry(sim, wall):
+        return {"sim_s": round(sim, 2), "wall_s": round(wall, 2),
+                "rtf": round(sim / wall, 3) if wall > 0 else None}
+
+    return {"by_phase": {k: entry(*v) for k, v in sorted(out.items())},
+            **{k: entry(*v) for k, v in pooled.items()}}
 
 
 def _median(values):
@@ -168,10 +206,16 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
         r["loop_sim_s"], r["loop_wall_s"] = round(r["loop_sim_s"], 3), round(r["loop_wall_s"], 1)
         r["loop_cpu_s"] = round(r["loop_cpu_s"], 1)
     lengthening = transfer_lengthening()
+    phases = rtf_by_phase([c for r in rows.values() for c in r["chunks"]])
+    for r in rows.values():
+        r["rtf_by_phase"] = rtf_by_phase(r.pop("chunks"))
     return {
         "rtf": round(loop_sim / loop_wall, 3) if loop_wall > 0 else None,
         "rtf_with_build": round(total_sim / total_wall, 3) if total_wall > 0 else None,
         "cpu_rtf": round(loop_sim / loop_cpu, 3) if loop_cpu > 0 else None,
+        # where the wall time goes: the phases with a part between the jaws against the rest
+        "rtf_held": phases["held"]["rtf"], "rtf_free": phases["free"]["rtf"],
+        "rtf_by_phase": phases["by_phase"],
         "cycle_s_median": _median([x for r in rows.values() for x in r["cycle_s"]]),
         "dead_time_s_median": _median([x for r in rows.values() for x in r["dead_time_s"]]),
         "dead_time_s_median_after_first": _median(
@@ -185,7 +229,9 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
                         "dead_time_s_median": _median(r["dead_time_s"]),
                         "transfer_phase_s_median": _median(r["transfer_phase_s"]),
                         "phase_s_median": r["phase_s_median"],
-                        "rtf": r["rtf"], "end": r["end"]} for m, r in rows.items()},
+                        "rtf": r["rtf"], "rtf_held": r["rtf_by_phase"]["held"]["rtf"],
+                        "rtf_free": r["rtf_by_phase"]["free"]["rtf"],
+                        "end": r["end"]} for m, r in rows.items()},
         "modes": rows,
         "errors": errors,
         "settings": {"n_parts": n_parts, "cycles": cycles, "max_time_s": max_time,

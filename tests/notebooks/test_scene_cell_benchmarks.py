@@ -48,3 +48,15 @@ def test_cell_benchmark_rejects_bad_arguments(argv):
     with pytest.raises(SystemExit) as info:
         cell_main(argv)
     assert info.value.code == 2
+
+
+def test_rtf_by_phase_pools_the_chunks_with_a_part_between_the_jaws_apart():
+    from benchmarks.cell import rtf_by_phase
+
+    chunks = [("approach", 0.1, 0.2), ("approach", 0.1, 0.2), ("transfer", 0.1, 0.5),
+              ("place", 0.1, 0.3), ("retreat", 0.1, 0.1)]
+    got = rtf_by_phase(chunks)
+    assert got["by_phase"]["approach"] == {"sim_s": 0.2, "wall_s": 0.4, "rtf": 0.5}
+    assert got["held"] == {"sim_s": 0.2, "wall_s": 0.8, "rtf": 0.25}  # transfer, place
+    assert got["free"] == {"sim_s": 0.3, "wall_s": 0.5, "rtf": 0.6}  # approach, retreat
+    assert rtf_by_phase([])["held"]["rtf"] is None
