@@ -285,7 +285,7 @@ def main(argv=None) -> int:
                     help="run only this mode (repeatable); default: both")
     ap.add_argument("--record", action="store_true", help="also record Meshcat")
     ap.add_argument("--quick", action="store_true",
-                    help="1 pick per mode, 3 parts, 30 s budget")
+                    help="1 pick per mode, 4 parts, 30 s budget")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="set a CellOptions field (e.g. lazy_render=false, "
                          "sleep.rest_time=0.1), for side-by-side runs; repeatable")
@@ -296,7 +296,8 @@ def main(argv=None) -> int:
         ap.error(str(error))
     if args.parts < 1 or args.cycles < 1 or not args.max_time > 0:
         ap.error("--parts and --cycles must be >= 1 and --max-time > 0")
-    n_parts, cycles, max_time = ((3, 1, 30.0) if args.quick
+    # (4 parts: the unknown mode's 3-part mix pile of seed 0 has no valid pose)
+    n_parts, cycles, max_time = ((4, 1, 30.0) if args.quick
                                  else (args.parts, args.cycles, args.max_time))
     out = run(n_parts, cycles, max_time, args.seed, args.record,
               tuple(args.mode) if args.mode else tuple(MODES), overrides)
