@@ -154,8 +154,7 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
                           if not accounted(t) and t["status"] != "not_available")),
         # parts that went into the drop bin with another part's successful attempt
         # (lifted together, or hooked on the held one): in drop_bin, not in the attempts
-        "parts_delivered_along": sum(len(d) for t in ok for d, s in zip(
-            t.get("also_delivered") or [], t["success"]) if s),
+        "parts_delivered_along": sum(delivered_along(t) for t in ok),
         "fault_events": _count(e["fault"] for e in events),
         # the part types left in the bin when the trials ended (no_valid_pose: what the
         # planner found no grasp on), and the piles dropped again because they did not settle
@@ -193,6 +192,12 @@ CSV_FIELDS = ("experiment", "seed", "pile_type", "planner", "faults", "status", 
               "sim_time", "wall_s", "cpu_s", "error")
 
 
+def delivered_along(t: dict) -> int:
+    """Parts a trial's successful attempts delivered into the drop bin with the one each
+    held (``also_delivered``; records written before it existed: none)."""
+    return sum(len(d) for d, ok in zip(t.get("also_delivered") or [], t["success"]) if ok)
+
+
 def _mean(values) -> float | str:
     v = [x for x in values if x is not None and math.isfinite(x)]
     return sum(v) / len(v) if v else ""
@@ -207,8 +212,7 @@ def csv_row(t: dict) -> dict:
                placement_error_mm_mean=_mean(t["placement_error_mm"][i] for i in succ),
                failures=";".join(f for f in t["failure"] if f),
                rearrangements=len(t.get("rearrangements") or []),
-               delivered_along=sum(len(d) for d, s in zip(t.get("also_delivered") or [],
-                                                          t["success"]) if s),
+               delivered_along=delivered_along(t),
                **{k: len(a.get(k, [])) if a else "" for k in ("bin", "feeder", "rejected",
                                                                 "drop_bin", "gripper", "lost")})
     return row

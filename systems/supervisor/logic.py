@@ -555,9 +555,7 @@ class CycleLogic:
             z = np.array([0.0, 0.0, -1.0])
             level = np.column_stack([x, np.cross(z, x), z])
         first = None
-        for Rc in (R, turn @ R, level, None if level is None else turn @ level):
-            if Rc is None:
-                continue
+        for Rc in [R, turn @ R] + ([] if level is None else [level, turn @ level]):
             X = X_WG.copy()
             X[:3, :3] = Rc
             try:
@@ -730,14 +728,15 @@ class CycleLogic:
         else:
             # x-y of the part's origin in the interior, with the final accounting's margin
             lo, hi = self.targets_drop_bounds()
-            def in_drop_bin(name: str) -> bool:
-                return inside_box(inp.truth.X_WO(name)[:2, 3], (lo[:2], hi[:2]),
-                                  margin=INSIDE_MARGIN)
 
-            inside = in_drop_bin(part)
+            def in_drop_bin(X: np.ndarray) -> bool:
+                return inside_box(X[:2, 3], (lo[:2], hi[:2]), margin=INSIDE_MARGIN)
+
+            inside = in_drop_bin(X_WO)
+            along = tuple(p for p in c.carried_with if in_drop_bin(inp.truth.X_WO(p)))
             c = replace(c, success=inside and not c.failure, destination="drop_bin",
                         failure=c.failure if inside else "missed_drop_bin",
-                        also_delivered=tuple(p for p in c.carried_with if in_drop_bin(p)))
+                        also_delivered=along)
         successes = s.successes + (1 if c.success else 0)
         fails = 0 if c.success else s.consecutive_failures + 1
         return replace(s, cycle=c, successes=successes, consecutive_failures=fails)

@@ -36,6 +36,18 @@ HELD_RISE_MAX = 1.15
 CARRIED_FRACTION = 0.5
 
 
+def _moved_fractions(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
+                     dp_WG: np.ndarray) -> dict[str, float]:
+    """Each part's displacement between two snapshots of the part origins, along the
+    gripper's ``dp_WG`` [m], as a fraction of it; {} if the gripper did not move."""
+    d = np.asarray(dp_WG, dtype=float)
+    n2 = float(d @ d)
+    if n2 < 1e-6:
+        return {}
+    return {name: float((after[name] - p0) @ d) / n2 for name, p0 in before.items()
+            if name in after}
+
+
 def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
               dp_WG: np.ndarray) -> str:
     """The part that moved with the gripper between two snapshots of the part origins
@@ -44,15 +56,8 @@ def held_part(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
     most ``HELD_RISE_MAX`` of it; "" if none.  The part whose origin is nearest G is not
     always the one held: a piston rod's origin is its big-bore centre, and the jaws may
     close on the small end of one rod while another rod's bore lies closer to G."""
-    d = np.asarray(dp_WG, dtype=float)
-    n2 = float(d @ d)
-    if n2 < 1e-6:
-        return ""
     best, best_f = "", HELD_RISE_FRACTION
-    for name, p0 in before.items():
-        if name not in after:
-            continue
-        f = float((after[name] - p0) @ d) / n2
+    for name, f in _moved_fractions(before, after, dp_WG).items():
         if best_f < f <= HELD_RISE_MAX:
             best, best_f = name, f
     return best
@@ -63,14 +68,10 @@ def carried_parts(before: dict[str, np.ndarray], after: dict[str, np.ndarray],
     """Every part that moved with the gripper between two snapshots (as ``held_part``):
     displaced along ``dp_WG`` by ``CARRIED_FRACTION`` .. ``HELD_RISE_MAX`` of it, the one
     that moved most first; [] if G did not move."""
-    d = np.asarray(dp_WG, dtype=float)
-    n2 = float(d @ d)
-    if n2 < 1e-6:
-        return []
-    moved = [(float((after[name] - p0) @ d) / n2, name) for name, p0 in before.items()
-             if name in after]
-    return [name for f, name in sorted(moved, key=lambda x: (-x[0], x[1]))
-            if CARRIED_FRACTION <= f <= HELD_RISE_MAX]
+    moved = _moved_fractions(before, after, dp_WG)
+    return sorted((name for name, f in moved.items()
+                   if CARRIED_FRACTION <= f <= HELD_RISE_MAX),
+                  key=lambda name: (-moved[name], name))
 
 
 class PlantTruth:
