@@ -158,23 +158,15 @@ def rtf_by_phase(chunks) -> dict:
     """Real-time factor per supervisor phase, from the progress reports' chunks (0.1 s of
     simulated time each, counted to the phase at the chunk's end), and pooled over the
     phases with a part between the jaws (``held``) and the others (``free``)."""
-    out: dict[str, list[float]] = {}
-    for phase, sim, wall in chunks:
-        acc = out.setdefault(phase, [0.0, 0.0])
-        acc[0] += sim
-        acc[1] += wall
-    pooled = {"held": [0.0, 0.0], "free": [0.0, 0.0]}
-    for phase, (sim, wall) in out.items():
-        acc = pooled["held" if phase in HELD_PHASES else "free"]
-        acc[0] += sim
-        acc[1] += wall
-
-    def entry(sim, wall):
+    def entry(rows):
+        sim, wall = sum(r[1] for r in rows), sum(r[2] for r in rows)
         return {"sim_s": round(sim, 2), "wall_s": round(wall, 2),
                 "rtf": round(sim / wall, 3) if wall > 0 else None}
 
-    return {"by_phase": {k: entry(*v) for k, v in sorted(out.items())},
-            **{k: entry(*v) for k, v in pooled.items()}}
+    phases = sorted({c[0] for c in chunks})
+    return {"by_phase": {p: entry([c for c in chunks if c[0] == p]) for p in phases},
+            "held": entry([c for c in chunks if c[0] in HELD_PHASES]),
+            "free": entry([c for c in chunks if c[0] not in HELD_PHASES])}
 
 
 def _median(values):

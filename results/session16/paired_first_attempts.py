@@ -25,16 +25,21 @@ def cycles(T, seeds):
     return [c for s in seeds for c, ok in zip(T[s]["cycle_s"], T[s]["success"]) if ok and c]
 
 
-A = load(sys.argv[1])
-for path in sys.argv[2:]:
-    B = load(path)
-    seeds = sorted(set(A) & set(B))
-    ea = [e for s in seeds for e in A[s]["angle_error_deg"] if e is not None]
-    eb = [e for s in seeds for e in B[s]["angle_error_deg"] if e is not None]
-    d = np.array([B[s]["angle_error_deg"][0] - A[s]["angle_error_deg"][0] for s in seeds
-                  if first_ok(A[s]) and first_ok(B[s])])
+def main(argv):
+    A = load(argv[0])
+    for path in argv[1:]:
+        B = load(path)
+        seeds = sorted(set(A) & set(B))
+        ea = [e for s in seeds for e in A[s]["angle_error_deg"] if e is not None]
+        eb = [e for s in seeds for e in B[s]["angle_error_deg"] if e is not None]
+        d = np.array([B[s]["angle_error_deg"][0] - A[s]["angle_error_deg"][0] for s in seeds
+                      if first_ok(A[s]) and first_ok(B[s])])
 
-    print(f"{path}: {len(seeds)} seeds, mean {np.mean(ea):.3f} ({len(ea)}) -> "
-          f"{np.mean(eb):.3f} ({len(eb)}) deg; first attempts paired {d.mean():+.3f} +- "
-          f"{d.std(ddof=1) / np.sqrt(len(d)):.3f} ({len(d)} pairs); cycle median "
-          f"{np.median(cycles(A, seeds)):.3f} -> {np.median(cycles(B, seeds)):.3f} s")
+        print(f"{path}: {len(seeds)} seeds, mean {np.mean(ea):.3f} ({len(ea)}) -> "
+              f"{np.mean(eb):.3f} ({len(eb)}) deg; first attempts paired {d.mean():+.3f} +- "
+              f"{d.std(ddof=1) / np.sqrt(len(d)):.3f} ({len(d)} pairs); cycle median "
+              f"{np.median(cycles(A, seeds)):.3f} -> {np.median(cycles(B, seeds)):.3f} s")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
