@@ -73,6 +73,15 @@ class EstimatorConfig:
     still_omega: float = 0.02  # |omega| below this [rad/s]
     still_alpha: float = 0.3  # |alpha| below this [rad/s^2]
     min_still_samples: int = 10  # fewer still samples: the mean over all samples is used
+    # a still calibration whose F/T force offset differs from the last accepted one by
+    # more than this [N] (None: never) is refused and the last offsets kept: the sensor's
+    # offset drifts by far less between two grasps, and a jump of a part's weight means
+    # the gripper was not empty (e.g. a rod left hanging on the closed jaws after an
+    # abort, bin-picking seed 133 with 3 MPa pads, results/session18: a 3.8 N jump, and
+    # every later estimate of that trial came out near zero mass).  The still mean's own
+    # error is ~0.01 N (noise) plus ~0.1 N (the gripper's load while it moves); the
+    # lightest part of the library weighs several newtons.
+    max_offset_jump: float | None = 1.0
     # grasp change (a part that pivots or slides in the jaws while it is estimated): the
     # a-priori torque residual of the filtered data against the current estimate,
     # whitened by the filtered torque noise and averaged over ``change_tau`` [s], is the
@@ -111,6 +120,9 @@ class EstimatorConfig:
                 f"alpha_difference must be 'first' or 'second', got {self.alpha_difference!r}")
         if not self.change_tau > 0.0:
             raise EstimatorConfigError(f"change_tau must be positive [s], got {self.change_tau!r}")
+        if self.max_offset_jump is not None and not self.max_offset_jump > 0.0:
+            raise EstimatorConfigError(
+                f"max_offset_jump must be positive [N] or None, got {self.max_offset_jump!r}")
         if not (isinstance(self.min_still_samples, int) and self.min_still_samples >= 1):
             raise EstimatorConfigError(
                 f"min_still_samples must be an int >= 1, got {self.min_still_samples!r}")
@@ -138,6 +150,9 @@ class _State:
     change_ewma: np.ndarray | None = None  # (3,) the averaged whitened torque residual
     change_stat: float = 0.0  # |change_ewma|
     changes: int = 0  # restarts on a grasp change in this estimation window
+    offsets_ref: np.ndarray | None = None  # the still offsets accepted before this window
+    calib_refused: int = 0  # calibration windows refused (EstimatorConfig.max_offset_jump)
+    window_refused: bool = False  # this calibration window has been refused
 
     def __deepcopy__(self, memo):  # immutable (only ever replaced): no copy needed
         return self
@@ -244,6 +259,11 @@ class InertialParameterEstimator(LeafSystem):
         """[F/T offset (6), gyro bias (3), accel bias (3)] from the calibration."""
         return self._st(context).offsets.copy()
 
+    def calibrations_refused(self, context) -> int:
+        """How many calibration windows were refused (``EstimatorConfig.max_offset_jump``:
+        the F/T read a load when the gripper should have been empty)."""
+        return int(self._st(context).calib_refused)
+
     def _update(self, context, state):
         st = self._st(context)
         mode = int(round(self.mode_input.Eval(context)[0]))
@@ -270,22 +290,33 @@ class InertialParameterEstimator(LeafSystem):
                      and math.sqrt(al_e.dot(al_e)) < cfg.still_alpha)
             if st.mode != EstimatorMode.CALIBRATE:  # a new calibration window
                 calib_sum, calib_n, still_sum, still_n = np.zeros(12), 0, np.zeros(12), 0
+                ref = st.offsets if st.offsets_still else None
+                refused = False
             else:
                 calib_sum, calib_n, still_sum, still_n = (st.calib_sum, st.calib_n,
                                                           st.still_sum, st.still_n)
+                ref, refused = st.offsets_ref, st.window_refused
             if reading:
                 calib_sum, calib_n = calib_sum + sample, calib_n + 1
             if still:
                 still_sum, still_n = still_sum + sample, still_n + 1
             offsets, offsets_still = st.offsets, st.offsets_still
+            n_refused = st.calib_refused
             if still_n >= cfg.min_still_samples:
                 offsets, offsets_still = still_sum / still_n, True
+                if ref is not None and cfg.max_offset_jump is not None:
+                    d = offsets[:3] - ref[:3]
+                    if math.sqrt(d.dot(d)) > cfg.max_offset_jump:  # not an empty gripper
+                        offsets = ref
+                        n_refused += 0 if refused else 1
+                        refused = True
             elif not offsets_still and calib_n > 0:
                 offsets = calib_sum / calib_n
             # one replace (each costs a dataclass __init__)
             st = replace(st, mode=mode, calib_sum=calib_sum, calib_n=calib_n,
                          still_sum=still_sum, still_n=still_n, offsets=offsets,
-                         offsets_still=offsets_still)
+                         offsets_still=offsets_still, offsets_ref=ref,
+                         calib_refused=n_refused, window_refused=refused)
         elif mode == EstimatorMode.ESTIMATE:
             w = gyro - st.offsets[6:9]
             acc = accel - st.offsets[9:12]

@@ -170,6 +170,47 @@ def test_a_new_calibration_window_resets_the_sums(between):
     np.testing.assert_allclose(off[:6], offset2, atol=1e-3)
 
 
+def _window(rig, n, R, **kw):
+    """A new calibration window (one IDLE sample first) of ``n`` still samples."""
+    rig.feed("still", mode=EstimatorMode.IDLE, g_dir=R)
+    return [rig.feed("still", g_dir=R, **kw) for _ in range(n)]
+
+
+ROD_WEIGHT_N = 0.389 * 9.81  # the piston rod hanging on the jaws [N]
+
+
+@pytest.mark.parametrize("limit", [1.0, None])
+def test_a_window_that_reads_a_load_is_refused(limit):
+    """A rod left on the closed jaws after an abort adds its weight to the F/T reading: a
+    still window then sees an offset that jumped by ~3.8 N from the last accepted one.  It
+    is refused (the last offsets kept, counted) unless ``max_offset_jump`` is None; a
+    later window with the gripper empty again is accepted."""
+    rig = _Rig(min_still_samples=5, max_offset_jump=limit)
+    R = random_rotation(np.random.default_rng(5))
+    first = _window(rig, 8, R)
+    np.testing.assert_allclose(rig.offsets(), _mean(first), rtol=0.0, atol=1e-9)
+    g_S = R @ np.array([0.0, 0.0, -9.81])
+    loaded = FT_OFFSET + np.concatenate([ROD_WEIGHT_N * g_S / 9.81, np.zeros(3)])
+    second = _window(rig, 8, R, offset=loaded)
+    if limit is None:
+        np.testing.assert_allclose(rig.offsets(), _mean(second), rtol=0.0, atol=1e-9)
+        assert rig.est.calibrations_refused(rig.ctx) == 0
+        return
+    np.testing.assert_allclose(rig.offsets(), _mean(first), rtol=0.0, atol=1e-9)
+    assert rig.est.calibrations_refused(rig.ctx) == 1  # one window, counted once
+    drifted = FT_OFFSET + np.array([0.3, 0.2, -0.4, 0.01, 0.02, -0.01])  # 0.54 N: a drift
+    third = _window(rig, 8, R, offset=drifted)
+    np.testing.assert_allclose(rig.offsets(), _mean(third), rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(rig.offsets()[:6], drifted, atol=1e-3)
+    assert rig.est.calibrations_refused(rig.ctx) == 1
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan")])
+def test_config_rejects_a_bad_offset_jump(value):
+    with pytest.raises(EstimatorConfigError, match="max_offset_jump"):
+        EstimatorConfig(max_offset_jump=value)
+
+
 @pytest.mark.parametrize("field,value", [("still_accel", 0.0), ("still_omega", -0.1),
                                          ("still_alpha", 0.0), ("still_accel", float("nan")),
                                          ("min_still_samples", 0),
