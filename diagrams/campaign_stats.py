@@ -170,6 +170,11 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
                                 for r in t.get("rearrangements") or [])},
         # parts that fell onto the cell's floor and were locked there (lost)
         "floor_parts": sum(len(t.get("floor_parts") or []) for t in trials),
+        # known mode: F/T calibrations refused because the sensor read a load with the
+        # gripper meant to be empty (EstimatorConfig.max_offset_jump), and in how many trials
+        "calibrations_refused": sum(int(t.get("calibrations_refused", 0) or 0) for t in trials),
+        "trials_with_refused_calibration": sum(1 for t in trials
+                                               if int(t.get("calibrations_refused", 0) or 0)),
         # None: no faults asked for; False: asked for, but the cell does not take them yet
         "faults_wired": sorted({str(t.get("faults_wired")) for t in trials}),
         "errors": [{"seed": t["seed"], "status": t["status"], "error": t["error"]}

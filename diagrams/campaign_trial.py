@@ -137,7 +137,8 @@ def _base(experiment: str, seed: int, settings: TrialSettings) -> dict:
             "successes": 0, "success": [], "failure": [], "cycle_s": [], "planner_ms": [],
             "angle_error_deg": [], "placement_error_mm": [], "placement_angle_error_deg": [],
             "destination": [], "also_delivered": [], "accounting": None, "fault_events": [],
-            "faults_wired": None, "pile_redrops": 0, "floor_parts": [], "rearrangements": []}
+            "faults_wired": None, "pile_redrops": 0, "floor_parts": [], "rearrangements": [],
+            "calibrations_refused": 0}
 
 
 def _fill(out: dict, run, experiment: str) -> None:
@@ -174,6 +175,7 @@ def _fill(out: dict, run, experiment: str) -> None:
     out["fault_events"] = list(getattr(run, "fault_events", []) or [])
     out["pile_redrops"] = int(getattr(run, "pile_redrops", 0))
     out["floor_parts"] = list(getattr(run, "floor_parts", []) or [])
+    out["calibrations_refused"] = int(getattr(run, "calibrations_refused", 0))
 
 
 def _fill_partial(out: dict, error: BaseException, experiment: str) -> None:

@@ -140,7 +140,8 @@ def main(argv: list[str] | None = None) -> int:
     totals = summarize(cycles, result.sim_time)
     totals.update(end=state.end.value if state.end is not EndReason.RUNNING else "time_budget",
                   wall_s=wall, real_time_factor=result.sim_time / wall if wall > 0 else None,
-                  parts_accounted=result.accounting, floor_parts=result.floor_parts)
+                  parts_accounted=result.accounting, floor_parts=result.floor_parts,
+                  calibrations_refused=result.calibrations_refused)
     summary = {"scenario": args.scenario, "options": result.options_dict,
                "gripper": dataclasses.asdict(GRIPPER), "environment": environment(),
                "cycles": [c.to_json() for c in cycles], "totals": totals}

@@ -44,6 +44,9 @@ class CellRun:
     pile_redrops: int = 0  # waves of the pile dropped again because they did not settle
     # parts that fell onto the cell's floor, locked where they lay: {"part", "t", "where"}
     floor_parts: list = dataclasses.field(default_factory=list)
+    # F/T calibration windows the estimator refused: the sensor read a load when the
+    # gripper should have been empty (EstimatorConfig.max_offset_jump; known mode)
+    calibrations_refused: int = 0
 
 
 def options_from_args(args) -> CellOptions:
@@ -246,10 +249,14 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
             from models.parts import PART_LIBRARY
 
             f_Q = tuple(float(v) for v in PART_LIBRARY["piston_rod"].f_Q)
+        refused = 0
+        if cell.estimation is not None:
+            estimator = cell.estimation.estimator
+            refused = estimator.calibrations_refused(estimator.GetMyContextFromRoot(context))
         return CellRun(cell.supervisor.get_state(sup_context), context.get_time(), accounting,
                        _options_dict(options), threshold, events, f_Q,
                        pile_redrops=int(getattr(cell.pile, "redrops", 0)),
-                       floor_parts=floor_parts)
+                       floor_parts=floor_parts, calibrations_refused=refused)
 
     try:
         while t < max_time - 1e-9:

@@ -243,6 +243,31 @@ def test_parts_delivered_with_another_are_counted_apart_from_the_attempts():
     assert csv_row(two)["delivered_along"] == 1 and csv_row(old)["delivered_along"] == 0
 
 
+def test_refused_calibrations_are_summed_over_the_trials():
+    """The report counts the F/T calibrations the estimator refused (a load read with the
+    gripper meant to be empty) and the trials that had one; records written before the
+    field existed count none."""
+    from diagrams.campaign_stats import aggregate
+
+    def trial(seed, refused=None):
+        t = {"experiment": "bin-picking", "seed": seed, "pile_type": "piston_rods",
+             "planner": "matched-filter", "faults": "", "status": "ok", "error": "",
+             "wall_s": 1.0, "sim_time": 3.0, "end": "cycles_done", "attempts": 1,
+             "successes": 1, "success": [True], "failure": [""], "cycle_s": [3.5],
+             "planner_ms": [3.0], "angle_error_deg": [0.5], "placement_error_mm": [0.4],
+             "placement_angle_error_deg": [0.3], "destination": ["feeder"],
+             "accounting": {"bin": [], "feeder": [f"rod{seed}"], "rejected": [],
+                            "gripper": [], "drop_bin": [], "lost": [], "total": 1},
+             "fault_events": [], "faults_wired": None, "pile_redrops": 0}
+        if refused is not None:
+            t["calibrations_refused"] = refused
+        return t
+
+    report = aggregate([trial(0, 2), trial(1, 0), trial(2), trial(3, 1)], "bin-picking")
+    assert report["calibrations_refused"] == 3
+    assert report["trials_with_refused_calibration"] == 2
+
+
 def test_max_lever_reaches_the_cells_planner():
     from diagrams.campaign_trial import cell_options_for
     from diagrams.outer_grasp import MAX_LEVER

@@ -94,6 +94,7 @@ def test_one_pick_through_the_cli(tmp_path):
     cycles, totals = summary["cycles"], summary["totals"]
     assert cycles and {"success", "retries", "cycle_s", "dead_time_s"} <= set(cycles[0])
     assert totals["picks"] == 1 and totals["end"] == "cycles_done"
+    assert totals["calibrations_refused"] == 0  # (unknown mode: no estimator)
     assert summary["environment"]["cpu"] and summary["environment"]["packages"]["drake"]
     picked = cycles[-1]["part"]
     acct = totals["parts_accounted"]
