@@ -26,9 +26,13 @@ class EstimateAdapter(LeafSystem):
 
     ``J_KL`` (1), ``switch`` (1), ``features`` (8: f_o and the diagonal of Sigma_fo) from
     SkldSwitch; ``status`` (1) the estimator's EstimateStatus.  ``estimate``
-    (EstimateInfo): computed on demand.  The pose hypothesis itself (InertialPose's
-    ``X_GO``) goes to the supervisor's own ``X_GO`` input, which it evaluates only when it
-    places.
+    (EstimateInfo): computed on demand; its features only for a CONSISTENT estimate
+    (SkldSwitch keeps the last consistent features on its port until the estimator's
+    status reads NOT_STARTED, which a reset at the first sample never shows: an attempt
+    whose estimate never became consistent logged the previous attempt's features,
+    bin-picking seed 133 with 3 MPa pads, results/session18).  The pose hypothesis itself
+    (InertialPose's ``X_GO``) goes to the supervisor's own ``X_GO`` input, which it
+    evaluates only when it places.
     """
 
     def __init__(self):
@@ -45,7 +49,7 @@ class EstimateAdapter(LeafSystem):
         consistent = status is EstimateStatus.CONSISTENT
         J = float(self.J_port.Eval(context)[0])
         f, std = (), ()
-        if self.features_port.HasValue(context):
+        if consistent and self.features_port.HasValue(context):
             x = np.asarray(self.features_port.Eval(context), dtype=float)
             if np.all(np.isfinite(x)):
                 f = tuple(float(v) for v in x[:4])
