@@ -79,8 +79,8 @@ class EstimatorConfig:
     # the gripper was not empty (e.g. a rod left hanging on the closed jaws after an
     # abort, bin-picking seed 133 with 3 MPa pads, results/session18: a 3.8 N jump, and
     # every later estimate of that trial came out near zero mass).  The still mean's own
-    # error is ~0.01 N (noise) plus ~0.1 N (the gripper's load while it moves); the
-    # lightest part of the library weighs several newtons.
+    # error is ~0.01 N (noise) plus ~0.1 N (the gripper's load while it moves); the part
+    # the known mode estimates, the piston rod, weighs 3.8 N.
     max_offset_jump: float | None = 1.0
     # grasp change (a part that pivots or slides in the jaws while it is estimated): the
     # a-priori torque residual of the filtered data against the current estimate,
