@@ -96,6 +96,7 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
                                                  ("ok", "not_available"))
         k = sum(t["successes"] for t in ok)
     lo, hi = wilson_interval(k, n)
+    refused = [int(t.get("calibrations_refused", 0) or 0) for t in trials]
     # by cause: the failure's name before its detail ("unreachable pose: pre-grasp ..." ->
     # "unreachable pose"); trials.csv keeps the whole text
     failures = _count([f.split(":", 1)[0] for t in ok
@@ -172,9 +173,8 @@ def aggregate(trials: list[dict], experiment: str) -> dict:
         "floor_parts": sum(len(t.get("floor_parts") or []) for t in trials),
         # known mode: F/T calibrations refused because the sensor read a load with the
         # gripper meant to be empty (EstimatorConfig.max_offset_jump), and in how many trials
-        "calibrations_refused": sum(int(t.get("calibrations_refused", 0) or 0) for t in trials),
-        "trials_with_refused_calibration": sum(1 for t in trials
-                                               if int(t.get("calibrations_refused", 0) or 0)),
+        "calibrations_refused": sum(refused),
+        "trials_with_refused_calibration": sum(1 for r in refused if r),
         # None: no faults asked for; False: asked for, but the cell does not take them yet
         "faults_wired": sorted({str(t.get("faults_wired")) for t in trials}),
         "errors": [{"seed": t["seed"], "status": t["status"], "error": t["error"]}

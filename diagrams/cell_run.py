@@ -244,13 +244,11 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
         if cell.estimation is not None:
             threshold = float(getattr(cell.estimation, "jkl_threshold", float("nan")))
         accounting = account_for_parts(cell, plant_context, shelved, rejected)
-        f_Q = None
+        f_Q, refused = None, 0
         if cell.estimation is not None:
             from models.parts import PART_LIBRARY
 
             f_Q = tuple(float(v) for v in PART_LIBRARY["piston_rod"].f_Q)
-        refused = 0
-        if cell.estimation is not None:
             estimator = cell.estimation.estimator
             refused = estimator.calibrations_refused(estimator.GetMyContextFromRoot(context))
         return CellRun(cell.supervisor.get_state(sup_context), context.get_time(), accounting,

@@ -9,6 +9,7 @@ deviations and the calibrated F/T offsets [N x3, N m x3]."""
 import sys
 
 import numpy as np
+from capture import captured_cell  # (this directory)
 
 import diagrams.cell_run as cell_run
 from diagrams.campaign_trial import TrialSettings, cell_options_for
@@ -17,14 +18,6 @@ PHASES = ("transfer", "place", "calibrate")
 
 
 def main(seed: int) -> None:
-    cap = {}
-    start = cell_run.start_cell
-
-    def spy(*a, **k):
-        out = start(*a, **k)
-        cap["cell"], _, cap["ctx"] = out
-        return out
-
     def progress(t, s):
         if s.cycle.index < 3 or s.phase.value not in PHASES:
             return
@@ -38,12 +31,12 @@ def main(seed: int) -> None:
               f" c {phi[1:4] / phi[0]} sd_m {sd[0]:.4f} sd_mc {sd[1:4]}"
               f" sd_I {sd[4:].max():.2e} offsets {est.offsets(ec)[:6]}", flush=True)
 
-    cell_run.start_cell = spy
     np.set_printoptions(precision=5, linewidth=220)
     settings = TrialSettings()
     options = cell_options_for("bin-picking", seed, settings)
-    cell_run.run_cell(options, None, max_time=settings.max_time, record=False,
-                      progress=progress)
+    with captured_cell() as cap:
+        cell_run.run_cell(options, None, max_time=settings.max_time, record=False,
+                          progress=progress)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ calibrated offset against the sensor's true per-seed offset) [N, N mm]."""
 import sys
 
 import numpy as np
+from capture import captured_cell  # (this directory)
 
 import diagrams.cell_run as cell_run
 from diagrams.campaign_trial import TrialSettings, cell_options_for
@@ -23,13 +24,7 @@ TRACE = False
 
 
 def run(seed: int) -> list[dict]:
-    captured, rows, seen = {}, [], set()
-    start = cell_run.start_cell
-
-    def spy(*a, **k):
-        out = start(*a, **k)
-        captured["cell"], captured["sim"], captured["ctx"] = out
-        return out
+    rows, seen = [], set()
 
     def progress(t, s):
         cell, ctx = captured["cell"], captured["ctx"]
@@ -66,14 +61,11 @@ def run(seed: int) -> list[dict]:
                          lever_mm=1e3 * float(np.linalg.norm(p_GC_true[:2])),
                          mass_g=1e3 * m, dF_N=off_err[:3], dtau_Nmm=1e3 * off_err[3:]))
 
-    cell_run.start_cell = spy
-    try:
-        settings = TrialSettings()
-        options = cell_options_for("bin-picking", seed, settings)
+    settings = TrialSettings()
+    options = cell_options_for("bin-picking", seed, settings)
+    with captured_cell() as captured:
         cell_run.run_cell(options, None, max_time=settings.max_time, progress=progress,
                           record=False)
-    finally:
-        cell_run.start_cell = start
     return rows
 
 

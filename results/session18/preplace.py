@@ -6,21 +6,19 @@ descent and at the placement, over stored bin-picking records:
 Prints the number of estimates and the three means (the top of the descent also its
 median) [deg]."""
 
-import json
 import sys
+from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "session17"))
+from pooled import load_range  # noqa: E402
 
 
 def main(args) -> None:
     switch, pre, placed = [], [], []
     for arg in args:
-        path, _, seeds = arg.partition("@")
-        first, last = map(int, seeds.split("-")) if seeds else (-1, 1 << 30)
-        for line in open(path):
-            t = json.loads(line)
-            if not first <= t["seed"] <= last:
-                continue
+        for t in load_range(arg).values():
             for i, e in enumerate(t["angle_error_deg"]):
                 if e is None or i >= len(t["grasp_log"]):
                     continue

@@ -7,6 +7,7 @@ Prints the error, then each model instance's positions, velocities and actuation
 import sys
 
 import numpy as np
+from capture import captured_cell  # (this directory)
 from pydrake.multibody.tree import ModelInstanceIndex
 
 import diagrams.cell_run as cell_run
@@ -14,22 +15,14 @@ from diagrams.campaign_trial import TrialSettings, cell_options_for
 
 
 def main(seed: int) -> None:
-    cap = {}
-    start = cell_run.start_cell
-
-    def spy(*a, **k):
-        out = start(*a, **k)
-        cap["cell"], _, cap["ctx"] = out
-        return out
-
-    cell_run.start_cell = spy
     settings = TrialSettings(n_parts=6)
     options = cell_options_for("unknown-objects", seed, settings)
-    try:
-        cell_run.run_cell(options, None, max_time=settings.max_time, record=False)
-        print("no error")
-    except RuntimeError as error:
-        print("error:", str(error)[:200])
+    with captured_cell() as cap:
+        try:
+            cell_run.run_cell(options, None, max_time=settings.max_time, record=False)
+            print("no error")
+        except RuntimeError as error:
+            print("error:", str(error)[:200])
     plant = cap["cell"].plant
     pc = plant.GetMyContextFromRoot(cap["ctx"])
     np.set_printoptions(precision=4, suppress=True, linewidth=200)
