@@ -60,6 +60,14 @@ def non_negative_float(text: str) -> float:
     return value
 
 
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number > 0, with a message naming the form."""
+    value = non_negative_float(text)
+    if value == 0.0:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {value}")
+    return value
+
+
 _positive_int = int_at_least(1)
 _seed = int_at_least(0)
 
@@ -97,6 +105,10 @@ def make_parser() -> argparse.ArgumentParser:
                         "object's visible top along the jaws) exceeds MM is tried again at "
                         "the centroid, else rejected; 0: no check, as Algorithm 1 "
                         "(CellOptions.max_lever, default 40)")
+    p.add_argument("--pad-modulus", type=positive_float, metavar="MPA",
+                   help="the jaw pads' hydroelastic modulus [MPa] (CellOptions."
+                        "jaw_pad_modulus); default: 3 in known mode, the gripper model's "
+                        "10 in unknown mode")
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py; e.g. "
                         "models/gripper/examples/long_jaws.yaml); default: the cell's")

@@ -82,6 +82,8 @@ def options_from_args(args) -> CellOptions:
         from diagrams.outer_grasp import max_lever_from_mm
 
         options = dataclasses.replace(options, max_lever=max_lever_from_mm(args.max_lever))
+    if getattr(args, "pad_modulus", None) is not None:
+        options = dataclasses.replace(options, jaw_pad_modulus=1.0e6 * args.pad_modulus)
     if args.user_parts is not None:
         if not args.user_parts.is_dir():
             raise FileNotFoundError(f"--user-parts: {args.user_parts} is not a directory")

@@ -88,6 +88,40 @@ ENTANGLED_CHECK = True
 REARRANGE_PLANNING = {"epsilon_p": GRIPPER.epsilon_p_inner, "contact_obliquity": False}
 
 
+# Known mode (inner grasps in the rods' bores, into the feeder): the jaw pads are softer,
+# 3 MPa instead of the gripper model's 10 MPa, the fingers a cell would fit for this task.
+# Measured on bin picking, seeds 0-199 (sessions 17-18, results/session18/README.md): the
+# grasp-angle error 0.962 deg mean over 211 estimates against 1.071 over 212, the first
+# attempts paired -0.096 +- 0.045 deg (145 pairs; the same sign on each 50-seed set), every
+# rod seated.  Unknown mode keeps 10 MPa: with 3 MPa, unknown-objects seed 72's SAP solve
+# failed when the closing jaws pressed two rods together (results/session18/README.md).
+KNOWN_MODE_PAD_MODULUS = 3.0e6  # [Pa]
+
+
+def jaw_pad_modulus(options: CellOptions) -> float | None:
+    """The jaw pads' modulus [Pa] a cell of ``options`` uses, None for the model's own."""
+    if options.jaw_pad_modulus is not None:
+        return float(options.jaw_pad_modulus)
+    return KNOWN_MODE_PAD_MODULUS if options.mode == "known" else None
+
+
+def set_jaw_pad_modulus(plant: MultibodyPlant, scene_graph, robot: RobotModel,
+                        modulus: float) -> None:
+    """Give both jaws' compliant-hydroelastic collision geometry the modulus ``modulus``
+    [Pa], every other property kept (``CellOptions.jaw_pad_modulus``)."""
+    inspector = scene_graph.model_inspector()
+    for joint in robot.jaw_joints:
+        for g in plant.GetCollisionGeometriesForBody(joint.child_body()):
+            old = inspector.GetProximityProperties(g)
+            if not old.HasProperty("hydroelastic", "hydroelastic_modulus"):
+                raise CellOptionsError(
+                    f"jaw_pad_modulus: the gripper's jaw geometry {inspector.GetName(g)!r} "
+                    "is not compliant-hydroelastic, so it has no modulus to set")
+            new = ProximityProperties(old)
+            new.UpdateProperty("hydroelastic", "hydroelastic_modulus", float(modulus))
+            scene_graph.AssignRole(plant.get_source_id(), g, new, RoleAssign.kReplace)
+
+
 def inner_planning_gripper(spec: GripperSpec, bore: float = PISTON_ROD.big_end_bore,
                            margin: float = INNER_WALL_MARGIN) -> GripperSpec:
     """``spec`` as Algorithm 1 plans inner grasps into the known part's bore: its
@@ -123,6 +157,11 @@ class CellOptions:
     # in place (results/u3/README.md, tests/diagrams/test_part_spin.py).  On since session
     # 5 (unknown objects, 105 trials: empty grasps 17 -> 6, results/session5/).
     compliant_bins: bool = True
+    # The jaw pads' hydroelastic modulus [Pa]; None: the mode's default,
+    # KNOWN_MODE_PAD_MODULUS in known mode, the gripper model's own (10 MPa,
+    # models.gripper.generate.JAW_HYDROELASTIC_MODULUS) in unknown mode.  See
+    # KNOWN_MODE_PAD_MODULUS for why the two modes differ.
+    jaw_pad_modulus: float | None = None
     sleep: SleepConfig = field(default_factory=SleepConfig)  # see diagrams.sleep
     # The Kinect renders a render-only SceneGraph posed only when it renders (see
     # diagrams.render_scene; the same images).  False: one SceneGraph whose renderer is
@@ -181,6 +220,12 @@ class CellOptions:
                 and math.isfinite(self.max_lever) and self.max_lever > 0):
             raise CellOptionsError(f"max_lever must be None or a finite number > 0 [m], got "
                                    f"{self.max_lever!r}")
+        if self.jaw_pad_modulus is not None and not (
+                isinstance(self.jaw_pad_modulus, int | float)
+                and not isinstance(self.jaw_pad_modulus, bool)
+                and math.isfinite(self.jaw_pad_modulus) and self.jaw_pad_modulus > 0):
+            raise CellOptionsError(f"jaw_pad_modulus must be None or a finite number > 0 "
+                                   f"[Pa], got {self.jaw_pad_modulus!r}")
         if self.mode == "known":
             check_inner_grasp_fits(GRIPPER)
         self.pile.validate()
@@ -303,6 +348,9 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
         make_parts_rigid(plant, scene_graph, instances)
     if options.compliant_bins:
         make_bins_compliant(plant, scene_graph)
+    pad_modulus = jaw_pad_modulus(options)
+    if pad_modulus is not None:
+        set_jaw_pad_modulus(plant, scene_graph, robot, pad_modulus)
 
     sup_cfg = SupervisorConfig(mode=options.mode,
                                grasp="inner" if options.mode == "known" else "outer",

@@ -169,3 +169,35 @@ def test_max_lever_reaches_the_outer_planner_only():
     assert rearrange._params.max_lever is None
     assert rearrange._params.thin_wall_width is None  # (known mode as in session 13)
     assert unknown.planner._params.thin_wall_width == pytest.approx(0.016)
+
+
+def _jaw_moduli(cell) -> list[float]:
+    inspector = cell.diagram.GetSubsystemByName("scene_graph").model_inspector()
+    return [inspector.GetProximityProperties(g).GetProperty("hydroelastic",
+                                                            "hydroelastic_modulus")
+            for joint in cell.robot.jaw_joints
+            for g in cell.plant.GetCollisionGeometriesForBody(joint.child_body())]
+
+
+def test_jaw_pads_are_softer_in_known_mode_and_can_be_set():
+    """CellOptions.jaw_pad_modulus: None gives 3 MPa pads in known mode (the bores' inner
+    grasps) and the gripper model's 10 MPa in unknown mode; a value sets both jaws; the CLI
+    takes it in MPa; a bad value names the option."""
+    from diagrams.cell import make_parser
+    from diagrams.cell_run import options_from_args
+    from diagrams.station import KNOWN_MODE_PAD_MODULUS
+    from models.gripper.generate import JAW_HYDROELASTIC_MODULUS
+
+    rods = PileConfig(pile_type="piston_rods", n_parts=2)
+    assert _jaw_moduli(build_cell(CellOptions(pile=rods))) == [KNOWN_MODE_PAD_MODULUS] * 2
+    assert _jaw_moduli(build_cell(CellOptions(pile=rods, mode="unknown"))) \
+        == [JAW_HYDROELASTIC_MODULUS] * 2
+    assert _jaw_moduli(build_cell(CellOptions(pile=rods, mode="unknown",
+                                              jaw_pad_modulus=5.0e6))) == [5.0e6] * 2
+    args = make_parser().parse_args(["--pad-modulus", "7.5"])
+    assert options_from_args(args).jaw_pad_modulus == pytest.approx(7.5e6)
+    for bad in (0.0, -1.0, float("inf"), "soft"):
+        with pytest.raises(CellOptionsError, match="jaw_pad_modulus"):
+            build_cell(CellOptions(pile=rods, jaw_pad_modulus=bad))
+    with pytest.raises(SystemExit):
+        make_parser().parse_args(["--pad-modulus", "0"])
