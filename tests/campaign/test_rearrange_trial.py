@@ -29,7 +29,11 @@ def test_a_rearrangement_lets_seed_43_seat_a_rod():
     assert 1 <= len(t["rearrangements"]) <= 2
     assert seated_in_feeder(t)
     acc = t["accounting"]
-    assert len(acc["feeder"]) == 1 and len(acc["bin"]) == 5 and not acc["lost"]
+    # the other five in the bin, or set aside after a misplaced attempt (with the known
+    # mode's 3 MPa pads the first pick after the rearrangement is misplaced, then retried)
+    assert len(acc["feeder"]) == 1 and len(acc["bin"]) + len(acc["rejected"]) == 5
+    assert not acc["lost"] and acc["total"] == 6
+    assert len(acc["rejected"]) <= t["failure"].count("misplaced")
     # a rearrangement is not a grasp attempt: the attempts are the picks
     assert t["attempts"] == len(t["success"]) == len(t["failure"])
     report = aggregate([t], "bin-picking")
