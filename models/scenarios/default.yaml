@@ -1,10 +1,12 @@
 # The paper's bin-picking experiment (Sec. IV-B): a bin of piston rods (Fig. 8a), picked
 # with inner grasps, grasp pose estimated from inertial parameters, placed in the feeder.
 name: default
-# seed 1 with 6 rods shows the whole cycle: 2 attempts, 2 rods seated in the feeder
-# 0.73 / 0.79 mm from the defined pose (session 6, at c6ab6bd; session 5 needed 3 attempts
-# and misplaced one rod).  Statistics over many seeds:
-# `python -m diagrams.campaign --experiment bin-picking` (results/session6/).
+# seed 1 with 6 rods shows the whole cycle and a retry: 3 attempts, 2 rods seated in the
+# feeder 0.79 / 0.71 mm from the defined pose; the second attempt's rod (estimate 1.9 deg
+# off) lands 5.2 mm off, is set aside as misplaced and the next rod is picked (session 19,
+# with the known mode's 3 MPa pads; with 10 MPa pads, --pad-modulus 10: 2 attempts, 2
+# seated).  Statistics over many seeds:
+# `python -m diagrams.campaign --experiment bin-picking` (results/session19/).
 random_seed: 1          # seeds every random source (pile, sensor noise, ...)
 mode: known             # known object: inertial pose estimation and feeder placement
 grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
