@@ -193,7 +193,9 @@ class CellOptions:
     # bin's centre, turned a quarter turn, and picking goes on.  Ignored in unknown mode.
     # 4: bin picking, seeds 0-99 (session 12): 5 trials rearranged, 4 of them then seated
     # a rod after 1; seed 81 found no pose after 2 (the first one's grasp was empty) and
-    # seats its rod after 3 (session 15).  A trial that never needs the limit is unchanged.
+    # seats its rod after 3 (session 15; 2 with the known mode's 3 MPa pads, session 19,
+    # where seeds 0-199 rearrange up to 4 times, seed 160).  A trial that never needs the
+    # limit is unchanged.
     rearrangements: int = 4
     # unknown mode (outer grasps): PlannerParams.max_lever, the largest lever of a planned
     # pose (G to the centroid of the object's visible top along G_y) [m]; None: no check

@@ -42,7 +42,7 @@ def test_a_rearrangement_lets_seed_43_seat_a_rod():
 
 
 def test_the_default_rearrangements_are_four():
-    """CellOptions and the scenario default agree (seed 81 below needs three)."""
+    """CellOptions and the scenario default agree (seed 81 below needs two)."""
     from diagrams.scenario import load_scenario
     from diagrams.station import CellOptions
 
@@ -51,19 +51,25 @@ def test_the_default_rearrangements_are_four():
 
 
 @pytest.mark.slow
-def test_seed_81_seats_a_rod_after_three_rearrangements():
-    """Held-out seed 81 (session 12): no valid inner grasp in the pile; the first
-    rearrangement's grasp is empty, the second moves a rod and still no inner pose is valid:
-    with 2 allowed the trial ended no_valid_pose.  The default of 4 lets a third one move
-    another rod, and after a collision and two entangled attempts the fourth seats a rod
-    (~3 min of CPU).  One rod ends on the floor, knocked out of the bin, and is reported
-    lost with where it lies."""
+def test_seed_81_needs_a_second_rearrangement():
+    """Held-out seed 81 (session 12): no valid inner grasp in the pile, and the first
+    rearrangement's outer grasp closes on nothing.  With 1 allowed the trial ends
+    no_valid_pose with every rod in the bin; with the default a second rearrangement moves a
+    rod and the next pick seats one (~1 min of CPU).  With the 10 MPa pads before session 19
+    it took three rearrangements, a collision and two entangled attempts, and a rod was
+    knocked out of the bin."""
+    one = run_trial("bin-picking", 81, TrialSettings(rearrangements=1))
+    assert one["status"] == "ok" and one["end"] == "no_valid_pose", one["error"]
+    assert [r["failure"] for r in one["rearrangements"]] == ["empty_grasp"]
+    assert one["attempts"] == 0 and len(one["accounting"]["bin"]) == 6
+
     t = run_trial("bin-picking", 81, TrialSettings())
     assert t["status"] == "ok" and t["end"] == "cycles_done", t["error"]
-    assert len(t["rearrangements"]) == 3
-    assert [r["failure"] for r in t["rearrangements"]][1:] == ["", ""]
+    assert [r["failure"] for r in t["rearrangements"]] == ["empty_grasp", ""]
+    assert t["rearrangements"][1]["part"]  # the second one lifted a rod
     assert seated_in_feeder(t)
     acc = t["accounting"]
     assert acc["total"] == 6 and len(acc["feeder"]) == 1
-    assert len(acc["bin"]) + len(acc["lost"]) == 5 and not acc["gripper"]
+    assert len(acc["bin"]) + len(acc["rejected"]) + len(acc["lost"]) == 5
+    assert not acc["gripper"]
     assert all(len(p["where"]) == 3 for p in acc["lost"])
