@@ -238,14 +238,17 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
 
 
 def parse_overrides(items) -> dict:
-    """``["lazy_render=false", "sleep.rest_time=0.1"]`` -> CellOptions keyword values:
-    boolean fields (true|false) and the numeric fields of ``sleep`` (SleepConfig); a
-    ValueError naming the item otherwise."""
+    """``["lazy_render=false", "sleep.rest_time=0.1", "jaw_pad_modulus=1e7"]`` ->
+    CellOptions keyword values: boolean fields (true|false), the optional numeric fields
+    (NUMBER|none, in CellOptions' units, checked by CellOptions.validate) and the numeric
+    fields of ``sleep`` (SleepConfig); a ValueError naming the item otherwise."""
     from dataclasses import fields, replace
 
     from diagrams.sleep import SleepConfig
+    from diagrams.station import CellOptionsError
 
     booleans = sorted(f.name for f in fields(CellOptions) if str(f.type) == "bool")
+    numbers = sorted(f.name for f in fields(CellOptions) if str(f.type) == "float | None")
     sleep_fields = sorted(f.name for f in fields(SleepConfig) if str(f.type) == "float")
     out: dict = {}
     for item in items:
@@ -254,13 +257,23 @@ def parse_overrides(items) -> dict:
             if name in booleans and value.lower() in ("true", "false"):
                 out[name] = value.lower() == "true"
                 continue
+            if name in numbers:
+                number = None if value.lower() == "none" else float(value)
+                try:
+                    CellOptions(**{name: number}).validate()
+                except CellOptionsError as error:
+                    raise ValueError(f"--set {item!r}: {error}") from None
+                out[name] = number
+                continue
             if name.startswith("sleep.") and name[6:] in sleep_fields:
                 out["sleep"] = replace(out.get("sleep", SleepConfig()),
                                        **{name[6:]: float(value)})
                 continue
-        except ValueError:
-            pass
-        raise ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, or "
+        except ValueError as error:
+            if str(error).startswith("--set "):
+                raise
+        raise ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, "
+                         f"FIELD=NUMBER|none with FIELD one of {numbers}, or "
                          f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}; got {item!r}")
     return out
 
@@ -280,7 +293,8 @@ def main(argv=None) -> int:
                     help="1 pick per mode, 4 parts, 30 s budget")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="set a CellOptions field (e.g. lazy_render=false, "
-                         "sleep.rest_time=0.1), for side-by-side runs; repeatable")
+                         "sleep.rest_time=0.1, jaw_pad_modulus=1e7 [Pa]), for "
+                         "side-by-side runs; repeatable")
     args = ap.parse_args(argv)
     try:
         overrides = parse_overrides(args.set)

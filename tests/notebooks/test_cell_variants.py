@@ -20,6 +20,15 @@ def test_overrides_set_booleans_and_sleep_numbers():
     assert parse_overrides([]) == {}
 
 
+def test_overrides_set_optional_numbers_checked_by_cell_options():
+    got = parse_overrides(["jaw_pad_modulus=1e7", "max_lever=none"])
+    assert got == {"jaw_pad_modulus": 1.0e7, "max_lever": None}
+    for item in ("jaw_pad_modulus=-3e6", "jaw_pad_modulus=nan", "max_lever=0"):
+        with pytest.raises(ValueError, match="must be None or a finite number > 0") as info:
+            parse_overrides([item])
+        assert repr(item) in str(info.value)
+
+
 @pytest.mark.parametrize("item", ["lazy_render=1", "mode=known", "sleep.enabled=false",
                                   "sleep.rest_time=slow", "lazy_render"])
 def test_bad_overrides_name_the_item_and_the_expected_form(item):
