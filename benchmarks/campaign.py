@@ -9,6 +9,8 @@ what start-up (spawning workers, importing Drake, ~3-4 s per worker) and an unev
 round leave idle; ``trial_cpu_per_wall`` tells a trial that waited for a core (< 1) from
 one that used extra threads (> 1).  ``hardware_probe`` runs a fixed CPU workload alone and
 twice at once: its ``speedup_ceiling_2_workers`` is what the machine itself allows.
+``speedup_2_workers_same_cpu`` corrects the speedup for a drift of the machine's speed
+between the 1- and 2-worker phases (the ratio of their mean trial CPU times).
 The default (12 trials of 3-part piles, one pick, 8 s simulated) is a
 small campaign's mix; ``--trials 4 --parts 1 --max-time 6`` (1-2 s trials) measures mostly
 start-up.  The machine is shared, so the numbers are provisional.
@@ -89,6 +91,15 @@ def measure(seeds, settings, workers, ray_address=None) -> dict:
             "trials_by_status": report["trials_by_status"]}
 
 
+def same_cpu_speedup(one: dict, many: dict) -> float:
+    """The speedup had a trial cost the same CPU time in both measurements: the rate ratio
+    times (mean trial CPU with ``many`` workers / with ``one``).  On a shared machine whose
+    speed drifts between the two phases (a trial's CPU time alone and in pairs differed
+    by up to 30 % here in session 20), this tells the scaling from the drift."""
+    return (many["trials_per_minute"] / one["trials_per_minute"]
+            * many["trial_cpu_s_mean"] / one["trial_cpu_s_mean"])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.campaign", description=__doc__)
     ap.add_argument("--trials", type=int, default=12, help="trials per measurement (>= 2)")
@@ -110,6 +121,7 @@ def main(argv=None) -> int:
                      "max_time_s": args.max_time},
            "local_1_worker": one, "local_2_workers": two,
            "speedup_2_workers": two["trials_per_minute"] / one["trials_per_minute"]}
+    out["speedup_2_workers_same_cpu"] = same_cpu_speedup(one, two)
     if not args.no_probe:
         out["hardware_probe"] = hardware_probe()
     if not args.no_ray:
@@ -121,6 +133,7 @@ def main(argv=None) -> int:
             ray.shutdown()
         out["ray_local_2_workers"] = ray2
         out["speedup_ray_2_workers"] = ray2["trials_per_minute"] / one["trials_per_minute"]
+        out["speedup_ray_2_workers_same_cpu"] = same_cpu_speedup(one, ray2)
     print(json.dumps(out, indent=2))
     return 0
 
