@@ -11,6 +11,10 @@ one that used extra threads (> 1).  ``hardware_probe`` runs a fixed CPU workload
 twice at once: its ``speedup_ceiling_2_workers`` is what the machine itself allows.
 ``speedup_2_workers_same_cpu`` corrects the speedup for a drift of the machine's speed
 between the 1- and 2-worker phases (the ratio of their mean trial CPU times).
+Before the first phase the trials' piles are settled into ``out/.pile_cache`` (untimed,
+reported as ``pile_warmup``): otherwise, on a cold cache, the 1-worker phase alone would pay
+for the settling and the speedup would be overstated (session 20 measured 2.70x raw against
+1.83x at equal CPU in such a run).
 The default (12 trials of 3-part piles, one pick, 8 s simulated) is a
 small campaign's mix; ``--trials 4 --parts 1 --max-time 6`` (1-2 s trials) measures mostly
 start-up.  The machine is shared, so the numbers are provisional.
@@ -73,6 +77,22 @@ def hardware_probe(repeats: int = 3) -> dict:
             "speedup_ceiling_2_workers": 2.0 * a / p, "repeats": repeats}
 
 
+def warm_piles(seeds, settings) -> dict:
+    """Settle (or load) the pile of every trial once, so that both timed phases find it in
+    ``out/.pile_cache``.  Returns how many piles there were, how many had to be settled now
+    and the wall time it took."""
+    from diagrams.campaign_trial import cell_options_for
+    from diagrams.pile import generate_pile
+
+    t0 = time.perf_counter()
+    settled = 0
+    for seed in seeds:
+        pile = generate_pile(cell_options_for("unknown-objects", seed, settings).pile)
+        settled += not pile.from_cache
+    return {"piles": len(seeds), "settled_now": settled,
+            "wall_s": time.perf_counter() - t0}
+
+
 def measure(seeds, settings, workers, ray_address=None) -> dict:
     with tempfile.TemporaryDirectory(prefix="campaign_bench_") as tmp:
         t0 = time.perf_counter()
@@ -113,12 +133,14 @@ def main(argv=None) -> int:
         ap.error("need --trials >= 2, --parts >= 1 and --max-time > 0")
     seeds = list(range(args.trials))
     settings = TrialSettings(n_parts=args.parts, picks=1, max_time=args.max_time)
+    warmup = warm_piles(seeds, settings)
     one = measure(seeds, settings, 1)
     two = measure(seeds, settings, 2)
     out = {"machine": {"cpus": os.cpu_count(), "load_avg_1min": os.getloadavg()[0],
                        "note": "shared machine: provisional"},
            "trial": {"experiment": "unknown-objects", "parts": args.parts, "picks": 1,
                      "max_time_s": args.max_time},
+           "pile_warmup": warmup,
            "local_1_worker": one, "local_2_workers": two,
            "speedup_2_workers": two["trials_per_minute"] / one["trials_per_minute"]}
     out["speedup_2_workers_same_cpu"] = same_cpu_speedup(one, two)

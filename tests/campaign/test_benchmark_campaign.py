@@ -24,3 +24,21 @@ def test_bad_arguments_exit_with_a_usage_error(argv, capsys):
         main(argv)
     assert info.value.code == 2
     assert "need --trials >= 2" in capsys.readouterr().err
+
+
+def test_warm_piles_settles_each_trial_pile_once_into_the_cache(tmp_path, monkeypatch):
+    # both timed phases must find the piles settled: the first call settles them into the
+    # cache, a later process (here: an emptied memory cache) loads them from disk
+    import diagrams.pile as pile_mod
+    from benchmarks.campaign import warm_piles
+    from diagrams.campaign_trial import TrialSettings
+
+    monkeypatch.setattr(pile_mod, "CACHE_DIR", tmp_path)
+    monkeypatch.setattr(pile_mod, "_MEMORY", {})
+    settings = TrialSettings(n_parts=1, picks=1, max_time=1.0)
+    first = warm_piles([0, 1], settings)
+    assert first["piles"] == 2 and first["settled_now"] == 2
+    assert len(list(tmp_path.glob("*.npz"))) == 2
+    monkeypatch.setattr(pile_mod, "_MEMORY", {})
+    again = warm_piles([0, 1], settings)
+    assert again["settled_now"] == 0
