@@ -1,4 +1,6 @@
-"""Per seed, do two campaigns' trial records agree?  python results/session19/compare_records.py NEW OLD...
+"""Per seed, do two campaigns' trial records agree?
+
+    python results/session19/compare_records.py NEW OLD...
 
 Compares the fields that describe what happened (attempts, outcomes, angle and placement
 errors, where every part ended); prints the seeds that differ and a count of the equal ones."""
