@@ -114,9 +114,13 @@ def init_ray(address: str | None, workers: int):
 
     from models.gripper.user import GRIPPER_ENV
 
-    # a user's gripper (diagrams.user_gripper) reaches the Ray workers as their environment
-    runtime_env = ({"env_vars": {GRIPPER_ENV: os.environ[GRIPPER_ENV]}}
-                   if os.environ.get(GRIPPER_ENV) else None)
+    # each Ray worker imports Drake and the cell when it starts, as the local pool's workers
+    # do (``_warm``), not inside its first trial: that trial's ``cpu_s`` and ``wall_s`` would
+    # carry the import (~1 s, measured); a user's gripper (diagrams.user_gripper) reaches the
+    # workers as their environment
+    runtime_env = {"worker_process_setup_hook": "diagrams.campaign_exec._warm"}
+    if os.environ.get(GRIPPER_ENV):
+        runtime_env["env_vars"] = {GRIPPER_ENV: os.environ[GRIPPER_ENV]}
     if not ray.is_initialized():
         if address:
             try:

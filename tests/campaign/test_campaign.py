@@ -3,6 +3,7 @@ the Ray path on a local Ray, and the command line's errors."""
 
 import csv
 import json
+from pathlib import Path
 
 import pytest
 from scipy.stats import binomtest
@@ -161,6 +162,34 @@ def test_ray_local(tmp_path):
     assert [t["seed"] for t in trials] == [0]
     assert trials[0]["status"] == "ok" and trials[0]["accounting"]["total"] == 1
     assert report["trials"] == 1
+
+
+def test_ray_workers_import_the_cell_and_see_the_user_gripper_before_a_trial(monkeypatch):
+    """Like the local pool's workers, a Ray worker imports Drake and the cell when it starts
+    (the first trial's cpu_s carried ~1 s of import before); a user's gripper reaches it."""
+    ray = pytest.importorskip("ray")
+    from diagrams.campaign_exec import init_ray
+    from models.gripper.user import GRIPPER_ENV
+
+    gripper = str(Path(__file__).resolve().parents[2] / "models/gripper/examples/long_jaws.yaml")
+    monkeypatch.setenv(GRIPPER_ENV, gripper)
+
+    def worker_state():
+        import os
+        import sys
+
+        loaded = "diagrams.cell_run" in sys.modules  # before this task imports anything
+        from models import specs
+
+        return loaded, os.environ.get(GRIPPER_ENV), specs.GRIPPER.jaw_size
+
+    try:
+        init_ray(None, 1)
+        loaded, env, jaw_size = ray.get(ray.remote(worker_state).remote())
+    finally:
+        ray.shutdown()
+    assert loaded and env == gripper
+    assert tuple(jaw_size) == (0.012, 0.014, 0.080)  # the file's jaws, not the cell's
 
 
 def test_command_line_campaign_resumes_with_the_same_gripper(tmp_path, capsys):
