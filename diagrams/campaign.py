@@ -220,8 +220,12 @@ def main(argv: list[str] | None = None) -> int:
         lo, hi = r["success_ci95"]
         rate_text = ("n/a" if rate is None
                      else f"{100 * rate:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]")
-        print(f"{args.experiment} ({planner}): {r['trials']} trials, {r['attempts']} attempts, "
-              f"success {rate_text}, failures {r['failures']}")
+        # the success rate's n: grasp attempts (unknown objects), trials (bin picking)
+        of = ("of trials seat a rod" if args.experiment == "bin-picking"
+              else "of grasp attempts succeed")
+        print(f"{args.experiment} ({planner}): {r['trials']} trials, {r['grasp_attempts']} "
+              f"grasp attempts; {r['successes']} of {r['attempts']} ({rate_text}) {of}; "
+              f"failed attempts {r['failures']}")
         angle = r.get("angle_error_deg") or {}
         if angle.get("n"):
             lo, hi = angle["mean_ci95"]

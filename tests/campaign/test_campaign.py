@@ -202,7 +202,13 @@ def test_command_line_campaign_resumes_with_the_same_gripper(tmp_path, capsys):
     assert main([*args[:3], "2", *args[4:], "--resume"]) == 0
     after = lines(tmp_path / "trials.jsonl")
     assert after[:1] == before and len(after) == 2 and json.loads(after[1])["seed"] == 1
-    assert "another gripper" not in capsys.readouterr().err
+    printed = capsys.readouterr()
+    assert "another gripper" not in printed.err
+    # the summary line names what the success rate counts (grasp attempts here)
+    r = json.loads((tmp_path / "report.json").read_text())
+    assert (f"2 trials, {r['grasp_attempts']} grasp attempts; {r['successes']} of "
+            f"{r['attempts']} (") in printed.out
+    assert "of grasp attempts succeed" in printed.out
 
 
 def test_command_line_errors(tmp_path, capsys):
