@@ -33,6 +33,30 @@ PILE_ALIASES = {"rods": "piston_rods", "metal": "mixed_metal", "mixed": "mix",
                 "mix": "mix"}
 
 
+# Progress into a log file (stderr not a terminal): one update per pick, phase change or
+# this many seconds of wall time, instead of one every 0.1 s simulated [s]
+LOG_PROGRESS_S = 30.0
+
+
+def phase_progress(bar, min_interval: float, clock=time.perf_counter):
+    """The cell's progress callback on a tqdm ``bar``: picks done, simulated time, phase and
+    vision state.  It redraws at every call when ``min_interval`` is 0 (a terminal), else on
+    a new pick or phase or after ``min_interval`` seconds of wall time."""
+    last = {"t": -math.inf, "key": None}
+
+    def progress(t, state):
+        key = (state.successes, state.phase.value)
+        now = clock()
+        redraw = min_interval <= 0.0 or key != last["key"] or now - last["t"] >= min_interval
+        bar.n = state.successes
+        bar.set_postfix_str(f"t={t:5.1f}s {state.phase.value}/{state.vision.value}",
+                            refresh=redraw)
+        if redraw:
+            last.update(t=now, key=key)
+
+    return progress
+
+
 def int_at_least(minimum: int):
     """An argparse type: a whole number >= ``minimum``, with a message naming the form."""
 
@@ -140,10 +164,7 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     with tqdm(total=options.cycles, unit="pick", desc="cell", file=sys.stderr) as bar:
-        def progress(t, state):
-            bar.n = state.successes
-            bar.set_postfix_str(f"t={t:5.1f}s {state.phase.value}/{state.vision.value}")
-
+        progress = phase_progress(bar, 0.0 if sys.stderr.isatty() else LOG_PROGRESS_S)
         result = run_cell(options, args.out, max_time=args.max_time, progress=progress,
                           meshcat_live=args.meshcat, record=not args.no_recording)
     wall = time.perf_counter() - t0

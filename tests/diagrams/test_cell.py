@@ -201,3 +201,36 @@ def test_jaw_pads_are_softer_in_known_mode_and_can_be_set():
             build_cell(CellOptions(pile=rods, jaw_pad_modulus=bad))
     with pytest.raises(SystemExit):
         make_parser().parse_args(["--pad-modulus", "0"])
+
+
+def test_progress_into_a_log_redraws_on_a_new_phase_or_pick_or_after_the_interval():
+    from types import SimpleNamespace
+
+    from diagrams.cell import phase_progress
+
+    class Bar:
+        n = 0
+        redraws = 0
+
+        def set_postfix_str(self, text, refresh=True):
+            self.text = text
+            self.redraws += bool(refresh)
+
+    def state(successes, phase):
+        return SimpleNamespace(successes=successes, phase=SimpleNamespace(value=phase),
+                               vision=SimpleNamespace(value="idle"))
+
+    clock = {"now": 0.0}
+    log, terminal = Bar(), Bar()
+    to_log = phase_progress(log, 30.0, clock=lambda: clock["now"])
+    to_terminal = phase_progress(terminal, 0.0, clock=lambda: clock["now"])
+    calls = [(0, "approach")] * 50 + [(0, "transfer")] * 50 + [(1, "transfer")] * 160
+    for i, (picks, phase) in enumerate(calls):  # 260 calls, 0.2 s of wall time apart
+        clock["now"] = 0.2 * i
+        for progress in (to_log, to_terminal):
+            progress(0.1 * i, state(picks, phase))
+    assert terminal.redraws == 260
+    # the first call (0 s), the phase change (10 s), the pick (20 s), then nothing new
+    # until 30 s of wall time have passed (50 s); the last call is at 51.8 s
+    assert log.redraws == 4
+    assert log.n == 1 and log.text.startswith("t= 25.9s transfer/idle")
