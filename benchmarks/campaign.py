@@ -111,13 +111,17 @@ def measure(seeds, settings, workers, ray_address=None) -> dict:
             "trials_by_status": report["trials_by_status"]}
 
 
+def speedup(one: dict, many: dict) -> float:
+    """Trials per minute with ``many`` workers / with ``one``."""
+    return many["trials_per_minute"] / one["trials_per_minute"]
+
+
 def same_cpu_speedup(one: dict, many: dict) -> float:
     """The speedup had a trial cost the same CPU time in both measurements: the rate ratio
     times (mean trial CPU with ``many`` workers / with ``one``).  On a shared machine whose
     speed drifts between the two phases (a trial's CPU time alone and in pairs differed
     by up to 30 % here in session 20), this tells the scaling from the drift."""
-    return (many["trials_per_minute"] / one["trials_per_minute"]
-            * many["trial_cpu_s_mean"] / one["trial_cpu_s_mean"])
+    return speedup(one, many) * many["trial_cpu_s_mean"] / one["trial_cpu_s_mean"]
 
 
 def main(argv=None) -> int:
@@ -142,7 +146,7 @@ def main(argv=None) -> int:
                      "max_time_s": args.max_time},
            "pile_warmup": warmup,
            "local_1_worker": one, "local_2_workers": two,
-           "speedup_2_workers": two["trials_per_minute"] / one["trials_per_minute"]}
+           "speedup_2_workers": speedup(one, two)}
     out["speedup_2_workers_same_cpu"] = same_cpu_speedup(one, two)
     if not args.no_probe:
         out["hardware_probe"] = hardware_probe()
@@ -154,7 +158,7 @@ def main(argv=None) -> int:
         finally:
             ray.shutdown()
         out["ray_local_2_workers"] = ray2
-        out["speedup_ray_2_workers"] = ray2["trials_per_minute"] / one["trials_per_minute"]
+        out["speedup_ray_2_workers"] = speedup(one, ray2)
         out["speedup_ray_2_workers_same_cpu"] = same_cpu_speedup(one, ray2)
     print(json.dumps(out, indent=2))
     return 0

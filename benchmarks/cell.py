@@ -250,31 +250,35 @@ def parse_overrides(items) -> dict:
     booleans = sorted(f.name for f in fields(CellOptions) if str(f.type) == "bool")
     numbers = sorted(f.name for f in fields(CellOptions) if str(f.type) == "float | None")
     sleep_fields = sorted(f.name for f in fields(SleepConfig) if str(f.type) == "float")
+
+    def expected(item: str) -> ValueError:
+        return ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, "
+                          f"FIELD=NUMBER|none with FIELD one of {numbers}, or "
+                          f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}; got {item!r}")
+
     out: dict = {}
     for item in items:
         name, _, value = item.partition("=")
-        try:
-            if name in booleans and value.lower() in ("true", "false"):
-                out[name] = value.lower() == "true"
-                continue
-            if name in numbers:
+        if name in booleans and value.lower() in ("true", "false"):
+            out[name] = value.lower() == "true"
+        elif name in numbers:
+            try:
                 number = None if value.lower() == "none" else float(value)
-                try:
-                    CellOptions(**{name: number}).validate()
-                except CellOptionsError as error:
-                    raise ValueError(f"--set {item!r}: {error}") from None
-                out[name] = number
-                continue
-            if name.startswith("sleep.") and name[6:] in sleep_fields:
+            except ValueError:
+                raise expected(item) from None
+            try:
+                CellOptions(**{name: number}).validate()
+            except CellOptionsError as error:
+                raise ValueError(f"--set {item!r}: {error}") from None
+            out[name] = number
+        elif name.startswith("sleep.") and name[6:] in sleep_fields:
+            try:
                 out["sleep"] = replace(out.get("sleep", SleepConfig()),
                                        **{name[6:]: float(value)})
-                continue
-        except ValueError as error:
-            if str(error).startswith("--set "):
-                raise
-        raise ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, "
-                         f"FIELD=NUMBER|none with FIELD one of {numbers}, or "
-                         f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}; got {item!r}")
+            except ValueError:
+                raise expected(item) from None
+        else:
+            raise expected(item)
     return out
 
 
