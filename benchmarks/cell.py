@@ -244,7 +244,7 @@ def parse_overrides(items) -> dict:
     fields of ``sleep`` (SleepConfig); a ValueError naming the item otherwise."""
     from dataclasses import fields, replace
 
-    from diagrams.sleep import SleepConfig
+    from diagrams.sleep import WAKE_RULES, SleepConfig
     from diagrams.station import CellOptionsError
 
     booleans = sorted(f.name for f in fields(CellOptions) if str(f.type) == "bool")
@@ -254,7 +254,8 @@ def parse_overrides(items) -> dict:
     def expected(item: str) -> ValueError:
         return ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, "
                           f"FIELD=NUMBER|none with FIELD one of {numbers}, or "
-                          f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}; got {item!r}")
+                          f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}, or "
+                          f"sleep.wake=RULE with RULE one of {WAKE_RULES}; got {item!r}")
 
     out: dict = {}
     for item in items:
@@ -271,6 +272,8 @@ def parse_overrides(items) -> dict:
             except CellOptionsError as error:
                 raise ValueError(f"--set {item!r}: {error}") from None
             out[name] = number
+        elif name == "sleep.wake" and value in WAKE_RULES:
+            out["sleep"] = replace(out.get("sleep", SleepConfig()), wake=value)
         elif name.startswith("sleep.") and name[6:] in sleep_fields:
             try:
                 out["sleep"] = replace(out.get("sleep", SleepConfig()),

@@ -478,7 +478,9 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
                                      if plant.HasModelInstanceNamed(name)
                                      for b in plant.GetBodyIndices(
                                          plant.GetModelInstanceByName(name))]
+    robot_bodies = tuple(plant.get_body(b) for m in (robot.rx60, robot.gripper)
+                         for b in plant.GetBodyIndices(m))
     sleeper = PartSleeper(plant, scene_graph, instances, robot.gripper_frame, static,
-                          options.sleep, seats=(feeder_seat(),))
+                          options.sleep, seats=(feeder_seat(),), robot_bodies=robot_bodies)
     return Cell(diagram, plant, robot, pile, instances, kinect, planner, sup, arm.otg, arm,
                 visualizer, options, estimation, sleeper, grasp_clue)

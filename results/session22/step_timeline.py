@@ -9,6 +9,7 @@ into those touching the jaws and the rest.  The last line sums the CPU by those 
 """
 
 import argparse
+import dataclasses
 import json
 import time
 
@@ -33,7 +34,7 @@ def main() -> None:
                                   cycles=args.cycles)
     if args.set:
         from benchmarks.cell import parse_overrides  # noqa: PLC0415
-        options = parse_overrides(options, args.set)
+        options = dataclasses.replace(options, **parse_overrides(args.set))
     cell = station.build_cell(options, None)
     sim = Simulator(cell.diagram)
     ctx = sim.get_mutable_context()
