@@ -73,6 +73,9 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-standby", action="store_true",
                    help="the arm waits for each pose at home, as before session 8, also "
                         "in unknown mode (CellOptions.standby = False; known mode's default)")
+    p.add_argument("--sleep-wake", choices=("radius", "proximity"), default="radius",
+                   help="the sleeper's wake rule (SleepConfig.wake, diagrams.sleep): "
+                        "origin distances to G (default) or geometric proximity")
     p.add_argument("--rearrangements", type=int_at_least(0), default=None,
                    help="bin picking: outer-grasp rearrangements of the pile allowed per "
                         "trial when no inner grasp is valid (default: CellOptions')")
@@ -135,7 +138,9 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
     config = json.loads(json.dumps(config))
     if resume and cfg_path.exists():
         old = json.loads(cfg_path.read_text())
-        if old.get("experiment") != experiment or old.get("settings") != config["settings"]:
+        # (campaigns started before a setting existed ran with its default)
+        old_settings = {"sleep_wake": "radius", **(old.get("settings") or {})}
+        if old.get("experiment") != experiment or old_settings != config["settings"]:
             raise CampaignError(f"--resume: {out} holds a different campaign "
                                 f"({old.get('experiment')}, {old.get('settings')})")
         default = dataclasses.asdict(GripperSpec())  # campaigns before --gripper
@@ -205,7 +210,8 @@ def main(argv: list[str] | None = None) -> int:
                                      compliant_bins=not args.rigid_bins,
                                      standby=False if args.no_standby else None,
                                      rearrangements=args.rearrangements,
-                                     max_lever_mm=args.max_lever)
+                                     max_lever_mm=args.max_lever,
+                                     sleep_wake=args.sleep_wake)
             out = args.out / planner if len(planners) > 1 else args.out
             reports[planner] = run_campaign(
                 args.experiment, seeds, settings, out, args.workers, args.ray_address,

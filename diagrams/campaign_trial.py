@@ -44,8 +44,14 @@ class TrialSettings:
     rearrangements: int | None = None  # CellOptions.rearrangements (None: its default)
     # CellOptions.max_lever in mm (unknown objects' outer grasps); None: its default, 0: off
     max_lever_mm: float | None = None
+    sleep_wake: str = "radius"  # SleepConfig.wake: "radius" (default) or "proximity"
 
     def validate(self) -> None:
+        from diagrams.sleep import WAKE_RULES
+
+        if self.sleep_wake not in WAKE_RULES:
+            raise CampaignError(f"sleep_wake must be one of {WAKE_RULES}, got "
+                                f"{self.sleep_wake!r}")
         if self.planner not in PLANNERS:
             raise CampaignError(f"planner must be one of {PLANNERS}, got {self.planner!r}")
         if self.rearrangements is not None and not (
@@ -103,6 +109,10 @@ def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
         kwargs["standby"] = settings.standby
     if settings.rearrangements is not None:
         kwargs["rearrangements"] = settings.rearrangements
+    if settings.sleep_wake != "radius" and "sleep" in names:
+        from diagrams.sleep import SleepConfig
+
+        kwargs["sleep"] = SleepConfig(wake=settings.sleep_wake)
     if settings.max_lever_mm is not None and "max_lever" in names:
         from diagrams.outer_grasp import max_lever_from_mm
 

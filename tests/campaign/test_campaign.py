@@ -317,6 +317,18 @@ def test_max_lever_reaches_the_cells_planner():
         TrialSettings(max_lever_mm=-1.0).validate()
 
 
+def test_the_sleep_wake_rule_reaches_the_cell_and_is_checked():
+    from diagrams.campaign_trial import cell_options_for
+    from diagrams.sleep import SleepConfig
+
+    default = cell_options_for("bin-picking", 0, TrialSettings())
+    assert default.sleep == SleepConfig()  # the default trial is unchanged
+    got = cell_options_for("bin-picking", 0, TrialSettings(sleep_wake="proximity"))
+    assert got.sleep == SleepConfig(wake="proximity")
+    with pytest.raises(CampaignError, match="sleep_wake must be one of"):
+        TrialSettings(sleep_wake="nearby").validate()
+
+
 def test_a_trial_that_raises_mid_run_keeps_its_parts_and_attempts(monkeypatch):
     """An error inside the simulation (here: raised by the run loop's floor check once a
     pick attempt has ended) is recorded with where every part was at the last completed

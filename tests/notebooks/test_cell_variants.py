@@ -20,6 +20,14 @@ def test_overrides_set_booleans_and_sleep_numbers():
     assert parse_overrides([]) == {}
 
 
+def test_overrides_choose_the_sleepers_wake_rule():
+    got = parse_overrides(["sleep.wake=proximity", "sleep.wake_margin=0.02"])
+    assert got["sleep"] == SleepConfig(wake="proximity", wake_margin=0.02)
+    with pytest.raises(ValueError, match="sleep.wake=RULE with RULE one of") as info:
+        parse_overrides(["sleep.wake=nearby"])
+    assert "'sleep.wake=nearby'" in str(info.value)
+
+
 def test_overrides_set_optional_numbers_checked_by_cell_options():
     got = parse_overrides(["jaw_pad_modulus=1e7", "max_lever=none"])
     assert got == {"jaw_pad_modulus": 1.0e7, "max_lever": None}
