@@ -108,7 +108,8 @@ def main():
         raise SystemExit(f"kind must be sap, cenic or cenic-ec, got {kind!r}")
     diagram, plant, robot, block, X_WB0 = build(kind)
     sim = Simulator(diagram)
-    plant.SetFreeBodyPose(plant.GetMyMutableContextFromRoot(sim.get_mutable_context()), block, X_WB0)
+    root = sim.get_mutable_context()
+    plant.SetFreeBodyPose(plant.GetMyMutableContextFromRoot(root), block, X_WB0)
     if kind.startswith("cenic"):
         from pydrake.systems.analysis import ApplySimulatorConfig, SimulatorConfig
         ApplySimulatorConfig(SimulatorConfig(
