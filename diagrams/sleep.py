@@ -171,6 +171,10 @@ class PartSleeper:
                 raise SleepConfigError('sleep.wake = "proximity" needs the robot\'s bodies '
                                        "(robot_bodies, with collision geometry)")
             covers = [body_spheres(plant, scene_graph, b) for b in self._bodies]
+            bare = [b.name() for b, (_, r) in zip(self._bodies, covers) if not len(r)]
+            if bare:
+                raise SleepConfigError(f'sleep.wake = "proximity" needs collision geometry '
+                                       f"on every part; none on {bare}")
             self._part_c = [c for c, _ in covers]
             self._part_r = np.concatenate([r for _, r in covers])
             self._part_owner = np.concatenate([np.full(len(r), i)
@@ -222,9 +226,9 @@ class PartSleeper:
     def _proximity(self, pc, moving) -> tuple[np.ndarray, np.ndarray]:
         """Per part: the least gap [m] between its sphere cover and the robot's, and between
         it and the covers of the other ``moving`` parts.  Each gap is shortened by how far
-        the nearer sphere of a pair can travel in 1.5 check periods (its speed: the body's
-        velocity at the sphere's centre plus the angular speed times its radius), so a part
-        wakes before anything can reach it between two checks."""
+        the robot's (or the moving part's) sphere can travel in 1.5 check periods (its
+        speed: the body's velocity at the sphere's centre plus the angular speed times its
+        radius), so a part wakes before anything can reach it between two checks."""
         lead = 1.5 * self._cfg.period
 
         def world(bodies, centres, radii):
