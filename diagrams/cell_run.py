@@ -224,8 +224,13 @@ def start_cell(options: CellOptions, meshcat: Meshcat | None = None, record: boo
 
 def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 120.0,
              progress: Callable[[float, SupervisorState], None] | None = None,
-             meshcat_live: bool = False, record: bool = True) -> CellRun:
-    """Build and simulate the cell until the supervisor ends or ``max_time`` [s]."""
+             meshcat_live: bool = False, record: bool = True,
+             probe: Callable[[float, Cell, Context], None] | None = None) -> CellRun:
+    """Build and simulate the cell until the supervisor ends or ``max_time`` [s].
+
+    ``progress(t, state)`` is called every CHUNK of simulated time; ``probe(t, cell,
+    context)`` right after it, for measurements that must leave the run as it was
+    (``benchmarks.step_cost``)."""
     meshcat = Meshcat() if (record or meshcat_live) else None
     if meshcat_live:
         print(f"Meshcat: {meshcat.web_url()}")
@@ -273,6 +278,8 @@ def run_cell(options: CellOptions, out: Path | None = None, max_time: float = 12
                 events += apply_runner_faults(cell, context, t, options.faults, rng, dt=CHUNK)
             if progress is not None:
                 progress(t, state)
+            if probe is not None:
+                probe(t, cell, context)
             if state.end is not EndReason.RUNNING:
                 break
     except Exception as error:
