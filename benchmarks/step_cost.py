@@ -46,7 +46,6 @@ class StepCostProbe:
         self._scratch = None
         self._pending = None  # (t, plant ms, awake) of the last probe
         self._cpu_mark = None
-        self._t_mark = None
 
     def progress(self, t, state) -> None:
         now = time.process_time()

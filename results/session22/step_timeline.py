@@ -13,9 +13,8 @@ import dataclasses
 import json
 import time
 
-from pydrake.systems.analysis import Simulator
-
 import diagrams.station as station
+from diagrams.cell_run import start_cell
 from diagrams.pile import PileConfig
 from systems.supervisor.state import Phase
 
@@ -35,11 +34,7 @@ def main() -> None:
     if args.set:
         from benchmarks.cell import parse_overrides  # noqa: PLC0415
         options = dataclasses.replace(options, **parse_overrides(args.set))
-    cell = station.build_cell(options, None)
-    sim = Simulator(cell.diagram)
-    ctx = sim.get_mutable_context()
-    cell.sleeper.sleep_all(ctx)
-    sim.Initialize()
+    cell, sim, ctx = start_cell(options)
     plant = cell.plant
     pctx = plant.GetMyContextFromRoot(ctx)
     sup = cell.supervisor.GetMyContextFromRoot(ctx)

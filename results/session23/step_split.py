@@ -17,9 +17,8 @@ import json
 import statistics
 import time
 
-from pydrake.systems.analysis import Simulator
-
 import diagrams.station as station
+from diagrams.cell_run import start_cell
 from diagrams.pile import PileConfig
 
 STEP = 0.002
@@ -34,11 +33,7 @@ def main() -> None:
     args = ap.parse_args()
     options = station.CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=4,
                                                   random_seed=0), mode="known", cycles=2)
-    cell = station.build_cell(options, None)
-    sim = Simulator(cell.diagram)
-    ctx = sim.get_mutable_context()
-    cell.sleeper.sleep_all(ctx)
-    sim.Initialize()
+    cell, sim, ctx = start_cell(options)
     plant = cell.plant
     pc = plant.GetMyMutableContextFromRoot(ctx)
     sup = cell.supervisor.GetMyContextFromRoot(ctx)

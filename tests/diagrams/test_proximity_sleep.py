@@ -70,23 +70,30 @@ def scene(config: SleepConfig, robot: bool = True):
     return plant, sleeper, root, pc, bodies, probe
 
 
-def rod_gap(plant, pc, rod, probe) -> float:
-    """The true least distance [m] between the probe's box and the rod's boxes."""
+def gap(plant, pc, body_a, body_b) -> float:
+    """The true least distance [m] between the two bodies' collision geometries."""
     query = plant.get_geometry_query_input_port().Eval(pc)
-    ids = set(plant.GetCollisionGeometriesForBody(rod))
-    pid = plant.GetCollisionGeometriesForBody(probe)[0]
-    return min(query.ComputeSignedDistancePairClosestPoints(pid, g).distance for g in ids)
+    return min(query.ComputeSignedDistancePairClosestPoints(a, b).distance
+               for a in plant.GetCollisionGeometriesForBody(body_a)
+               for b in plant.GetCollisionGeometriesForBody(body_b))
 
 
-def place_probe_at_gap(plant, pc, rod, probe, gap: float) -> None:
-    """Put the probe above the rod's origin, lowered until its gap to the rod is ``gap``."""
-    p0 = plant.EvalBodyPoseInWorld(pc, rod).translation()
-    lo, hi = 0.0, 0.2
+def place_at_gap(plant, pc, mover, fixed, target: float, axis: int, reach: float) -> None:
+    """Move ``mover`` from ``fixed``'s origin along world ``axis`` (bisecting over
+    [0, ``reach``] m) until the gap between them is ``target`` [m]."""
+    p0 = plant.EvalBodyPoseInWorld(pc, fixed).translation()
+    step = np.eye(3)[axis]
+    lo, hi = 0.0, reach
     for _ in range(50):
-        z = 0.5 * (lo + hi)
-        plant.SetFreeBodyPose(pc, probe, RigidTransform(p0 + [0.0, 0.0, z]))
-        lo, hi = (z, hi) if rod_gap(plant, pc, rod, probe) < gap else (lo, z)
-    plant.SetFreeBodyPose(pc, probe, RigidTransform(p0 + [0.0, 0.0, hi]))
+        x = 0.5 * (lo + hi)
+        plant.SetFreeBodyPose(pc, mover, RigidTransform(p0 + x * step))
+        lo, hi = (x, hi) if gap(plant, pc, mover, fixed) < target else (lo, x)
+    plant.SetFreeBodyPose(pc, mover, RigidTransform(p0 + hi * step))
+
+
+def place_probe_at_gap(plant, pc, rod, probe, target: float) -> None:
+    """Put the probe above the rod's origin, lowered until its gap to the rod is ``target``."""
+    place_at_gap(plant, pc, probe, rod, target, axis=2, reach=0.2)
 
 
 def test_the_robot_wakes_only_the_part_it_comes_near():
@@ -125,13 +132,7 @@ def test_a_moving_part_wakes_its_neighbour_a_resting_one_does_not():
     plant, sleeper, root, pc, (rod, other), probe = scene(config)
     plant.SetFreeBodyPose(pc, probe, RigidTransform([0.0, 0.0, 1.0]))  # far away
     # the other rod 5 mm beside the first one (along y: the rods' width direction)
-    plant.SetFreeBodyPose(pc, other, RigidTransform([0.0, 0.0, 0.0]))
-    lo, hi = 0.0, 0.4
-    for _ in range(50):
-        y = 0.5 * (lo + hi)
-        plant.SetFreeBodyPose(pc, other, RigidTransform([0.0, y, 0.0]))
-        lo, hi = (y, hi) if rod_gap(plant, pc, other, rod) < 0.005 else (lo, y)
-    plant.SetFreeBodyPose(pc, other, RigidTransform([0.0, hi, 0.0]))
+    place_at_gap(plant, pc, other, rod, 0.005, axis=1, reach=0.4)
     sleeper.sleep_all(root)
     sleeper.wake(root, [rod.model_instance()])
     root.SetTime(0.02)

@@ -25,9 +25,9 @@ from pydrake.all import (
     MemoryFile,
     MeshSource,
 )
-from pydrake.systems.analysis import Simulator
 
 import diagrams.station as st
+from diagrams.cell_run import start_cell
 from diagrams.pile import PileConfig
 
 
@@ -61,11 +61,7 @@ def main(suffix: str, t_end: float, refilter: bool) -> None:
     st.make_bins_compliant = patched
     options = st.CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=4,
                                              random_seed=0), mode="known", cycles=2)
-    cell = st.build_cell(options, None)
-    sim = Simulator(cell.diagram)
-    ctx = sim.get_mutable_context()
-    cell.sleeper.sleep_all(ctx)
-    sim.Initialize()
+    cell, sim, ctx = start_cell(options)
     plant = cell.plant
     pc = plant.GetMyContextFromRoot(ctx)
     t, step = 0.0, 0.002
