@@ -239,7 +239,8 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
 
 def parse_overrides(items) -> dict:
     """``["lazy_render=false", "sleep.rest_time=0.1", "jaw_pad_modulus=1e7"]`` ->
-    CellOptions keyword values: boolean fields (true|false), the optional numeric fields
+    CellOptions keyword values: boolean fields (true|false; the optional ones, e.g.
+    ``standby``, also none: the mode's default), the optional numeric fields
     (NUMBER|none, in CellOptions' units, checked by CellOptions.validate) and the numeric
     fields of ``sleep`` (SleepConfig); a ValueError naming the item otherwise."""
     from dataclasses import fields, replace
@@ -248,11 +249,15 @@ def parse_overrides(items) -> dict:
     from diagrams.station import CellOptionsError
 
     booleans = sorted(f.name for f in fields(CellOptions) if str(f.type) == "bool")
+    # true|false|none (None: the mode's default)
+    optional_booleans = sorted(f.name for f in fields(CellOptions)
+                               if str(f.type) == "bool | None")
     numbers = sorted(f.name for f in fields(CellOptions) if str(f.type) == "float | None")
     sleep_fields = sorted(f.name for f in fields(SleepConfig) if str(f.type) == "float")
 
     def expected(item: str) -> ValueError:
         return ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, "
+                          f"FIELD=true|false|none with FIELD one of {optional_booleans}, "
                           f"FIELD=NUMBER|none with FIELD one of {numbers}, or "
                           f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}, or "
                           f"sleep.wake=RULE with RULE one of {WAKE_RULES}; got {item!r}")
@@ -262,6 +267,8 @@ def parse_overrides(items) -> dict:
         name, _, value = item.partition("=")
         if name in booleans and value.lower() in ("true", "false"):
             out[name] = value.lower() == "true"
+        elif name in optional_booleans and value.lower() in ("true", "false", "none"):
+            out[name] = None if value.lower() == "none" else value.lower() == "true"
         elif name in numbers:
             try:
                 number = None if value.lower() == "none" else float(value)

@@ -203,6 +203,29 @@ def test_jaw_pads_are_softer_in_known_mode_and_can_be_set():
         make_parser().parse_args(["--pad-modulus", "0"])
 
 
+def _bin_moduli(cell) -> list:
+    """The hydroelastic modulus of each of the pick bin's collision slabs (None: rigid)."""
+    plant = cell.plant
+    inspector = cell.diagram.GetSubsystemByName("scene_graph").model_inspector()
+    (b,) = plant.GetBodyIndices(plant.GetModelInstanceByName("bin"))
+    out = []
+    for g in plant.GetCollisionGeometriesForBody(plant.get_body(b)):
+        props = inspector.GetProximityProperties(g)
+        out.append(props.GetProperty("hydroelastic", "hydroelastic_modulus")
+                   if props.HasProperty("hydroelastic", "hydroelastic_modulus") else None)
+    return out
+
+
+def test_the_bins_are_compliant_unless_set_rigid():
+    """CellOptions.compliant_bins: the bins' slabs are compliant (3 MPa) in either mode by
+    default; False leaves them rigid (the rods then rest on one point per ring segment,
+    tests/diagrams/test_part_spin.py; results/session24/README.md for its cost)."""
+    rods = PileConfig(pile_type="piston_rods", n_parts=2)
+    assert _bin_moduli(build_cell(CellOptions(pile=rods))) == [3.0e6] * 5
+    assert _bin_moduli(build_cell(CellOptions(pile=rods, mode="unknown"))) == [3.0e6] * 5
+    assert _bin_moduli(build_cell(CellOptions(pile=rods, compliant_bins=False))) == [None] * 5
+
+
 def test_progress_into_a_log_redraws_on_a_new_phase_or_pick_or_after_the_interval():
     from types import SimpleNamespace
 

@@ -30,17 +30,17 @@ from diagrams.plant_config import cell_plant_config
 from diagrams.station import make_bins_compliant, make_parts_rigid
 from models.bins import add_bins, bin_interior_bounds
 from models.parts import PART_LIBRARY
+from models.specs import PISTON_ROD
 
 
-def _spin_after(rigid: bool, spin: float, duration: float = 0.5,
-                compliant_bins: bool = False) -> tuple[float, float]:
-    """(yaw rate [rad/s], yaw turned [deg]) of an ABS brick lying on its 48 x 24 face on
-    the bin floor, ``duration`` after it was given ``spin`` [rad/s] about the vertical."""
+def _part_on_the_floor(rigid: bool, compliant_bins: bool, part: str):
+    """(plant, simulator, plant context, body) of ``part`` lying flat (z_O up) a hair
+    above the middle of the bin floor, 0.3 s after it was put down."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
     parser = Parser(plant)
     add_bins(plant, parser)
-    spec = PART_LIBRARY["brick_abs"]
+    spec = PART_LIBRARY[part]
     (m,) = add_parts(plant, parser, [spec.name], {spec.name: spec})
     plant.Finalize()
     if rigid:
@@ -54,10 +54,22 @@ def _spin_after(rigid: bool, spin: float, duration: float = 0.5,
     body = part_body(plant, m)
     lo, hi = bin_interior_bounds()
     centre = 0.5 * (lo + hi)
-    # the box's origin at its centre: 19 mm tall lying flat (z_O up), a hair above the floor
-    p = np.array([centre[0], centre[1], lo[2] + 0.0095 + 1e-4])
+    # the brick's origin at its centre (19 mm tall), the rod's at mid-thickness of its
+    # 20 mm rings, 50 mm off centre so that its 150 mm fit the floor
+    half = {"brick_abs": (0.0, 0.0095), "piston_rod": (-0.05, PISTON_ROD.ring_thickness / 2)}
+    dx, dz = half[part]
+    p = np.array([centre[0] + dx, centre[1], lo[2] + dz + 1e-4])
     plant.SetFreeBodyPose(pc, body, RigidTransform(RollPitchYaw(0, 0, 0.3), p))
     sim.AdvanceTo(0.3)  # settle
+    return plant, sim, pc, body
+
+
+def _spin_after(rigid: bool, spin: float, duration: float = 0.5,
+                compliant_bins: bool = False, part: str = "brick_abs") -> tuple[float, float]:
+    """(yaw rate [rad/s], yaw turned [deg]) of an ABS brick lying on its 48 x 24 face (or
+    ``part``) on the bin floor, ``duration`` after it was given ``spin`` [rad/s] about the
+    vertical."""
+    plant, sim, pc, body = _part_on_the_floor(rigid, compliant_bins, part)
     plant.SetFreeBodySpatialVelocity(pc, body, SpatialVelocity([0, 0, spin], [0, 0, 0]))
     yaw0 = RollPitchYaw(plant.EvalBodyPoseInWorld(pc, body).rotation()).yaw_angle()
     sim.AdvanceTo(0.3 + duration)
@@ -86,3 +98,30 @@ def test_compliant_bins_stop_a_rigid_brick_spinning(spin):
     w, turned = _spin_after(True, spin, compliant_bins=True)
     assert abs(w) < 0.02  # [rad/s]
     assert turned < 5.0  # [deg]
+
+
+# The known mode's rigid bins (``diagrams.station.bins_compliant``): the rigid rod touches a
+# rigid floor at one point per ring segment (18), which together carry the friction torque
+# a single point cannot.
+@pytest.mark.parametrize("compliant_bins", [False, True])
+@pytest.mark.parametrize("spin", [0.0, 0.4])
+def test_a_rigid_rod_on_either_floor_does_not_spin(compliant_bins, spin):
+    w, turned = _spin_after(True, spin, compliant_bins=compliant_bins, part="piston_rod")
+    assert abs(w) < 0.02  # [rad/s]
+    assert turned < 0.5  # [deg]: 0.4 rad/s stopped within ~20 ms (0.46 deg) at the most
+
+
+@pytest.mark.parametrize("compliant_bins", [False, True])
+def test_a_rigid_rod_pushed_on_either_floor_slides_as_coulomb_friction_says(compliant_bins):
+    """Pushed at 50 mm/s, the rod stops after v^2 / (2 mu g): mu = 2 * 0.5 * 0.6 / 1.1
+    (rod steel 0.5, bin 0.6, Drake's combination) gives 0.234 mm; SAP's regularised
+    friction lets it stop a little sooner.  It must not creep on: at rest 0.5 s later."""
+    plant, sim, pc, body = _part_on_the_floor(True, compliant_bins, "piston_rod")
+    p0 = plant.EvalBodyPoseInWorld(pc, body).translation()
+    plant.SetFreeBodySpatialVelocity(pc, body, SpatialVelocity([0, 0, 0], [0.05, 0, 0]))
+    sim.AdvanceTo(sim.get_context().get_time() + 0.5)
+    slid = np.linalg.norm(plant.EvalBodyPoseInWorld(pc, body).translation() - p0)
+    mu = 2 * 0.5 * 0.6 / (0.5 + 0.6)
+    coulomb = 0.05 ** 2 / (2 * mu * 9.81)
+    assert 0.7 * coulomb < slid < 1.05 * coulomb
+    assert np.linalg.norm(plant.EvalBodySpatialVelocityInWorld(pc, body).translational()) < 1e-3

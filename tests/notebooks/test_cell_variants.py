@@ -20,6 +20,15 @@ def test_overrides_set_booleans_and_sleep_numbers():
     assert parse_overrides([]) == {}
 
 
+def test_overrides_set_optional_booleans_or_the_modes_default():
+    assert parse_overrides(["standby=TRUE"]) == {"standby": True}
+    assert parse_overrides(["standby=none"]) == {"standby": None}
+    with pytest.raises(ValueError, match=r"FIELD=true\|false\|none with FIELD one of "
+                                         r"\['standby'\]") as info:
+        parse_overrides(["standby=sometimes"])
+    assert "'standby=sometimes'" in str(info.value)
+
+
 def test_overrides_choose_the_sleepers_wake_rule():
     got = parse_overrides(["sleep.wake=proximity", "sleep.wake_margin=0.02"])
     assert got["sleep"] == SleepConfig(wake="proximity", wake_margin=0.02)
