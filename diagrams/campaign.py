@@ -71,7 +71,7 @@ def make_parser() -> argparse.ArgumentParser:
                    help="rigid bins as before session 5 (CellOptions.compliant_bins = False: "
                    "a part resting on a bin touches it at one point per collision shape, so "
                    "a one-box part may spin; bin picking's rods rest, and its campaign runs "
-                   "~3.6x faster: results/session24/README.md)")
+                   "~1.5x faster: results/session24/README.md)")
     p.add_argument("--no-standby", action="store_true",
                    help="the arm waits for each pose at home, as before session 8, also "
                         "in unknown mode (CellOptions.standby = False; known mode's default)")

@@ -120,6 +120,10 @@ def make_parser() -> argparse.ArgumentParser:
                    help="unknown mode: wait for each pose at home (known mode's default) "
                         "instead of moving to the standby pose "
                         "near the bin while vision works (as before session 8)")
+    p.add_argument("--rigid-bins", action="store_true",
+                   help="rigid bins (CellOptions.compliant_bins = False): rods rest on one "
+                        "point per ring segment and the cell runs faster with rods awake "
+                        "in the bin; a one-box part may spin (results/session24/README.md)")
     p.add_argument("--rearrangements", type=int_at_least(0),
                    help="known mode: outer-grasp rearrangements of the pile allowed when no "
                         "inner grasp is valid, before the run ends no_valid_pose "

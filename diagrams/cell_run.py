@@ -76,6 +76,8 @@ def options_from_args(args) -> CellOptions:
         options = dataclasses.replace(options, cycles=args.cycles)
     if getattr(args, "no_standby", False):
         options = dataclasses.replace(options, standby=False)
+    if getattr(args, "rigid_bins", False):
+        options = dataclasses.replace(options, compliant_bins=False)
     if getattr(args, "rearrangements", None) is not None:
         options = dataclasses.replace(options, rearrangements=args.rearrangements)
     if getattr(args, "max_lever", None) is not None:

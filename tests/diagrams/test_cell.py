@@ -224,6 +224,11 @@ def test_the_bins_are_compliant_unless_set_rigid():
     assert _bin_moduli(build_cell(CellOptions(pile=rods))) == [3.0e6] * 5
     assert _bin_moduli(build_cell(CellOptions(pile=rods, mode="unknown"))) == [3.0e6] * 5
     assert _bin_moduli(build_cell(CellOptions(pile=rods, compliant_bins=False))) == [None] * 5
+    from diagrams.cell import make_parser
+    from diagrams.cell_run import options_from_args
+
+    assert options_from_args(make_parser().parse_args([])).compliant_bins is True
+    assert options_from_args(make_parser().parse_args(["--rigid-bins"])).compliant_bins is False
 
 
 def test_progress_into_a_log_redraws_on_a_new_phase_or_pick_or_after_the_interval():
