@@ -100,9 +100,9 @@ def test_compliant_bins_stop_a_rigid_brick_spinning(spin):
     assert turned < 5.0  # [deg]
 
 
-# The known mode's rigid bins (``diagrams.station.bins_compliant``): the rigid rod touches a
-# rigid floor at one point per ring segment (18), which together carry the friction torque
-# a single point cannot.
+# Rigid bins for the rods (``CellOptions.compliant_bins = False``, bin picking's faster
+# option, results/session24/README.md): the rigid rod touches a rigid floor at one point per
+# ring segment (18), which together carry the friction torque a single point cannot.
 @pytest.mark.parametrize("compliant_bins", [False, True])
 @pytest.mark.parametrize("spin", [0.0, 0.4])
 def test_a_rigid_rod_on_either_floor_does_not_spin(compliant_bins, spin):
