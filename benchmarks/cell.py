@@ -86,15 +86,22 @@ def transfer_lengthening() -> dict:
             "excitation_frequency_hz": list(exc.frequency)}
 
 
+def mode_options(mode: str, n_parts: int, cycles: int, seed: int,
+                 overrides: dict | None = None) -> CellOptions:
+    """The CellOptions of one benchmark mode: its pile of ``n_parts``, ``cycles`` picks,
+    ``seed`` for everything, and ``overrides`` (``--set``) on top."""
+    return CellOptions(pile=PileConfig(pile_type=MODES[mode], n_parts=n_parts,
+                                       random_seed=seed),
+                       mode=mode, cycles=cycles, random_seed=seed, **(overrides or {}))
+
+
 def run_mode(mode: str, n_parts: int, cycles: int, max_time: float, seed: int,
              record: bool, out=None, last: dict | None = None,
              overrides: dict | None = None) -> dict:
     """One ``run_cell``; the records, the summary and the wall times.  ``last`` (if
     given) is kept up to date with the latest progress report (t, phase, picks);
     ``overrides`` replace CellOptions fields (``--set``)."""
-    options = CellOptions(pile=PileConfig(pile_type=MODES[mode], n_parts=n_parts,
-                                          random_seed=seed),
-                          mode=mode, cycles=cycles, random_seed=seed, **(overrides or {}))
+    options = mode_options(mode, n_parts, cycles, seed, overrides)
     first: list[tuple[float, float, float]] = []
     chunks: list[tuple[str, float, float]] = []  # (phase at the chunk's end, sim, wall)
     mark = [0.0, 0.0]

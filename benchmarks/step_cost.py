@@ -27,10 +27,8 @@ import statistics
 import sys
 import time
 
-from benchmarks.cell import MODES, parse_overrides
+from benchmarks.cell import MODES, mode_options, parse_overrides
 from diagrams.cell_run import run_cell
-from diagrams.pile import PileConfig
-from diagrams.station import CellOptions
 
 STEP = 0.002  # the plant's time step [s]
 
@@ -116,10 +114,7 @@ def main(argv=None) -> int:
         overrides = parse_overrides(args.set)
     except ValueError as error:
         ap.error(str(error))
-    options = CellOptions(pile=PileConfig(pile_type=MODES[args.mode], n_parts=args.parts,
-                                          random_seed=args.seed),
-                          mode=args.mode, cycles=args.cycles, random_seed=args.seed,
-                          **overrides)
+    options = mode_options(args.mode, args.parts, args.cycles, args.seed, overrides)
     meter = StepCostProbe(args.repeat)
     load = os.getloadavg()
     result = run_cell(options, None, max_time=args.max_time, progress=meter.progress,

@@ -30,6 +30,7 @@ from diagrams.campaign_stats import aggregate, write_csv, write_plots
 from diagrams.campaign_trial import EXPERIMENTS, PLANNERS, CampaignError, TrialSettings
 from diagrams.cell import int_at_least, non_negative_float
 from diagrams.provenance import differences, environment
+from diagrams.sleep import WAKE_RULES
 from models.specs import GRIPPER, GripperSpec
 
 CONFIG_FILE, TRIALS_FILE = "campaign.json", "trials.jsonl"
@@ -75,7 +76,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-standby", action="store_true",
                    help="the arm waits for each pose at home, as before session 8, also "
                         "in unknown mode (CellOptions.standby = False; known mode's default)")
-    p.add_argument("--sleep-wake", choices=("radius", "proximity"), default="radius",
+    p.add_argument("--sleep-wake", choices=WAKE_RULES, default="radius",
                    help="the sleeper's wake rule (SleepConfig.wake, diagrams.sleep): "
                         "origin distances to G (default) or geometric proximity")
     p.add_argument("--rearrangements", type=int_at_least(0), default=None,
