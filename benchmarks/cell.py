@@ -34,6 +34,10 @@ a shared machine):
     beside it (known and unknown mode go to different places, so they are not a
     like-for-like pair), and the median duration of every phase (``phase_s_median``).
 
+``--runs N`` repeats the benchmark in fresh processes and reports medians, and
+``--compare FIELD=VALUE`` runs a variant alternately with the base and reports the ratios
+(``benchmarks.cell_repeat``).
+
 A mode whose run raises is reported under ``errors`` with the exception (and the process
 exits 1): the failure stays visible.
 """
@@ -316,13 +320,35 @@ def main(argv=None) -> int:
                     help="set a CellOptions field (e.g. lazy_render=false, "
                          "sleep.rest_time=0.1, jaw_pad_modulus=1e7 [Pa]), for "
                          "side-by-side runs; repeatable")
+    ap.add_argument("--runs", type=int, default=1, metavar="N",
+                    help="run N times, each in a fresh process, and report the medians and "
+                         "every run (benchmarks.cell_repeat); default 1: one run, as it is")
+    ap.add_argument("--compare", action="append", default=[], metavar="FIELD=VALUE",
+                    help="a variant (--set's forms, repeatable: all of them together) run "
+                         "alternately with the base, --runs times each; reports both and "
+                         "the ratios variant / base")
     args = ap.parse_args(argv)
     try:
         overrides = parse_overrides(args.set)
+        parse_overrides(args.set + args.compare)
     except ValueError as error:
-        ap.error(str(error))
+        ap.error(str(error).replace("--set", "--set/--compare") if args.compare
+                 else str(error))
     if args.parts < 1 or args.cycles < 1 or not args.max_time > 0:
         ap.error("--parts and --cycles must be >= 1 and --max-time > 0")
+    if args.runs < 1:
+        ap.error(f"--runs must be >= 1, got {args.runs}")
+    if args.runs > 1 or args.compare:
+        from benchmarks.cell_repeat import repeat  # noqa: PLC0415
+
+        child = ["--parts", str(args.parts), "--cycles", str(args.cycles),
+                 "--max-time", repr(args.max_time), "--seed", str(args.seed)]
+        child += [a for m in (args.mode or []) for a in ("--mode", m)]
+        child += (["--record"] if args.record else []) + (["--quick"] if args.quick else [])
+        child += [a for item in args.set for a in ("--set", item)]
+        out = repeat(child, args.runs, args.compare)
+        print(json.dumps(out))
+        return 1 if out["errors"] else 0
     # (4 parts: the unknown mode's 3-part mix pile of seed 0 has no valid pose)
     n_parts, cycles, max_time = ((4, 1, 30.0) if args.quick
                                  else (args.parts, args.cycles, args.max_time))
