@@ -54,6 +54,7 @@ from dataclasses import asdict, is_dataclass
 
 import numpy as np
 
+from diagrams.cell_overrides import parse_overrides  # noqa: F401 (benchmarks.cell's --set)
 from diagrams.cell_run import run_cell
 from diagrams.pile import PileConfig
 from diagrams.station import CellOptions
@@ -246,61 +247,6 @@ def run(n_parts: int = 4, cycles: int = 2, max_time: float = 60.0, seed: int = 0
                     "load_average_after": [round(x, 2) for x in os.getloadavg()],
                     "note": "shared machine, timings provisional"},
     }
-
-
-def parse_overrides(items) -> dict:
-    """``["lazy_render=false", "sleep.rest_time=0.1", "jaw_pad_modulus=1e7"]`` ->
-    CellOptions keyword values: boolean fields (true|false; the optional ones, e.g.
-    ``standby``, also none: the mode's default), the optional numeric fields
-    (NUMBER|none, in CellOptions' units, checked by CellOptions.validate) and the numeric
-    fields of ``sleep`` (SleepConfig); a ValueError naming the item otherwise."""
-    from dataclasses import fields, replace
-
-    from diagrams.sleep import WAKE_RULES, SleepConfig
-    from diagrams.station import CellOptionsError
-
-    booleans = sorted(f.name for f in fields(CellOptions) if str(f.type) == "bool")
-    # true|false|none (None: the mode's default)
-    optional_booleans = sorted(f.name for f in fields(CellOptions)
-                               if str(f.type) == "bool | None")
-    numbers = sorted(f.name for f in fields(CellOptions) if str(f.type) == "float | None")
-    sleep_fields = sorted(f.name for f in fields(SleepConfig) if str(f.type) == "float")
-
-    def expected(item: str) -> ValueError:
-        return ValueError(f"--set expects FIELD=true|false with FIELD one of {booleans}, "
-                          f"FIELD=true|false|none with FIELD one of {optional_booleans}, "
-                          f"FIELD=NUMBER|none with FIELD one of {numbers}, or "
-                          f"sleep.FIELD=NUMBER with FIELD one of {sleep_fields}, or "
-                          f"sleep.wake=RULE with RULE one of {WAKE_RULES}; got {item!r}")
-
-    out: dict = {}
-    for item in items:
-        name, _, value = item.partition("=")
-        if name in booleans and value.lower() in ("true", "false"):
-            out[name] = value.lower() == "true"
-        elif name in optional_booleans and value.lower() in ("true", "false", "none"):
-            out[name] = None if value.lower() == "none" else value.lower() == "true"
-        elif name in numbers:
-            try:
-                number = None if value.lower() == "none" else float(value)
-            except ValueError:
-                raise expected(item) from None
-            try:
-                CellOptions(**{name: number}).validate()
-            except CellOptionsError as error:
-                raise ValueError(f"--set {item!r}: {error}") from None
-            out[name] = number
-        elif name == "sleep.wake" and value in WAKE_RULES:
-            out["sleep"] = replace(out.get("sleep", SleepConfig()), wake=value)
-        elif name.startswith("sleep.") and name[6:] in sleep_fields:
-            try:
-                out["sleep"] = replace(out.get("sleep", SleepConfig()),
-                                       **{name[6:]: float(value)})
-            except ValueError:
-                raise expected(item) from None
-        else:
-            raise expected(item)
-    return out
 
 
 def main(argv=None) -> int:

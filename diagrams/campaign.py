@@ -89,6 +89,11 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--gripper", type=Path,
                    help="YAML of your gripper's GripperSpec fields (models/specs.py); every "
                         "worker uses it (on a Ray cluster the file must exist on each node)")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   dest="cell_set",
+                   help="set a CellOptions field for every trial, as benchmarks.cell --set "
+                        "(e.g. jaw_pad_modulus=1e7 [Pa], sleep.rest_time=0.1, "
+                        "compliant_bins=false); repeatable, applied after the other options")
     p.add_argument("--resume", action="store_true", help="continue the campaign in --out")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
@@ -142,7 +147,7 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
     if resume and cfg_path.exists():
         old = json.loads(cfg_path.read_text())
         # (campaigns started before a setting existed ran with its default)
-        old_settings = {"sleep_wake": "radius", **(old.get("settings") or {})}
+        old_settings = {"sleep_wake": "radius", "cell_set": [], **(old.get("settings") or {})}
         if old.get("experiment") != experiment or old_settings != config["settings"]:
             raise CampaignError(f"--resume: {out} holds a different campaign "
                                 f"({old.get('experiment')}, {old.get('settings')})")
@@ -214,7 +219,8 @@ def main(argv: list[str] | None = None) -> int:
                                      standby=False if args.no_standby else None,
                                      rearrangements=args.rearrangements,
                                      max_lever_mm=args.max_lever,
-                                     sleep_wake=args.sleep_wake)
+                                     sleep_wake=args.sleep_wake,
+                                     cell_set=tuple(args.cell_set))
             out = args.out / planner if len(planners) > 1 else args.out
             reports[planner] = run_campaign(
                 args.experiment, seeds, settings, out, args.workers, args.ray_address,

@@ -45,6 +45,10 @@ class TrialSettings:
     # CellOptions.max_lever in mm (unknown objects' outer grasps); None: its default, 0: off
     max_lever_mm: float | None = None
     sleep_wake: str = "radius"  # SleepConfig.wake: "radius" (default) or "proximity"
+    # CellOptions overrides, FIELD=VALUE as benchmarks.cell's --set takes them
+    # (diagrams.cell_overrides), applied last: e.g. ("jaw_pad_modulus=1e7",
+    # "sleep.rest_time=0.1"); kept as text so campaign.json and --resume compare them
+    cell_set: tuple[str, ...] = ()
 
     def validate(self) -> None:
         from diagrams.sleep import WAKE_RULES
@@ -74,6 +78,17 @@ class TrialSettings:
             from systems.faults import FaultConfig
 
             FaultConfig.parse(self.faults)  # raises FaultConfigError naming the bad fault
+        if not (isinstance(self.cell_set, tuple | list)
+                and all(isinstance(item, str) for item in self.cell_set)):
+            raise CampaignError(f"cell_set must be a tuple of FIELD=VALUE strings, got "
+                                f"{self.cell_set!r}")
+        if self.cell_set:
+            from diagrams.cell_overrides import parse_overrides
+
+            try:
+                parse_overrides(list(self.cell_set))
+            except ValueError as error:
+                raise CampaignError(str(error)) from None
 
 
 def pile_type_for(experiment: str, seed: int) -> str:
@@ -117,6 +132,12 @@ def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
         from diagrams.outer_grasp import max_lever_from_mm
 
         kwargs["max_lever"] = max_lever_from_mm(settings.max_lever_mm)
+    if settings.cell_set:
+        from diagrams.cell_overrides import parse_overrides
+
+        # (the sleeper's fields start from the campaign's wake rule, not the default's)
+        wake = [] if settings.sleep_wake == "radius" else [f"sleep.wake={settings.sleep_wake}"]
+        kwargs.update(parse_overrides(wake + list(settings.cell_set)))
     return CellOptions(pile=pile, mode="known" if known else "unknown", cycles=picks,
                        kinect=dataclasses.replace(KinectConfig(), random_seed=seed),
                        random_seed=seed, **kwargs)
