@@ -114,11 +114,19 @@ def compare(pairs: Sequence[tuple[dict | None, dict | None]], variant_set: Seque
             "base": a, "variant": b, "errors": list(errors)}
 
 
-def subprocess_runner(argv: list[str]) -> dict:
+RUN_TIMEOUT_S = 3600.0  # one run's wall-time budget [s] (the default run takes ~1-2 min)
+
+
+def subprocess_runner(argv: list[str], timeout_s: float = RUN_TIMEOUT_S) -> dict:
     """One ``python -m benchmarks.cell ARGV`` in a fresh process: its JSON object, or a
-    RuntimeError with the end of its stderr."""
-    proc = subprocess.run([sys.executable, "-m", "benchmarks.cell", *argv],
-                          capture_output=True, text=True, env=os.environ.copy())
+    RuntimeError with the end of its stderr (also when it runs past ``timeout_s``)."""
+    try:
+        proc = subprocess.run([sys.executable, "-m", "benchmarks.cell", *argv],
+                              capture_output=True, text=True, env=os.environ.copy(),
+                              timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        raise RuntimeError(f"the run took longer than {timeout_s} s and was stopped") \
+            from None
     lines = proc.stdout.strip().splitlines()
     try:
         return json.loads(lines[-1])

@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from benchmarks.cell import main as cell_main
-from benchmarks.cell_repeat import RepeatError, aggregate, outcome, repeat
+from benchmarks.cell_repeat import RepeatError, aggregate, outcome, repeat, subprocess_runner
 
 
 def fake(rtf: float, cpu_rtf: float | None = None, picks: int = 2, errors=None) -> dict:
@@ -126,3 +126,13 @@ def test_two_runs_in_fresh_processes_do_the_same_thing():
     assert out["rtf"] == pytest.approx(statistics.median(rtfs), abs=1e-3)
     assert out["first_run"]["modes"]["unknown"]["summary"]["attempts"] >= 1
     assert "run 2/2 (base)" in proc.stderr
+
+
+def test_a_run_past_its_time_budget_is_stopped_and_reported():
+    with pytest.raises(RuntimeError, match="longer than 0.01 s"):
+        subprocess_runner(["--quick"], timeout_s=0.01)
+
+
+def test_a_run_that_prints_no_json_reports_its_stderr():
+    with pytest.raises(RuntimeError, match=r"(?s)exit 2, no JSON on stdout.*--runs must be"):
+        subprocess_runner(["--runs", "0"])
