@@ -16,7 +16,8 @@ A and B are campaign output directories (``diagrams.campaign --out``) or their
   of physics or timing reshuffles chaotic piles): their means are listed apart, because a
   difference there mixes the change with other grasps.
 
-Prints one JSON object (and writes it to ``--out`` if given).  Bad input (a missing file, a
+Prints one JSON object (and writes it to ``--out`` if given); ``--plot FILE.png`` draws
+the speed-up and the paired angle differences per seed.  Bad input (a missing file, a
 line that is not a trial record, two experiments, no common seed) is an error that names
 it, exit status 2.
 """
@@ -148,18 +149,73 @@ def compare(a: dict[int, dict], b: dict[int, dict]) -> dict:
     }
 
 
+def write_plot(result: dict, a: dict[int, dict], b: dict[int, dict], path: Path) -> Path:
+    """``path`` (PNG): per seed B's CPU speed-up over A, and per seed that ran alike B's
+    grasp-angle errors minus A's (the seeds that ran differently marked apart)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.2), sharex=True)
+    speed = result["speedup_b_over_a"]["per_seed"]
+    seeds = sorted(speed)
+    top.bar(seeds, [speed[s] for s in seeds], color="tab:blue")
+    top.axhline(1.0, color="0.3", lw=0.8)
+    median = result["speedup_b_over_a"]["median"]
+    if median is not None:
+        top.axhline(median, color="tab:orange", lw=1.2, label=f"median {median:.3f}")
+        top.legend(loc="upper right", fontsize=8)
+    top.set_ylabel("speed-up B / A [-]")
+    top.set_title(f"{result['experiment']}: B against A over {result['seeds']['common']} "
+                  "common seeds")
+    differ = set(result["differ_seeds"])
+    xs, ys, xd, yd = [], [], [], []
+    for s in sorted(set(a) & set(b)):
+        if a[s]["status"] != "ok" or b[s]["status"] != "ok":
+            continue
+        ea, eb = _estimates(a[s]), _estimates(b[s])
+        if s in differ:
+            if ea and eb:
+                xd.append(s)
+                yd.append(statistics.fmean(eb) - statistics.fmean(ea))
+        else:
+            xs += [s] * len(ea)
+            ys += [y - x for x, y in zip(ea, eb)]
+    bottom.axhline(0.0, color="0.3", lw=0.8)
+    paired = result["paired_angle_error_deg_b_minus_a"]
+    bottom.scatter(xs, ys, s=14, color="tab:green",
+                   label=f"ran alike: paired, mean {paired['mean']:+.3f} deg"
+                   if paired["mean"] is not None else "ran alike")
+    if xd:
+        bottom.scatter(xd, yd, s=22, marker="x", color="tab:red",
+                       label="ran differently: mean B - mean A (not paired)")
+    bottom.legend(loc="upper right", fontsize=8)
+    bottom.set_xlabel("seed")
+    bottom.set_ylabel("angle error B - A [deg]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m diagrams.campaign_compare",
                                  description=__doc__.splitlines()[0])
     ap.add_argument("a", help="campaign A: its output directory or trials.jsonl")
     ap.add_argument("b", help="campaign B: its output directory or trials.jsonl")
     ap.add_argument("--out", type=Path, help="also write the JSON object to this file")
+    ap.add_argument("--plot", type=Path, metavar="FILE.png",
+                    help="also plot the speed-up and the paired angle differences per seed")
     args = ap.parse_args(argv)
     try:
-        out = compare(load(args.a), load(args.b))
+        a, b = load(args.a), load(args.b)
+        out = compare(a, b)
     except CompareError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    if args.plot:
+        write_plot(out, a, b, args.plot)
     out = {"a_source": str(args.a), "b_source": str(args.b), **out}
     text = json.dumps(out, indent=1)
     if args.out:

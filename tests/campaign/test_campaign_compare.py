@@ -90,6 +90,10 @@ def test_the_cli_reads_directories_or_files_and_writes_the_json(tmp_path, capsys
     printed = json.loads(capsys.readouterr().out)
     assert printed == json.loads(out_file.read_text())
     assert printed["alike_seeds"] == 2 and printed["a_source"] == str(da)
+    plot = tmp_path / "cmp.png"
+    dc = write(tmp_path / "c", [trial(0, [0.4]), trial(1, [None, 0.8], ["entangled", ""])])
+    assert main([str(da), str(dc), "--plot", str(plot)]) == 0
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and plot.stat().st_size > 5000
 
 
 def test_a_truncated_last_line_is_skipped_and_the_last_record_of_a_seed_wins(tmp_path):
