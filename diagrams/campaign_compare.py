@@ -200,11 +200,15 @@ def write_plot(result: dict, a: dict[int, dict], b: dict[int, dict], path: Path)
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m diagrams.campaign_compare",
-                                 description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m diagrams.campaign_compare",
+        description="Two campaigns of one experiment over the same seeds, side by side and "
+                    "paired by seed: each one's report, the CPU speed-up per seed, the seeds "
+                    "that ran alike and their paired grasp-angle difference.")
     ap.add_argument("a", help="campaign A: its output directory or trials.jsonl")
     ap.add_argument("b", help="campaign B: its output directory or trials.jsonl")
-    ap.add_argument("--out", type=Path, help="also write the JSON object to this file")
+    ap.add_argument("--out", type=Path, metavar="FILE.json",
+                    help="also write the JSON object to this file")
     ap.add_argument("--plot", type=Path, metavar="FILE.png",
                     help="also plot the speed-up and the paired angle differences per seed")
     args = ap.parse_args(argv)
