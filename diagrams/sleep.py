@@ -135,9 +135,13 @@ def shape_spheres(shape, X_BG) -> tuple[np.ndarray, np.ndarray]:
 def body_spheres(plant, scene_graph, body) -> tuple[np.ndarray, np.ndarray]:
     """The spheres covering every collision geometry of ``body``: centres in the body's
     frame (n, 3) and radii (n,) [m] (``shape_spheres``)."""
+    from diagrams.ring_contact import is_ring_mesh
+
     inspector = scene_graph.model_inspector()
+    # (a rod's ring meshes, CellOptions.ring_meshes, repeat its segments' outline)
     parts = [shape_spheres(inspector.GetShape(g), inspector.GetPoseInFrame(g))
-             for g in plant.GetCollisionGeometriesForBody(body)]
+             for g in plant.GetCollisionGeometriesForBody(body)
+             if not is_ring_mesh(inspector.GetName(g))]
     if not parts:
         return np.zeros((0, 3)), np.zeros(0)
     return np.vstack([c for c, _ in parts]), np.concatenate([r for _, r in parts])

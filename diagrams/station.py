@@ -34,6 +34,7 @@ from diagrams.cell_models import add_cell_models
 from diagrams.kinect import KinectChain, KinectConfig, add_kinect
 from diagrams.pile import Pile, PileConfig, generate_pile, part_body
 from diagrams.render_scene import add_render_scene
+from diagrams.ring_contact import add_ring_meshes, filter_ring_contact
 from diagrams.robot_plant import RobotModel
 from diagrams.sleep import PartSleeper, Seat, SleepConfig
 from models.bins import bin_interior_bounds
@@ -157,6 +158,12 @@ class CellOptions:
     # in place (results/u3/README.md, tests/diagrams/test_part_spin.py).  On since session
     # 5 (unknown objects, 105 trials: empty grasps 17 -> 6, results/session5/).
     compliant_bins: bool = True
+    # The piston rods touch the bins through one rigid mesh per ring (the outline of its box
+    # segments) instead of the 10 + 8 segments: ~150 instead of ~360 contact polygons for a
+    # rod lying on the compliant floor, 2.1-2.3x less CPU per step (diagrams.ring_contact,
+    # results/session25/README.md).  Needs compliant_bins (against a rigid bin a mesh would
+    # touch with its convex hull at one point).  Off: the contact of sessions 1-25.
+    ring_meshes: bool = False
     # The jaw pads' hydroelastic modulus [Pa]; None: the mode's default,
     # KNOWN_MODE_PAD_MODULUS in known mode, the gripper model's own (10 MPa,
     # models.gripper.generate.JAW_HYDROELASTIC_MODULUS) in unknown mode.  See
@@ -204,6 +211,9 @@ class CellOptions:
     random_seed: int = 0
 
     def validate(self) -> None:
+        if self.ring_meshes and not self.compliant_bins:
+            raise CellOptionsError("ring_meshes needs compliant_bins: against a rigid bin a "
+                                   "ring mesh touches with its convex hull at one point")
         if self.mode not in ("known", "unknown"):
             raise CellOptionsError(f"mode must be 'known' or 'unknown', got {self.mode!r}")
         if not (isinstance(self.cycles, int) and self.cycles >= 1):
@@ -345,11 +355,18 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     # a parallel gripper's jaws are mechanically synchronised
     plant.AddCouplerConstraint(robot.jaw_joints[0], robot.jaw_joints[1], 1.0, 0.0)
     prepare_arm_pd(plant, robot)
+    rods = [m for m, spec in zip(instances, pile.specs) if spec.name == "piston_rod"]
+    if options.ring_meshes:
+        add_ring_meshes(plant, scene_graph, rods)
     plant.Finalize()
     if options.rigid_parts:
         make_parts_rigid(plant, scene_graph, instances)
     if options.compliant_bins:
         make_bins_compliant(plant, scene_graph)
+    if options.ring_meshes:
+        filter_ring_contact(plant, scene_graph, rods,
+                            [plant.GetModelInstanceByName(name) for name in BIN_INSTANCES
+                             if plant.HasModelInstanceNamed(name)])
     pad_modulus = jaw_pad_modulus(options)
     if pad_modulus is not None:
         set_jaw_pad_modulus(plant, scene_graph, robot, pad_modulus)

@@ -27,26 +27,33 @@ from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.pile import add_parts, part_body
 from diagrams.plant_config import cell_plant_config
+from diagrams.ring_contact import add_ring_meshes, filter_ring_contact, is_ring_mesh
 from diagrams.station import make_bins_compliant, make_parts_rigid
 from models.bins import add_bins, bin_interior_bounds
 from models.parts import PART_LIBRARY
 from models.specs import PISTON_ROD
 
 
-def _part_on_the_floor(rigid: bool, compliant_bins: bool, part: str):
+def _part_on_the_floor(rigid: bool, compliant_bins: bool, part: str,
+                       ring_meshes: bool = False):
     """(plant, simulator, plant context, body) of ``part`` lying flat (z_O up) a hair
-    above the middle of the bin floor, 0.3 s after it was put down."""
+    above the middle of the bin floor, 0.3 s after it was put down; ``ring_meshes``: the
+    rod touches the bin through its ring meshes (``CellOptions.ring_meshes``)."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(cell_plant_config(), builder)
     parser = Parser(plant)
-    add_bins(plant, parser)
+    bins = add_bins(plant, parser)
     spec = PART_LIBRARY[part]
     (m,) = add_parts(plant, parser, [spec.name], {spec.name: spec})
+    if ring_meshes:
+        add_ring_meshes(plant, scene_graph, [m])
     plant.Finalize()
     if rigid:
         make_parts_rigid(plant, scene_graph, [m])
     if compliant_bins:
         make_bins_compliant(plant, scene_graph)
+    if ring_meshes:
+        filter_ring_contact(plant, scene_graph, [m], [bins.bin, bins.drop_bin])
     diagram = builder.Build()
     sim = Simulator(diagram)
     ctx = sim.get_mutable_context()
@@ -65,11 +72,12 @@ def _part_on_the_floor(rigid: bool, compliant_bins: bool, part: str):
 
 
 def _spin_after(rigid: bool, spin: float, duration: float = 0.5,
-                compliant_bins: bool = False, part: str = "brick_abs") -> tuple[float, float]:
+                compliant_bins: bool = False, part: str = "brick_abs",
+                ring_meshes: bool = False) -> tuple[float, float]:
     """(yaw rate [rad/s], yaw turned [deg]) of an ABS brick lying on its 48 x 24 face (or
     ``part``) on the bin floor, ``duration`` after it was given ``spin`` [rad/s] about the
     vertical."""
-    plant, sim, pc, body = _part_on_the_floor(rigid, compliant_bins, part)
+    plant, sim, pc, body = _part_on_the_floor(rigid, compliant_bins, part, ring_meshes)
     plant.SetFreeBodySpatialVelocity(pc, body, SpatialVelocity([0, 0, spin], [0, 0, 0]))
     yaw0 = RollPitchYaw(plant.EvalBodyPoseInWorld(pc, body).rotation()).yaw_angle()
     sim.AdvanceTo(0.3 + duration)
@@ -111,12 +119,16 @@ def test_a_rigid_rod_on_either_floor_does_not_spin(compliant_bins, spin):
     assert turned < 0.5  # [deg]: 0.4 rad/s stopped within ~20 ms (0.46 deg) at the most
 
 
-@pytest.mark.parametrize("compliant_bins", [False, True])
-def test_a_rigid_rod_pushed_on_either_floor_slides_as_coulomb_friction_says(compliant_bins):
+@pytest.mark.parametrize("compliant_bins, ring_meshes", [(False, False), (True, False),
+                                                         (True, True)])
+def test_a_rigid_rod_pushed_on_either_floor_slides_as_coulomb_friction_says(compliant_bins,
+                                                                            ring_meshes):
     """Pushed at 50 mm/s, the rod stops after v^2 / (2 mu g): mu = 2 * 0.5 * 0.6 / 1.1
     (rod steel 0.5, bin 0.6, Drake's combination) gives 0.234 mm; SAP's regularised
-    friction lets it stop a little sooner.  It must not creep on: at rest 0.5 s later."""
-    plant, sim, pc, body = _part_on_the_floor(True, compliant_bins, "piston_rod")
+    friction lets it stop a little sooner.  It must not creep on: at rest 0.5 s later.
+    The same through the ring meshes (``CellOptions.ring_meshes``)."""
+    plant, sim, pc, body = _part_on_the_floor(True, compliant_bins, "piston_rod",
+                                              ring_meshes)
     p0 = plant.EvalBodyPoseInWorld(pc, body).translation()
     plant.SetFreeBodySpatialVelocity(pc, body, SpatialVelocity([0, 0, 0], [0.05, 0, 0]))
     sim.AdvanceTo(sim.get_context().get_time() + 0.5)
@@ -125,3 +137,34 @@ def test_a_rigid_rod_pushed_on_either_floor_slides_as_coulomb_friction_says(comp
     coulomb = 0.05 ** 2 / (2 * mu * 9.81)
     assert 0.7 * coulomb < slid < 1.05 * coulomb
     assert np.linalg.norm(plant.EvalBodySpatialVelocityInWorld(pc, body).translational()) < 1e-3
+
+
+@pytest.mark.parametrize("spin", [0.0, 0.4])
+def test_a_rod_on_its_ring_meshes_does_not_spin(spin):
+    """``CellOptions.ring_meshes``: the rod's two ring meshes on the compliant floor carry
+    the friction torque as its 18 segments did."""
+    w, turned = _spin_after(True, spin, compliant_bins=True, part="piston_rod",
+                            ring_meshes=True)
+    assert abs(w) < 0.02  # [rad/s]
+    assert turned < 0.5  # [deg]
+
+
+def test_a_rod_on_its_ring_meshes_touches_the_floor_through_them_only():
+    """One patch a ring mesh and no segment patch (the segments' patches without the
+    meshes); the rod rests as high as on its segments (the meshes are their outline)."""
+    got = {}
+    for ring_meshes in (False, True):
+        plant, sim, pc, body = _part_on_the_floor(True, True, "piston_rod", ring_meshes)
+        inspector = plant.get_geometry_query_input_port().Eval(pc).inspector()
+        res = plant.get_contact_results_output_port().Eval(pc)
+        rod = set(plant.GetCollisionGeometriesForBody(body))
+        touching = []
+        for i in range(res.num_hydroelastic_contacts()):
+            cs = res.hydroelastic_contact_info(i).contact_surface()
+            (g,) = {cs.id_M(), cs.id_N()} & rod
+            touching.append(is_ring_mesh(inspector.GetName(g)))
+        got[ring_meshes] = (plant.EvalBodyPoseInWorld(pc, body).translation()[2], touching)
+    (z_boxes, by_boxes), (z_rings, by_rings) = got[False], got[True]
+    assert len(by_boxes) >= 10 and not any(by_boxes)  # a patch per segment on the floor
+    assert by_rings == [True, True]
+    assert abs(z_rings - z_boxes) < 1e-5  # [m]
