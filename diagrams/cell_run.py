@@ -78,6 +78,8 @@ def options_from_args(args) -> CellOptions:
         options = dataclasses.replace(options, standby=False)
     if getattr(args, "rigid_bins", False):
         options = dataclasses.replace(options, compliant_bins=False)
+    if getattr(args, "ring_meshes", False):
+        options = dataclasses.replace(options, ring_meshes=True)
     if getattr(args, "rearrangements", None) is not None:
         options = dataclasses.replace(options, rearrangements=args.rearrangements)
     if getattr(args, "max_lever", None) is not None:

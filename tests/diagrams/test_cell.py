@@ -231,6 +231,18 @@ def test_the_bins_are_compliant_unless_set_rigid():
     assert options_from_args(make_parser().parse_args(["--rigid-bins"])).compliant_bins is False
 
 
+def test_ring_meshes_are_off_unless_asked_for_and_need_compliant_bins():
+    """``--ring-meshes`` (CellOptions.ring_meshes, diagrams.ring_contact); with rigid bins
+    it is refused by name."""
+    from diagrams.cell import make_parser
+    from diagrams.cell_run import options_from_args
+
+    assert options_from_args(make_parser().parse_args([])).ring_meshes is False
+    assert options_from_args(make_parser().parse_args(["--ring-meshes"])).ring_meshes is True
+    with pytest.raises(CellOptionsError, match="ring_meshes needs compliant_bins"):
+        options_from_args(make_parser().parse_args(["--ring-meshes", "--rigid-bins"]))
+
+
 def test_progress_into_a_log_redraws_on_a_new_phase_or_pick_or_after_the_interval():
     from types import SimpleNamespace
 
