@@ -17,7 +17,9 @@ rest height within 0.002 mm, a 0.4 rad/s spin stopped after 0.035 vs 0.033 deg.
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 import tempfile
 from pathlib import Path
 
@@ -81,14 +83,22 @@ def ring_obj(path: Path, cx: float, n: int, r_in: float, r_out: float, h: float)
     return path
 
 
-_MESH_DIR: Path | None = None
+MESH_DIR = Path(tempfile.gettempdir()) / "bincell_ring_meshes"  # shared by every process
 
 
 def _ring_meshes() -> list[Path]:
-    global _MESH_DIR
-    if _MESH_DIR is None:
-        _MESH_DIR = Path(tempfile.mkdtemp(prefix="bincell_rings_"))
-    return [ring_obj(_MESH_DIR / f"ring{i}.obj", *ring) for i, ring in enumerate(rod_rings())]
+    """The rod's ring meshes as OBJ files, named by their parameters and written once (by
+    whichever process comes first: a complete file is moved into place)."""
+    MESH_DIR.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for ring in rod_rings():
+        key = hashlib.sha256(repr(ring).encode()).hexdigest()[:16]
+        path = MESH_DIR / f"ring_{key}.obj"
+        if not path.exists():
+            tmp = MESH_DIR / f".{path.name}.{os.getpid()}"
+            os.replace(ring_obj(tmp, *ring), path)
+        paths.append(path)
+    return paths
 
 
 def is_ring_mesh(name: str) -> bool:
