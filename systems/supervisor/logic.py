@@ -686,16 +686,19 @@ class CycleLogic:
         return replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
 
     def _confirm_held_part(self, s: SupervisorState, inp: SupervisorInputs):
-        """Over the drop bin, before the release: the part that moved with G during the
-        transfer (ground truth, for the log and the drop-bin check only).  The depart's
-        choice can be a neighbour the depart flung up further than the held part rose
-        (unknown objects, session 5, seed 64 attempt 0: a rod thrown up 0.15 m was checked
-        and counted missed while the held rod lay in the drop bin); it fell back into the
-        bin, so it did not come along.  Kept if no part moved with G (nothing to replace
-        it with).  The other parts that moved with G are logged as carried with it (two
-        rods lifted together: unknown objects, seed 64, attempt 3)."""
+        """Over the drop bin or the feeder, before the release: the part that moved with G
+        during the transfer (ground truth, for the log and the placement check only).  The
+        depart's choice can be a neighbour the depart flung up further than the held part
+        rose (unknown objects, session 5, seed 64 attempt 0: a rod thrown up 0.15 m was
+        checked and counted missed while the held rod lay in the drop bin; bin picking with
+        ring meshes, session 25, seed 58: a hooked neighbour lifted higher than the held
+        rod fell back in the transfer, and the rod seated in the feeder was judged
+        misplaced); it fell back into the bin, so it did not come along.  Kept if no part
+        moved with G (nothing to replace it with).  The other parts that moved with G are
+        logged as carried with it (two rods lifted together: unknown objects, seed 64,
+        attempt 3)."""
         snapshot, s = s.depart_snapshot, replace(s, depart_snapshot=None)
-        if snapshot is None or s.place_target is not None:  # the feeder: left as it was
+        if snapshot is None:
             return s
         p_WG0, before = snapshot
         after, dp_WG = inp.truth.part_positions(), fk_gripper(inp.q)[:3, 3] - p_WG0

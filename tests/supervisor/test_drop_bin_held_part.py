@@ -6,13 +6,20 @@ lay in the drop bin)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from models.fixtures.feeder import X_WO_feeder
 from models.specs import LAYOUT
 from systems.motion.kinematics import fk_gripper
 from systems.supervisor.logic import CycleLogic, Targets
-from systems.supervisor.state import EndReason, SupervisorConfig, SupervisorState
+from systems.supervisor.state import (
+    EndReason,
+    EstimateInfo,
+    SupervisorConfig,
+    SupervisorState,
+)
 from tests.supervisor.test_logic import DT, FakeCell
 
 
@@ -88,3 +95,38 @@ def test_known_mode_without_an_estimate_checks_the_part_it_dropped():
     rec = s.records[0]
     assert rec.destination == "drop_bin" and rec.part == "A", (rec.destination, rec.part)
     assert not rec.success and rec.failure == "no_estimate", rec.failure
+
+
+class EstimatingCell(FakeCell):
+    """FakeCell whose inertial chain has a consistent estimate at once: known mode places
+    into the feeder."""
+
+    def inputs(self, t, s, truth):
+        inp = super().inputs(t, s, truth)
+        return replace(inp, estimate=EstimateInfo(switch=True, J_KL=0.0, consistent=True),
+                       X_GO=lambda: np.eye(4))
+
+
+class HookedNeighbourTruth(FlungNeighbourTruth):
+    """Part B, hooked on A, rises 1.1 times as far as G while G is above the grasp point
+    (the depart's test, which takes parts up to 1.15 times G's rise, then prefers it to A)
+    and falls back into the bin once G has left."""
+
+    def part_positions(self):
+        out = super().part_positions()
+        if self.p_grasp is not None:
+            d = self._p_WG() - self.p_grasp
+            if np.linalg.norm(d[:2]) < 0.05:
+                out["B"] = self.B0 + 1.1 * d
+        return out
+
+
+def test_the_part_carried_to_the_feeder_is_checked_not_a_hooked_neighbour():
+    """Over the feeder too (bin picking with ring meshes, session 25, seed 58: a hooked
+    neighbour lifted higher than the held rod fell back in the transfer, and the rod seated
+    in the feeder was judged misplaced against the neighbour)."""
+    cell = EstimatingCell()
+    s = _run(cell, HookedNeighbourTruth(cell), mode="known")
+    rec = s.records[0]
+    assert rec.destination == "feeder", rec.destination
+    assert rec.part == "A", rec.part
