@@ -834,9 +834,18 @@ class CycleLogic:
         return replace(s, cycle=replace(s.cycle, angle_trace=[*trace, row]))
 
     def _log_angle(self, s: SupervisorState, inp: SupervisorInputs, X_GO: np.ndarray):
-        """The estimated and the true grasp angle about the approach axis (for the log)."""
+        """The estimated and the true grasp angle about the approach axis (for the log).
+        The true one is that of the part that moved with G since the depart's end, if one
+        did (as ``_confirm_held_part``, the snapshot kept for it): a hooked neighbour the
+        depart took for the held part may have fallen back by now (session 25, seed 58)."""
         s = replace(s, cycle=replace(s.cycle, pose_status=inp.pose_status(),
                                      fit_chi2=float(inp.pose_chi2())))
+        if s.depart_snapshot is not None:
+            p_WG0, before = s.depart_snapshot
+            part = held_part(before, inp.truth.part_positions(),
+                             fk_gripper(inp.q)[:3, 3] - p_WG0)
+            if part and part != s.grasped_part:
+                s = replace(s, grasped_part=part, cycle=replace(s.cycle, part=part))
         if not s.grasped_part:
             return s
         X_true = inp.truth.X_GO(s.grasped_part)

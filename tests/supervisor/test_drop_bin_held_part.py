@@ -120,6 +120,12 @@ class HookedNeighbourTruth(FlungNeighbourTruth):
                 out["B"] = self.B0 + 1.1 * d
         return out
 
+    def X_GO(self, part):  # B is not where the jaws are
+        X = np.eye(4)
+        if part == "B":
+            X[:3, 3] = [0.03, 0.0, 0.0]
+        return X
+
 
 def test_the_part_carried_to_the_feeder_is_checked_not_a_hooked_neighbour():
     """Over the feeder too (bin picking with ring meshes, session 25, seed 58: a hooked
@@ -130,3 +136,5 @@ def test_the_part_carried_to_the_feeder_is_checked_not_a_hooked_neighbour():
     rec = s.records[0]
     assert rec.destination == "feeder", rec.destination
     assert rec.part == "A", rec.part
+    # the true grasp was logged against A (B's X_GO lies 30 mm off)
+    assert rec.p_GO_true_mm == (0.0, 0.0, 0.0), rec.p_GO_true_mm
