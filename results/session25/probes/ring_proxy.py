@@ -34,44 +34,11 @@ from pydrake.systems.framework import DiagramBuilder
 
 from diagrams.pile import add_parts, part_body
 from diagrams.plant_config import cell_plant_config
+from diagrams.ring_contact import ring_obj, rod_rings
 from diagrams.station import make_bins_compliant, make_parts_rigid
 from models.bins import add_bins, bin_interior_bounds
 from models.parts import PART_LIBRARY
 from models.specs import PISTON_ROD
-
-# the rod's ring segments (models/parts/piston_rod.sdf): centre, segments, centre radius,
-# radial thickness, height [m]
-RINGS = ((0.0, 10, 0.0223147912, 0.00862958246, 0.02),
-         (0.11, 8, 0.00996715673, 0.00593431346, 0.02))
-
-
-def annulus_obj(path: Path, cx: float, n: int, r: float, t: float, h: float) -> Path:
-    """An n-gon annulus prism (apothems r -+ t/2, height h, centred at (cx, 0, 0)), its
-    sides facing the segments (at angles 0, 2 pi / n, ...), outward normals."""
-    verts = []
-    for apothem in (r + t / 2, r - t / 2):
-        rv = apothem / math.cos(math.pi / n)
-        for z in (-h / 2, h / 2):
-            for k in range(n):
-                a = math.pi / n + 2 * math.pi * k / n
-                verts.append((cx + rv * math.cos(a), rv * math.sin(a), z))
-
-    def v(outer: bool, top: bool, k: int) -> int:  # 1-based OBJ index
-        return 1 + (0 if outer else 2 * n) + (n if top else 0) + k % n
-
-    faces = []
-    for k in range(n):
-        o0, o1, ot0, ot1 = v(True, False, k), v(True, False, k + 1), v(True, True, k), \
-            v(True, True, k + 1)
-        i0, i1, it0, it1 = v(False, False, k), v(False, False, k + 1), v(False, True, k), \
-            v(False, True, k + 1)
-        faces += [(o0, o1, ot1), (o0, ot1, ot0)]  # outer side, facing out
-        faces += [(i0, it1, i1), (i0, it0, it1)]  # inner side, facing the bore
-        faces += [(ot0, ot1, it1), (ot0, it1, it0)]  # top, facing +z
-        faces += [(o0, i1, o1), (o0, i0, i1)]  # bottom, facing -z
-    path.write_text("".join(f"v {x:.9g} {y:.9g} {z:.9g}\n" for x, y, z in verts)
-                    + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
-    return path
 
 
 def run(proxy: bool, n: int, spin: float, tmp: Path) -> str:
@@ -84,7 +51,7 @@ def run(proxy: bool, n: int, spin: float, tmp: Path) -> str:
     bodies = [part_body(plant, m) for m in models]
     proxies = []
     if proxy:
-        meshes = [annulus_obj(tmp / f"ring{i}.obj", *ring) for i, ring in enumerate(RINGS)]
+        meshes = [ring_obj(tmp / f"ring{i}.obj", *ring) for i, ring in enumerate(rod_rings())]
         for body in bodies:
             for i, mesh in enumerate(meshes):
                 props = ProximityProperties()
