@@ -73,6 +73,10 @@ def make_parser() -> argparse.ArgumentParser:
                    "a part resting on a bin touches it at one point per collision shape, so "
                    "a one-box part may spin; bin picking's rods rest, and its campaign runs "
                    "~1.5x faster: results/session24/README.md)")
+    p.add_argument("--no-ring-meshes", action="store_true",
+                   help="the piston rods touch the bins through their box segments, as "
+                        "before session 26 (CellOptions.ring_meshes = False; rigid bins "
+                        "have no ring meshes either)")
     p.add_argument("--no-standby", action="store_true",
                    help="the arm waits for each pose at home, as before session 8, also "
                         "in unknown mode (CellOptions.standby = False; known mode's default)")
@@ -147,10 +151,17 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
     if resume and cfg_path.exists():
         old = json.loads(cfg_path.read_text())
         # (campaigns started before a setting existed ran with its default)
-        old_settings = {"sleep_wake": "radius", "cell_set": [], **(old.get("settings") or {})}
+        old_settings = {"sleep_wake": "radius", "cell_set": [], "ring_meshes": False,
+                        **(old.get("settings") or {})}
         if old.get("experiment") != experiment or old_settings != config["settings"]:
+            new_settings = config["settings"]
+            changed = sorted(k for k in set(old_settings) | set(new_settings)
+                             if old_settings.get(k) != new_settings.get(k))
             raise CampaignError(f"--resume: {out} holds a different campaign "
-                                f"({old.get('experiment')}, {old.get('settings')})")
+                                f"({old.get('experiment')}, {old.get('settings')}); "
+                                f"it differs in {changed or ['experiment']}: pass the "
+                                f"options it was started with (--no-ring-meshes for one "
+                                f"run before session 26)")
         default = dataclasses.asdict(GripperSpec())  # campaigns before --gripper
         if old.get("gripper", default) != config.get("gripper", default):
             raise CampaignError(f"--resume: {out} was run with another gripper "
@@ -216,6 +227,7 @@ def main(argv: list[str] | None = None) -> int:
                                      max_time=args.max_time, timeout_s=args.timeout,
                                      planner=planner, faults=args.faults,
                                      compliant_bins=not args.rigid_bins,
+                                     ring_meshes=False if args.no_ring_meshes else None,
                                      standby=False if args.no_standby else None,
                                      rearrangements=args.rearrangements,
                                      max_lever_mm=args.max_lever,

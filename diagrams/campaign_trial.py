@@ -40,6 +40,10 @@ class TrialSettings:
     planner: str = "matched-filter"  # one of PLANNERS
     faults: str = ""  # "name[=rate],..." (systems.faults.FaultConfig.parse)
     compliant_bins: bool = True  # CellOptions.compliant_bins
+    # CellOptions.ring_meshes, recorded resolved: None becomes True with compliant bins (the
+    # default since session 26), False with rigid ones (compliant_bins False, or set so in
+    # cell_set); campaign.json files without it ran False
+    ring_meshes: bool | None = None
     standby: bool | None = None  # CellOptions.standby (None: the mode's default)
     rearrangements: int | None = None  # CellOptions.rearrangements (None: its default)
     # CellOptions.max_lever in mm (unknown objects' outer grasps); None: its default, 0: off
@@ -50,8 +54,28 @@ class TrialSettings:
     # "sleep.rest_time=0.1"); kept as text so campaign.json and --resume compare them
     cell_set: tuple[str, ...] = ()
 
+    def __post_init__(self) -> None:
+        if self.ring_meshes is None:
+            object.__setattr__(self, "ring_meshes", self.bins_compliant())
+
+    def bins_compliant(self) -> bool:
+        """compliant_bins as the trials get it, after cell_set."""
+        compliant = bool(self.compliant_bins)
+        for item in self.cell_set if isinstance(self.cell_set, tuple | list) else ():
+            name, _, value = str(item).partition("=")
+            if name == "compliant_bins":
+                compliant = value.lower() == "true"
+        return compliant
+
     def validate(self) -> None:
         from diagrams.sleep import WAKE_RULES
+
+        if not isinstance(self.ring_meshes, bool):
+            raise CampaignError(f"ring_meshes must be None, True or False, got "
+                                f"{self.ring_meshes!r}")
+        if self.ring_meshes and not self.bins_compliant():
+            raise CampaignError("ring_meshes needs compliant bins: against a rigid bin a "
+                                "ring mesh touches with its convex hull at one point")
 
         if self.sleep_wake not in WAKE_RULES:
             raise CampaignError(f"sleep_wake must be one of {WAKE_RULES}, got "
@@ -120,6 +144,8 @@ def cell_options_for(experiment: str, seed: int, settings: TrialSettings):
         kwargs["planner"] = settings.planner
     if "compliant_bins" in names:
         kwargs["compliant_bins"] = settings.compliant_bins
+    if "ring_meshes" in names:
+        kwargs["ring_meshes"] = settings.ring_meshes
     if "standby" in names:
         kwargs["standby"] = settings.standby
     if settings.rearrangements is not None:

@@ -124,10 +124,15 @@ def make_parser() -> argparse.ArgumentParser:
                    help="rigid bins (CellOptions.compliant_bins = False): rods rest on one "
                         "point per ring segment and the cell runs faster with rods awake "
                         "in the bin; a one-box part may spin (results/session24/README.md)")
-    p.add_argument("--ring-meshes", action="store_true",
-                   help="the piston rods touch the bins through one mesh per ring, the "
-                        "outline of its segments (CellOptions.ring_meshes): fewer contact "
-                        "polygons, faster with rods awake in the bin (results/session25/)")
+    rings = p.add_mutually_exclusive_group()
+    rings.add_argument("--ring-meshes", action="store_true",
+                       help="the piston rods touch the bins through one mesh per ring, the "
+                            "outline of its segments (CellOptions.ring_meshes; the default "
+                            "with compliant bins since session 26): fewer contact polygons, "
+                            "faster with rods awake in the bin (results/session25/, 26/)")
+    rings.add_argument("--no-ring-meshes", action="store_true",
+                       help="the piston rods touch the bins through their box segments, as "
+                            "in sessions 1-25 (CellOptions.ring_meshes = False)")
     p.add_argument("--rearrangements", type=int_at_least(0),
                    help="known mode: outer-grasp rearrangements of the pile allowed when no "
                         "inner grasp is valid, before the run ends no_valid_pose "

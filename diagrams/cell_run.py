@@ -80,6 +80,8 @@ def options_from_args(args) -> CellOptions:
         options = dataclasses.replace(options, compliant_bins=False)
     if getattr(args, "ring_meshes", False):
         options = dataclasses.replace(options, ring_meshes=True)
+    if getattr(args, "no_ring_meshes", False):
+        options = dataclasses.replace(options, ring_meshes=False)
     if getattr(args, "rearrangements", None) is not None:
         options = dataclasses.replace(options, rearrangements=args.rearrangements)
     if getattr(args, "max_lever", None) is not None:

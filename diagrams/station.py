@@ -161,9 +161,11 @@ class CellOptions:
     # The piston rods touch the bins through one rigid mesh per ring (the outline of its box
     # segments) instead of the 10 + 8 segments: ~150 instead of ~360 contact polygons for a
     # rod lying on the compliant floor, 2.1-2.3x less CPU per step (diagrams.ring_contact,
-    # results/session25/README.md).  Needs compliant_bins (against a rigid bin a mesh would
-    # touch with its convex hull at one point).  Off: the contact of sessions 1-25.
-    ring_meshes: bool = False
+    # results/session25/README.md).  None (the default since session 26,
+    # results/session26/README.md): on with compliant bins, off with rigid ones, where a mesh
+    # would touch with its convex hull at one point (so True needs compliant_bins).
+    # False: the segments' own contact, as in sessions 1-25.
+    ring_meshes: bool | None = None
     # The jaw pads' hydroelastic modulus [Pa]; None: the mode's default,
     # KNOWN_MODE_PAD_MODULUS in known mode, the gripper model's own (10 MPa,
     # models.gripper.generate.JAW_HYDROELASTIC_MODULUS) in unknown mode.  See
@@ -210,10 +212,20 @@ class CellOptions:
     max_lever: float | None = outer_grasp.MAX_LEVER
     random_seed: int = 0
 
+    @property
+    def uses_ring_meshes(self) -> bool:
+        """Whether the rods touch the bins through their ring meshes (``ring_meshes``
+        resolved: None is on with compliant bins)."""
+        return self.compliant_bins if self.ring_meshes is None else bool(self.ring_meshes)
+
     def validate(self) -> None:
+        if not (self.ring_meshes is None or isinstance(self.ring_meshes, bool)):
+            raise CellOptionsError(f"ring_meshes must be None, True or False, got "
+                                   f"{self.ring_meshes!r}")
         if self.ring_meshes and not self.compliant_bins:
             raise CellOptionsError("ring_meshes needs compliant_bins: against a rigid bin a "
-                                   "ring mesh touches with its convex hull at one point")
+                                   "ring mesh touches with its convex hull at one point "
+                                   "(leave ring_meshes None: off with rigid bins)")
         if self.mode not in ("known", "unknown"):
             raise CellOptionsError(f"mode must be 'known' or 'unknown', got {self.mode!r}")
         if not (isinstance(self.cycles, int) and self.cycles >= 1):
@@ -356,14 +368,14 @@ def build_cell(options: CellOptions, meshcat: Meshcat | None = None,
     plant.AddCouplerConstraint(robot.jaw_joints[0], robot.jaw_joints[1], 1.0, 0.0)
     prepare_arm_pd(plant, robot)
     rods = [m for m, spec in zip(instances, pile.specs) if spec.name == "piston_rod"]
-    if options.ring_meshes:
+    if options.uses_ring_meshes:
         add_ring_meshes(plant, scene_graph, rods)
     plant.Finalize()
     if options.rigid_parts:
         make_parts_rigid(plant, scene_graph, instances)
     if options.compliant_bins:
         make_bins_compliant(plant, scene_graph)
-    if options.ring_meshes:
+    if options.uses_ring_meshes:
         filter_ring_contact(plant, scene_graph, rods,
                             [plant.GetModelInstanceByName(name) for name in BIN_INSTANCES
                              if plant.HasModelInstanceNamed(name)])

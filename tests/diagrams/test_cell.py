@@ -231,16 +231,26 @@ def test_the_bins_are_compliant_unless_set_rigid():
     assert options_from_args(make_parser().parse_args(["--rigid-bins"])).compliant_bins is False
 
 
-def test_ring_meshes_are_off_unless_asked_for_and_need_compliant_bins():
-    """``--ring-meshes`` (CellOptions.ring_meshes, diagrams.ring_contact); with rigid bins
-    it is refused by name."""
+def test_ring_meshes_are_on_with_compliant_bins_unless_turned_off():
+    """CellOptions.ring_meshes (diagrams.ring_contact): None, the default, is on with
+    compliant bins and off with rigid ones; ``--no-ring-meshes`` turns it off, and
+    ``--ring-meshes`` with rigid bins is refused by name."""
     from diagrams.cell import make_parser
     from diagrams.cell_run import options_from_args
 
-    assert options_from_args(make_parser().parse_args([])).ring_meshes is False
-    assert options_from_args(make_parser().parse_args(["--ring-meshes"])).ring_meshes is True
+    def options(*argv):
+        return options_from_args(make_parser().parse_args(list(argv)))
+
+    assert options().ring_meshes is None and options().uses_ring_meshes is True
+    assert options("--rigid-bins").uses_ring_meshes is False
+    assert options("--no-ring-meshes").uses_ring_meshes is False
+    assert options("--ring-meshes").uses_ring_meshes is True
     with pytest.raises(CellOptionsError, match="ring_meshes needs compliant_bins"):
-        options_from_args(make_parser().parse_args(["--ring-meshes", "--rigid-bins"]))
+        options("--ring-meshes", "--rigid-bins")
+    with pytest.raises(SystemExit):
+        make_parser().parse_args(["--ring-meshes", "--no-ring-meshes"])
+    with pytest.raises(CellOptionsError, match="ring_meshes must be None, True or False"):
+        CellOptions(ring_meshes=1).validate()
 
 
 def test_progress_into_a_log_redraws_on_a_new_phase_or_pick_or_after_the_interval():

@@ -76,8 +76,9 @@ def test_ring_meshes_need_compliant_bins():
 
 
 def test_in_the_cell_the_meshes_touch_only_the_bins():
+    """The default cell (compliant bins, ring_meshes None) has the meshes; False has none."""
     cell = build_cell(CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=2,
-                                                  random_seed=0), ring_meshes=True))
+                                                  random_seed=0)))
     plant = cell.plant
     inspector = cell.diagram.GetSubsystemByName("scene_graph").model_inspector()
 
@@ -102,9 +103,9 @@ def test_in_the_cell_the_meshes_touch_only_the_bins():
     assert not any(can_touch(g, b) for g in rings for b in bins)
     assert all(can_touch(g, b) for g in shank for b in bins)
     assert all(can_touch(g, j) for g in rings for j in jaws)
-    # without the option the cell has no ring mesh and the segments touch the bins
+    # turned off, the cell has no ring mesh and the segments touch the bins
     plain = build_cell(CellOptions(pile=PileConfig(pile_type="piston_rods", n_parts=2,
-                                                   random_seed=0)))
+                                                   random_seed=0), ring_meshes=False))
     inspector = plain.diagram.GetSubsystemByName("scene_graph").model_inspector()
     names = [inspector.GetName(g) for g in inspector.GetAllGeometryIds()]
     assert not any(is_ring_mesh(n) for n in names)
