@@ -23,8 +23,9 @@ def test_overrides_set_booleans_and_sleep_numbers():
 def test_overrides_set_optional_booleans_or_the_modes_default():
     assert parse_overrides(["standby=TRUE"]) == {"standby": True}
     assert parse_overrides(["standby=none"]) == {"standby": None}
+    assert parse_overrides(["ring_meshes=false"]) == {"ring_meshes": False}
     with pytest.raises(ValueError, match=r"FIELD=true\|false\|none with FIELD one of "
-                                         r"\['standby'\]") as info:
+                                         r"\['ring_meshes', 'standby'\]") as info:
         parse_overrides(["standby=sometimes"])
     assert "'standby=sometimes'" in str(info.value)
 
