@@ -2,11 +2,11 @@
 # with inner grasps, grasp pose estimated from inertial parameters, placed in the feeder.
 name: default
 # seed 1 with 6 rods shows the whole cycle and a retry: 3 attempts, 2 rods seated in the
-# feeder 0.79 / 0.71 mm from the defined pose; the second attempt's rod (estimate 1.9 deg
-# off) lands 5.2 mm off, is set aside as misplaced and the next rod is picked (session 19,
-# with the known mode's 3 MPa pads; with 10 MPa pads, --pad-modulus 10: 2 attempts, 2
-# seated).  Statistics over many seeds:
-# `python -m diagrams.campaign --experiment bin-picking` (results/session19/).
+# feeder 0.81 / 0.36 mm from the defined pose; the second attempt's rod (estimate 2.1 deg
+# off) lands 5.2 mm off, is set aside as misplaced and the next rod is picked (session 26,
+# with the known mode's 3 MPa pads and the rods' ring meshes; session 19, without them:
+# 0.79 / 0.71 mm and 1.9 deg).  Statistics over many seeds:
+# `python -m diagrams.campaign --experiment bin-picking` (results/session26/).
 random_seed: 1          # seeds every random source (pile, sensor noise, ...)
 mode: known             # known object: inertial pose estimation and feeder placement
 grasp: inner            # jaws open inside the big-end bore (minima of the correlation)
