@@ -272,11 +272,15 @@ def _smoothstep_with_derivatives(x: float) -> tuple[float, float, float]:
 
 
 def _calculate(otg: Ruckig, inp: InputParameter, traj: Trajectory) -> tuple[Trajectory, Result]:
-    """ruckig's calculate; an input it refuses (RuckigError) is a Result error."""
+    """ruckig's calculate; an input it refuses (RuckigError) is a Result error, and so is a
+    result code its Python enum does not name (ruckig's ErrorTrajectoryDuration, -101: the
+    trajectory longer than its numerical limit, which the binding raises as a ValueError)."""
     try:
         return traj, otg.calculate(inp, traj)
     except RuckigError:
         return traj, Result.ErrorInvalidInput
+    except ValueError:
+        return traj, Result.Error
 
 
 _PLANNERS: weakref.WeakSet = weakref.WeakSet()
@@ -378,10 +382,9 @@ class OtgPlanner:
                 inp.max_acceleration = [r * lim.a_max[j]]
                 inp.max_jerk = [r * lim.j_max[j]]
                 traj = Trajectory(1)
-                try:
-                    ok = otg.calculate(inp, traj) in (Result.Working, Result.Finished)
-                except RuckigError:  # e.g. the target state outside the reduced limits
-                    ok = False
+                # (a refused input, e.g. the target state outside the reduced limits, is
+                # an error result: _calculate)
+                ok = _calculate(otg, inp, traj)[1] in (Result.Working, Result.Finished)
                 return traj.duration if ok else np.inf
             # the target's own velocity and acceleration must fit into the share
             sc = target.limit_scale
@@ -626,6 +629,5 @@ class OtgPlanner:
         inp.max_velocity = self.limits.v_max
         inp.max_acceleration = self.limits.a_max
         inp.max_jerk = self.limits.j_max
-        traj = Trajectory(N)
-        result = self._otg.calculate(inp, traj)
+        traj, result = _calculate(self._otg, inp, Trajectory(N))
         return not self._check_plan(traj, result, stop)

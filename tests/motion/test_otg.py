@@ -160,6 +160,25 @@ def test_target_whose_trajectory_overshoots_a_limit_is_refused():
     assert out.last_target_rejected and "J5" in out.message and "limits" in out.message
 
 
+def test_a_trajectory_too_long_for_ruckig_is_refused_and_motion_continues():
+    """At 1e-6 of the limits a 1 rad move would take ~2e5 s: ruckig answers
+    ErrorTrajectoryDuration (-101), a code its Python enum does not name (the binding raises
+    ValueError). The target is refused like any other plan error; the cell goes on."""
+    planner = OtgPlanner(L, DT)
+    q0 = np.full(6, 0.3)
+    crawl = JointTarget.position(q0 + 1.0, 1, limit_scale=1e-6)
+    assert planner.plan(np.r_[q0, np.zeros(12)], crawl)[1].name == "Error"
+    s = OtgState.hold(q0)
+    good = JointTarget.position(q0 + 0.2, 0)
+    for _ in range(20):
+        s = planner.step(s, good)
+    ref = planner.step(s, good)
+    refused = planner.step(s, crawl)
+    assert refused.last_target_rejected and "ruckig could not plan" in refused.message
+    np.testing.assert_array_equal(refused.p, ref.p)
+    assert refused.seq_accepted == 0
+
+
 def _simulate(otg, context, schedule, t_end):
     """schedule: list of (time, JointTarget); returns samples of q, v, a at each cycle."""
     sim = Simulator(otg, context)
