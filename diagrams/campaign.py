@@ -157,11 +157,12 @@ def run_campaign(experiment: str, seeds: list[int], settings: TrialSettings, out
             new_settings = config["settings"]
             changed = sorted(k for k in set(old_settings) | set(new_settings)
                              if old_settings.get(k) != new_settings.get(k))
+            hint = (" (--no-ring-meshes for one started before session 26)"
+                    if "ring_meshes" in changed else "")
             raise CampaignError(f"--resume: {out} holds a different campaign "
                                 f"({old.get('experiment')}, {old.get('settings')}); "
                                 f"it differs in {changed or ['experiment']}: pass the "
-                                f"options it was started with (--no-ring-meshes for one "
-                                f"run before session 26)")
+                                f"options it was started with{hint}")
         default = dataclasses.asdict(GripperSpec())  # campaigns before --gripper
         if old.get("gripper", default) != config.get("gripper", default):
             raise CampaignError(f"--resume: {out} was run with another gripper "

@@ -110,9 +110,13 @@ class TrialSettings:
             from diagrams.cell_overrides import parse_overrides
 
             try:
-                parse_overrides(list(self.cell_set))
+                overrides = parse_overrides(list(self.cell_set))
             except ValueError as error:
                 raise CampaignError(str(error)) from None
+            if overrides.get("ring_meshes") and not self.bins_compliant():
+                raise CampaignError("--set ring_meshes=true needs compliant bins: against a "
+                                    "rigid bin a ring mesh touches with its convex hull at "
+                                    "one point")
 
 
 def pile_type_for(experiment: str, seed: int) -> str:

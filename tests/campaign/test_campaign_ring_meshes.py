@@ -29,6 +29,8 @@ def test_ring_meshes_follow_the_bins_the_trials_get():
     (TrialSettings(cell_set=("compliant_bins=false",), ring_meshes=True),
      "ring_meshes needs compliant bins"),
     (TrialSettings(ring_meshes=1), "ring_meshes must be None, True or False"),
+    (TrialSettings(compliant_bins=False, cell_set=("ring_meshes=true",)),
+     "ring_meshes=true needs compliant bins"),
 ])
 def test_ring_meshes_with_rigid_bins_are_refused(settings, message):
     with pytest.raises(CampaignError, match=message):
@@ -50,6 +52,10 @@ def test_a_campaign_from_before_ring_meshes_resumes_only_without_them(tmp_path, 
     assert main([*TINY, "--trials", "2", "--out", str(out), "--resume"]) == 2
     err = capsys.readouterr().err
     assert "differs in ['ring_meshes']" in err and "--no-ring-meshes" in err
+    assert main([*TINY, "--trials", "2", "--no-ring-meshes", "--max-time", "7",
+                 "--out", str(out), "--resume"]) == 2  # another difference: no ring hint
+    err = capsys.readouterr().err
+    assert "differs in ['max_time']" in err and "--no-ring-meshes" not in err
     assert len((out / "trials.jsonl").read_text().splitlines()) == 1  # nothing ran
     assert main([*TINY, "--trials", "2", "--no-ring-meshes", "--out", str(out),
                  "--resume"]) == 0
