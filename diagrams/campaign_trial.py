@@ -59,13 +59,15 @@ class TrialSettings:
             object.__setattr__(self, "ring_meshes", self.bins_compliant())
 
     def bins_compliant(self) -> bool:
-        """compliant_bins as the trials get it, after cell_set."""
-        compliant = bool(self.compliant_bins)
-        for item in self.cell_set if isinstance(self.cell_set, tuple | list) else ():
-            name, _, value = str(item).partition("=")
-            if name == "compliant_bins":
-                compliant = value.lower() == "true"
-        return compliant
+        """compliant_bins as the trials get it, after cell_set (a cell_set that does not
+        parse is left to ``validate`` to report)."""
+        from diagrams.cell_overrides import parse_overrides
+
+        try:
+            overrides = parse_overrides(list(self.cell_set))
+        except (TypeError, ValueError):
+            overrides = {}
+        return bool(overrides.get("compliant_bins", self.compliant_bins))
 
     def validate(self) -> None:
         from diagrams.sleep import WAKE_RULES
