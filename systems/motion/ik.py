@@ -112,12 +112,16 @@ def solve_ik_flange(
     spec: RX60Spec = RX60,
     include_wraps: bool = True,
     limit_tol: float = 1e-12,
+    wrist_room: bool = True,
 ) -> IkResult:
     """All joint solutions for a flange pose X_WF (4x4), filtered by the joint limits.
 
     Returns in ``IkResult.q`` the solution closest to ``q_now`` (default: q = 0) among those
     on the same elbow branch (sign of q3) as ``q_now``, if any; ``solutions`` lists them
-    all in that order.
+    all in that order.  With ``wrist_room`` (the default, for a motion's target), solutions
+    whose J4 or J6 comes within ``WRAP_MARGIN`` of a limit rank after the others; without
+    it (the knots of a path, which must follow one branch continuously), only the elbow
+    branch and the distance count.
     """
     X_WF = np.asarray(X_WF, dtype=float)
     q_ref = np.zeros(spec.n_joints) if q_now is None else np.asarray(q_now, dtype=float)
@@ -165,6 +169,8 @@ def solve_ik_flange(
 
     # (a wrist already cramped at q_ref is where the robot is: then only distance counts)
     cramped = (is_cramped(wrist) & ~is_cramped(q_ref[[3, 5]])).astype(float)
+    if not wrist_room:
+        cramped[:] = 0.0
     dist = np.sum((cands - q_ref) ** 2, axis=1)
     cands = cands[np.lexsort((dist, cramped, mismatch(2)))]
     sols = list(cands)

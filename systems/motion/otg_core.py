@@ -261,6 +261,10 @@ def target_state_fits(limits: MotionLimits, target: JointTarget) -> bool:
         return False
 
 
+def _over_speed(v: np.ndarray, v_max: np.ndarray, tol: float = 1e-9) -> bool:
+    return bool(np.any(np.abs(v) > v_max * (1.0 + tol)))
+
+
 def _smoothstep_with_derivatives(x: float) -> tuple[float, float, float]:
     """S(x) = 10x^3 - 15x^4 + 6x^5 clamped to [0, 1], and S', S''."""
     if x <= 0.0:
@@ -591,6 +595,10 @@ class OtgPlanner:
             return state
         k = state.k + 1
         p, v, a, duration = self._sample(state.origin, state.target, k, state.T_end)
+        if _guard and state.target.path is not None and _over_speed(v, self.limits.v_max):
+            # a path sample past a joint's speed limit (entered faster than the path allows,
+            # or a path the knots' checks missed): brake to rest from the last sample
+            return self._emergency_brake(state, v)
         # a velocity target (or a position target passed with a velocity) keeps moving at
         # its end: check every cycle that braking from the next sample stays within limits
         moving_on = bool(np.any(state.target.v != 0))
@@ -617,6 +625,25 @@ class OtgPlanner:
         if status is not OtgStatus.LIMIT_STOP:
             status = OtgStatus.REACHED if done or state.passed else OtgStatus.MOVING
         return replace(state, p=p, v=v, a=a, k=k, status=status, reached=done or state.passed)
+
+    def _emergency_brake(self, state: OtgState, v_next: np.ndarray) -> OtgState:
+        """Brake to rest from ``state`` (within the limits) instead of taking the path sample
+        whose speed ``v_next`` passes v_max; if ruckig cannot plan the stop either, hold the
+        last position at rest (the arm's tracking takes the step).  The target counts as
+        refused (``seq_rejected``): its motion did not reach its end."""
+        j = int(np.argmax(np.abs(v_next) / self.limits.v_max))
+        message = (f"target seq {state.seq_accepted}: its path would turn J{j + 1} at "
+                   f"{v_next[j]:.4g} rad/s, past v_max {self.limits.v_max[j]:.4g}: braked")
+        stop = JointTarget.velocity(np.zeros(N), state.seq_accepted)
+        braking = self._accept(state, stop, OtgStatus.LIMIT_STOP, message)
+        if not isinstance(braking, str):
+            braking = replace(braking, seq_seen=state.seq_seen, seq_rejected=state.seq_accepted)
+            return self.step(braking, None, _guard=False)
+        z = np.zeros(N)
+        return replace(state, v=z, a=z, origin=np.concatenate([state.p, z, z]), target=None,
+                       k=0, T_end=0.0, duration=0.0, status=OtgStatus.LIMIT_STOP,
+                       reached=True, seq_rejected=state.seq_accepted,
+                       message=message + f" (held: {braking})")
 
     def _can_stop(self, p, v, a) -> bool:
         """True if braking to rest from (p, v, a) stays inside the joint limits."""

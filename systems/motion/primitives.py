@@ -149,8 +149,11 @@ def gripper_pose(p_WG, phi: float) -> np.ndarray:
     return make_pose(rot_z(phi) @ R_DOWN, np.asarray(p_WG, dtype=float))
 
 
-def _ik(X_WG: np.ndarray, q_ref: np.ndarray, what: str) -> np.ndarray:
-    res = solve_ik_gripper(X_WG, q_ref)
+def _ik(X_WG: np.ndarray, q_ref: np.ndarray, what: str, along: bool = False) -> np.ndarray:
+    """The IK solution for X_WG nearest q_ref; ``along``: a point of a line followed from
+    q_ref, which stays on q_ref's branch (no preference for wrist room, which would make
+    the wrist flip mid-line where J4 or J6 comes near its limit)."""
+    res = solve_ik_gripper(X_WG, q_ref, wrist_room=not along)
     if not res.ok:
         p = np.round(X_WG[:3, 3], 4).tolist()
         raise UnreachablePoseError(f"{what} at p_WG = {p} m: {res.status.value}: {res.message}")
@@ -183,9 +186,27 @@ def _tangent(X_start, X_end, s: float, q: np.ndarray, what: str, h: float = 1e-4
     length = float(np.linalg.norm(X_end[:3, 3] - X_start[:3, 3]))
     ds = min(h / length, 0.5)
     s0, s1 = max(0.0, s - ds), min(1.0, s + ds)
-    q0 = _ik(_line_pose(X_start, X_end, s0), q, what)
-    q1 = _ik(_line_pose(X_start, X_end, s1), q, what)
+    q0 = _ik(_line_pose(X_start, X_end, s0), q, what, along=True)
+    q1 = _ik(_line_pose(X_start, X_end, s1), q, what, along=True)
     return (q1 - q0) / ((s1 - s0) * length)
+
+
+def _refuse_branch_change(l, qs, dq, what: str) -> None:
+    """Raise ``UnreachablePoseError`` if the knots' IK changes branch between two knots (a
+    joint steps far more than its tangents allow: a wrist flip or a 2 pi turn of J4/J6,
+    where the branch followed would leave the joint limits).  A spline through such knots
+    turns the wrist by ~pi within one knot interval."""
+    for i in range(len(l) - 1):
+        h = l[i + 1] - l[i]
+        step = np.abs(qs[i + 1] - qs[i])
+        bound = 10.0 * h * np.maximum(np.abs(dq[i]), np.abs(dq[i + 1])) + 0.05
+        bad = np.nonzero(step > bound)[0]
+        if bad.size:
+            j = int(bad[0])
+            raise UnreachablePoseError(
+                f"{what}: the line's IK changes branch between {l[i]:.4g} and "
+                f"{l[i + 1]:.4g} m along it (J{j + 1} steps {step[j]:.3g} rad, its tangents "
+                f"allow {bound[j]:.3g}): the branch followed leaves the joint limits")
 
 
 def line_path(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
@@ -199,9 +220,10 @@ def line_path(X_start: np.ndarray, X_end: np.ndarray, q_start: np.ndarray,
     ss = np.linspace(0.0, 1.0, n)
     qs, q = [], np.asarray(q_start, dtype=float)
     for s in ss:
-        q = _ik(_line_pose(X_start, X_end, s), q, what)
+        q = _ik(_line_pose(X_start, X_end, s), q, what, along=True)
         qs.append(q)
     dq = [_tangent(X_start, X_end, s, q, what) for s, q in zip(ss, qs)]
+    _refuse_branch_change(ss * length, qs, dq, what)
     lim = path_limits(ss * length, qs, dq, _LIMITS.v_max, _LIMITS.a_max, _LIMITS.j_max,
                       cfg.blend_share)
     # entry and exit speeds from (to) which a stop (start) fits into 80 % of the line:
@@ -255,7 +277,7 @@ def _chord_waypoints(X_start, X_end, q_start, cfg, what):
         s1 = 1.0
         while True:
             X1 = _line_pose(X_start, X_end, s1)
-            q1 = _ik(X1, q0, what)
+            q1 = _ik(X1, q0, what, along=True)
             if joint_line_deviation(q0, q1, X0, X1) <= cfg.line_tol or s1 - s0 < 1e-3:
                 break
             s1 = s0 + 0.5 * (s1 - s0)

@@ -5,6 +5,7 @@ import pytest
 
 from models.specs import FT_SENSOR, GRIPPER, RX60
 from systems.motion.ik import (
+    WRAP_MARGIN,
     IkStatus,
     UnreachablePoseError,
     solve_ik_flange,
@@ -143,3 +144,16 @@ def test_solve_ik_or_raise():
         solve_ik_or_raise(make_pose(np.eye(3), np.array([3.0, 0.0, 0.0])))
     q = np.array([0.2, 0.3, 0.9, 0.0, 0.8, 0.1])
     np.testing.assert_allclose(solve_ik_or_raise(fk_gripper(q), q), q, atol=1e-9)
+
+
+def test_without_wrist_room_the_nearest_solution_is_taken_even_in_the_margin():
+    """J6 0.598 rad from its limit (inside WRAP_MARGIN): a target's IK (wrist_room) takes the
+    flipped wrist, a path knot's (wrist_room=False) the nearest solution."""
+    q_ref = np.array([1.373725, 0.794702, 1.448331, 0.186702, 1.073697, -4.108683])
+    q = q_ref.copy()
+    q[5] -= 0.006
+    X = fk_gripper(q)
+    near = solve_ik_gripper(X, q_ref, wrist_room=False).q
+    np.testing.assert_allclose(near, q, atol=1e-9)
+    roomy = solve_ik_gripper(X, q_ref).q
+    assert abs(roomy[3] - q[3]) > 3.0 and roomy[5] - RX60.q_lower_array[5] > WRAP_MARGIN

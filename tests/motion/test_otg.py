@@ -260,3 +260,59 @@ def test_targets_and_states_are_immutable_so_context_copies_can_share_them():
     for arr in (target.q, target.v, s.p, s.v, s.a, s.origin):
         with pytest.raises(ValueError, match="read-only"):
             arr[0] = 1.0
+
+
+# Bin picking seed 10 of a tried variant (session 26): the place line's start, J6 0.603 rad
+# from its limit (WRAP_MARGIN is 0.6), 60 mm straight down.
+_Q_FLIP = np.array([1.373725, 0.794702, 1.448331, 0.186702, 1.073697, -4.108683])
+
+
+def _flipped_path():
+    """The place line's joint path as line_path built it before session 27: each knot's IK
+    preferred wrist room, so after the first knot the wrist flipped (J4 - pi, -J5, J6 + pi)
+    and the spline turns J4/J6 by ~pi within its first 10 mm."""
+    from systems.motion.ik import solve_ik_gripper
+    from systems.motion.kinematics import fk_gripper
+    from systems.motion.path import JointPath, path_limits
+
+    X0 = fk_gripper(_Q_FLIP)
+    ls = np.linspace(0.0, 0.06, 7)
+    qs, dqs, q = [], [], _Q_FLIP
+    for s in ls:
+        X = X0.copy()
+        X[2, 3] -= s
+        q = solve_ik_gripper(X, q).q
+        Xa, Xb = X.copy(), X.copy()
+        Xa[2, 3] += 1e-4
+        Xb[2, 3] -= 1e-4
+        qa, qb = solve_ik_gripper(Xa, q).q, solve_ik_gripper(Xb, q).q
+        qs.append(q)
+        dqs.append((qb - qa) / 2e-4)
+    assert abs(qs[1][3] - qs[0][3]) > 3.0  # the flip this test is about
+    lim = path_limits(ls, qs, dqs, L.v_max, L.a_max, L.j_max, 0.8)
+    return JointPath(ls, qs, dqs, *lim, 0.0, 0.0)
+
+
+def test_a_path_sample_past_a_speed_limit_brakes_the_arm_and_refuses_the_target():
+    """Entered faster than its (tiny) speed limit and decelerating harder than it allows, the
+    flipped path's 1-D profile runs backwards off its start, where the spline's extrapolation
+    turns the wrist ever faster (the seed went past 1e5 rad). The OTG must brake from its last
+    sample within the limits instead, and report the target refused."""
+    path = _flipped_path()
+    planner = OtgPlanner(L, DT)
+    d1 = path.eval(0.0, 1)
+    sd0, sdd0 = 1.27 * path.v_l, -9.3 * path.a_l  # as seed 10 entered it
+    s = replace(OtgState.hold(_Q_FLIP), v=d1 * sd0, a=d1 * sdd0)
+    assert np.all(np.abs(s.v) <= L.v_max)
+    target = JointTarget.along(path, 1)
+    speeds, braked_at = [], None
+    for k in range(3000):
+        s = planner.step(s, target)
+        speeds.append(np.max(np.abs(s.v) / L.v_max))
+        assert np.all(np.isfinite(s.p)) and np.all(np.abs(s.p) < 10.0)
+        if braked_at is None and s.status is OtgStatus.LIMIT_STOP:
+            braked_at = k
+    assert braked_at is not None, "the path was followed past the speed limit"
+    assert max(speeds) <= 1.0 + TOL
+    assert s.seq_rejected == 1 and "past v_max" in s.message
+    assert s.reached and np.all(np.abs(s.v) < 1e-9)
