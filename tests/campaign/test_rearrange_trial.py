@@ -57,7 +57,8 @@ def test_seed_81_needs_a_second_rearrangement():
     no_valid_pose with every rod in the bin; with the default a second rearrangement moves a
     rod and the next pick seats one (~1 min of CPU).  With the 10 MPa pads before session 19
     it took three rearrangements, a collision and two entangled attempts, and a rod was
-    knocked out of the bin."""
+    knocked out of the bin.  Since the ring meshes (session 26) the second and a third
+    rearrangement each lift a rod before the pick (sessions 19-25: the second alone)."""
     one = run_trial("bin-picking", 81, TrialSettings(rearrangements=1))
     assert one["status"] == "ok" and one["end"] == "no_valid_pose", one["error"]
     assert [r["failure"] for r in one["rearrangements"]] == ["empty_grasp"]
@@ -65,8 +66,10 @@ def test_seed_81_needs_a_second_rearrangement():
 
     t = run_trial("bin-picking", 81, TrialSettings())
     assert t["status"] == "ok" and t["end"] == "cycles_done", t["error"]
-    assert [r["failure"] for r in t["rearrangements"]] == ["empty_grasp", ""]
-    assert t["rearrangements"][1]["part"]  # the second one lifted a rod
+    moves = t["rearrangements"]
+    assert 2 <= len(moves) <= 4  # the default allows 4
+    assert moves[0]["failure"] == "empty_grasp"
+    assert all(r["failure"] == "" and r["part"] for r in moves[1:])  # each later one lifted a rod
     assert seated_in_feeder(t)
     acc = t["accounting"]
     assert acc["total"] == 6 and len(acc["feeder"]) == 1
