@@ -22,6 +22,7 @@ from systems.supervisor.records import summarize
 from systems.supervisor.state import (
     EndReason,
     EstimateInfo,
+    Phase,
     SupervisorConfig,
     SupervisorConfigError,
     SupervisorState,
@@ -327,3 +328,34 @@ def test_an_unreachable_drop_pose_fails_the_attempt_instead_of_the_run(monkeypat
     first = s.records[0]
     assert not first.success and first.failure.startswith("unreachable: drop pose")
     assert len(tried) >= 3 and len(s.records) >= 2  # tried every orientation, then retried
+
+
+@dataclass
+class BrakingCell(FakeCell):
+    """The OTG brakes the first place motion halfway (a path sample past a joint's v_max,
+    otg_core's emergency brake): the target counts as refused, the arm stops where it is."""
+
+    braked_seq: int = -1
+
+    def inputs(self, t: float, s: SupervisorState, truth) -> SupervisorInputs:
+        inp = super().inputs(t, s, truth)
+        placing = s.phase is Phase.PLACE and s.target is not None
+        if placing and self.braked_seq < 0 and t - self.sent_t >= MOVE_TIME / 2:
+            self.braked_seq = s.target.seq
+        if self.braked_seq >= 0 and self.seq == self.braked_seq:
+            otg = replace(inp.otg, seq_rejected=self.braked_seq, reached=True,
+                          status=OtgStatus.LIMIT_STOP,
+                          message=f"target seq {self.braked_seq}: its path would turn J4 at "
+                                  "-7.25 rad/s, past v_max 7.156: braked")
+            inp = replace(inp, otg=otg)
+        return inp
+
+
+def test_a_place_motion_braked_by_the_otg_fails_the_attempt_and_the_run_goes_on():
+    cell = BrakingCell()
+    s = _run(SupervisorConfig(mode="unknown", grasp="outer", max_cycles=1), cell, t_end=12.0)
+    assert cell.braked_seq >= 0
+    first = s.records[0]
+    assert not first.success
+    assert first.failure.startswith("unreachable: target seq") and "past v_max" in first.failure
+    assert s.end is EndReason.CYCLES_DONE and s.records[-1].success  # retried at once
