@@ -603,24 +603,21 @@ class OtgPlanner:
         # its end: check every cycle that braking from the next sample stays within limits
         moving_on = bool(np.any(state.target.v != 0))
         if _guard and moving_on and not self._can_stop(p, v, a):
-            stop = JointTarget.velocity(np.zeros(N), state.seq_accepted)
-            braking = self._accept(state, stop, OtgStatus.LIMIT_STOP,
-                                   f"target seq {state.seq_accepted}: braked before a joint limit")
-            if not isinstance(braking, str):
-                return self.step(replace(braking, seq_seen=state.seq_seen), None, _guard=False)
+            braked = self._brake(state, OtgStatus.LIMIT_STOP,
+                                 f"target seq {state.seq_accepted}: braked before a joint limit")
+            if not isinstance(braked, str):
+                return braked
         t = k * self.dt
         done = bool(t >= duration - 1e-12 and t >= state.T_end)
         if done and moving_on and state.target.mode is TargetMode.POSITION \
                 and t - duration > self.pass_through_grace + 1e-12:
             # a pass-through target (reached with its velocity) and no next target within
             # the grace time: brake to rest instead of coasting on (still "reached")
-            stop = JointTarget.velocity(np.zeros(N), state.seq_accepted)
-            braking = self._accept(state, stop, OtgStatus.REACHED,
-                                   f"target seq {state.seq_accepted} passed through, no next "
-                                   "target: braking to rest")
-            if not isinstance(braking, str):
-                braking = replace(braking, seq_seen=state.seq_seen, passed=True)
-                return self.step(braking, None, _guard=False)
+            braked = self._brake(state, OtgStatus.REACHED,
+                                 f"target seq {state.seq_accepted} passed through, no next "
+                                 "target: braking to rest", passed=True)
+            if not isinstance(braked, str):
+                return braked
         status = state.status
         if status is not OtgStatus.LIMIT_STOP:
             status = OtgStatus.REACHED if done or state.passed else OtgStatus.MOVING
@@ -634,16 +631,25 @@ class OtgPlanner:
         j = int(np.argmax(np.abs(v_next) / self.limits.v_max))
         message = (f"target seq {state.seq_accepted}: its path would turn J{j + 1} at "
                    f"{v_next[j]:.4g} rad/s, past v_max {self.limits.v_max[j]:.4g}: braked")
-        stop = JointTarget.velocity(np.zeros(N), state.seq_accepted)
-        braking = self._accept(state, stop, OtgStatus.LIMIT_STOP, message)
-        if not isinstance(braking, str):
-            braking = replace(braking, seq_seen=state.seq_seen, seq_rejected=state.seq_accepted)
-            return self.step(braking, None, _guard=False)
+        braked = self._brake(state, OtgStatus.LIMIT_STOP, message,
+                             seq_rejected=state.seq_accepted)
+        if not isinstance(braked, str):
+            return braked
         z = np.zeros(N)
         return replace(state, v=z, a=z, origin=np.concatenate([state.p, z, z]), target=None,
                        k=0, T_end=0.0, duration=0.0, status=OtgStatus.LIMIT_STOP,
                        reached=True, seq_rejected=state.seq_accepted,
-                       message=message + f" (held: {braking})")
+                       message=message + f" (held: {braked})")
+
+    def _brake(self, state: OtgState, status: OtgStatus, message: str,
+               **marks) -> OtgState | str:
+        """The first cycle of a jerk-limited stop to rest from ``state``'s sample (its
+        target seq kept, ``marks`` set on the state), or why ruckig cannot plan it."""
+        stop = JointTarget.velocity(np.zeros(N), state.seq_accepted)
+        braking = self._accept(state, stop, status, message)
+        if isinstance(braking, str):
+            return braking
+        return self.step(replace(braking, seq_seen=state.seq_seen, **marks), None, _guard=False)
 
     def _can_stop(self, p, v, a) -> bool:
         """True if braking to rest from (p, v, a) stays inside the joint limits."""
