@@ -12,7 +12,13 @@ Diagram's steps over the chunk that follows (the probe's own time left out).  Fi
     plant's ms per 2 ms step (medians) and their difference, the rest of the Diagram
     (Python systems, sensors, the Kinect when it acquires, Drake's event dispatch);
   * ``by_phase``: the same per supervisor phase;
+  * ``rtf_cpu``: simulated time over the Diagram's CPU time (the probe's left out);
+  * ``rtf_plant_only``: simulated time over the plant-alone estimate: the real-time factor
+    the run could reach if everything but the plant's step cost nothing (a ceiling);
   * ``chunks`` (with ``--chunks``): every chunk's row.
+
+``--mode both`` runs the two modes of ``benchmarks.cell`` one after the other and adds the
+two figures over both (``benchmarks.cell``'s ``rtf`` also sums both modes).
 
 The plant is timed at the chunk's first state only, so a row is an estimate; over a run
 the errors average out.  Timings are CPU time (``time.process_time``).
@@ -51,6 +57,7 @@ class StepCostProbe:
             t0, plant_ms, awake = self._pending
             steps = max(round((t - t0) / STEP), 1)
             self.rows.append({"t": round(t0, 3), "phase": state.phase.value, "awake": awake,
+                              "steps": steps,
                               "diagram_ms_per_step": 1e3 * (now - self._cpu_mark) / steps,
                               "plant_ms_per_step": plant_ms})
 
@@ -87,15 +94,42 @@ class StepCostProbe:
         return {"chunks_measured": len(rows),
                 "plant_share_of_cpu": round(sum(r["plant_ms_per_step"] for r in rows) / total, 3)
                 if total > 0 else None,
+                **rtf_figures(rows),
                 "by_awake": group(lambda r: str(min(r["awake"], 2)) + ("+" if r["awake"] >= 2
                                                                        else "")),
                 "by_phase": group(lambda r: r["phase"])}
 
 
+def rtf_figures(rows: list[dict]) -> dict:
+    """``rtf_cpu`` and ``rtf_plant_only`` of chunk rows (module docstring), None if empty."""
+    sim = STEP * sum(r["steps"] for r in rows)
+    figures = {}
+    for name, key in (("rtf_cpu", "diagram_ms_per_step"),
+                      ("rtf_plant_only", "plant_ms_per_step")):
+        cpu = 1e-3 * sum(r[key] * r["steps"] for r in rows)
+        figures[name] = round(sim / cpu, 3) if cpu > 0 else None
+    return figures
+
+
+def run_mode(mode: str, args, overrides: dict) -> tuple[dict, list[dict]]:
+    """One mode's run with the probe: its JSON object and its chunk rows."""
+    options = mode_options(mode, args.parts, args.cycles, args.seed, overrides)
+    meter = StepCostProbe(args.repeat)
+    result = run_cell(options, None, max_time=args.max_time, progress=meter.progress,
+                      record=False, probe=meter.probe)
+    out = {"mode": mode, "sim_time_s": round(result.sim_time, 3),
+           "end": result.state.end.value, **meter.summary()}
+    if args.chunks:
+        out["chunks"] = [{k: round(v, 3) if isinstance(v, float) else v for k, v in r.items()}
+                         for r in meter.rows]
+    return out, meter.rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.step_cost",
                                  description=__doc__.splitlines()[0])
-    ap.add_argument("--mode", choices=tuple(MODES), default="known")
+    ap.add_argument("--mode", choices=(*MODES, "both"), default="known",
+                    help="a benchmarks.cell mode, or both one after the other")
     ap.add_argument("--parts", type=int, default=4, help="parts in the pile")
     ap.add_argument("--cycles", type=int, default=2, help="successful picks")
     ap.add_argument("--max-time", type=float, default=60.0, help="simulated-time budget [s]")
@@ -114,18 +148,16 @@ def main(argv=None) -> int:
         overrides = parse_overrides(args.set)
     except ValueError as error:
         ap.error(str(error))
-    options = mode_options(args.mode, args.parts, args.cycles, args.seed, overrides)
-    meter = StepCostProbe(args.repeat)
     load = os.getloadavg()
-    result = run_cell(options, None, max_time=args.max_time, progress=meter.progress,
-                      record=False, probe=meter.probe)
-    out = {"mode": args.mode, "sim_time_s": round(result.sim_time, 3),
-           "end": result.state.end.value, **meter.summary(),
-           "machine": {"nproc": os.cpu_count(), "load_average_before": [round(v, 2)
-                                                                        for v in load]}}
-    if args.chunks:
-        out["chunks"] = [{k: round(v, 3) if isinstance(v, float) else v for k, v in r.items()}
-                         for r in meter.rows]
+    if args.mode == "both":
+        runs = [run_mode(mode, args, overrides) for mode in MODES]
+        rows = [r for _, mode_rows in runs for r in mode_rows]
+        out = {"mode": "both", "sim_time_s": round(sum(o["sim_time_s"] for o, _ in runs), 3),
+               **rtf_figures(rows), "modes": {o["mode"]: o for o, _ in runs}}
+    else:
+        out, _ = run_mode(args.mode, args, overrides)
+    out["machine"] = {"nproc": os.cpu_count(),
+                      "load_average_before": [round(v, 2) for v in load]}
     json.dump(out, sys.stdout)
     print()
     return 0

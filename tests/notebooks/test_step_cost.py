@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from benchmarks.step_cost import StepCostProbe, main
+from benchmarks.step_cost import STEP, StepCostProbe, main, rtf_figures
 from diagrams.cell_run import run_cell
 from diagrams.pile import PileConfig
 from diagrams.station import CellOptions
@@ -53,6 +53,29 @@ def test_the_command_prints_one_json_object(capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["mode"] == "known" and out["sim_time_s"] == pytest.approx(0.3)
     assert out["chunks_measured"] == len(out["chunks"]) == 2
+
+
+def test_the_real_time_factors_weigh_each_chunk_by_its_steps():
+    rows = [{"steps": 50, "diagram_ms_per_step": 4.0, "plant_ms_per_step": 3.0},
+            {"steps": 10, "diagram_ms_per_step": 1.0, "plant_ms_per_step": 0.5}]
+    sim = 60 * STEP  # 0.12 s simulated; CPU 0.21 s for the Diagram, 0.155 s for the plant
+    assert rtf_figures(rows) == {"rtf_cpu": round(sim / 0.21, 3),
+                                 "rtf_plant_only": round(sim / 0.155, 3)}
+    assert rtf_figures([]) == {"rtf_cpu": None, "rtf_plant_only": None}
+
+
+def test_both_modes_add_up_over_the_two_runs(capsys):
+    argv = ["--mode", "both", "--max-time", "0.3", "--parts", "2", "--cycles", "1", "--chunks"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert sorted(out["modes"]) == ["known", "unknown"]
+    assert out["sim_time_s"] == pytest.approx(0.6)
+    rows = [r for m in out["modes"].values() for r in m["chunks"]]
+    assert len(rows) == 4
+    for name, key in (("rtf_cpu", "diagram_ms_per_step"), ("rtf_plant_only", "plant_ms_per_step")):
+        cpu = 1e-3 * sum(r[key] * r["steps"] for r in rows)
+        assert out[name] == pytest.approx(STEP * sum(r["steps"] for r in rows) / cpu, rel=1e-2)
+        assert all(m[name] > 0 for m in out["modes"].values())
 
 
 @pytest.mark.parametrize("argv", [["--repeat", "0"], ["--parts", "0"], ["--max-time", "-1"],
