@@ -17,6 +17,9 @@ Diagram's steps over the chunk that follows (the probe's own time left out).  Fi
     the run could reach if everything but the plant's step cost nothing (a ceiling);
   * ``chunks`` (with ``--chunks``): every chunk's row.
 
+``--plot FILE.png`` draws every chunk: the plant's share and the rest of the Diagram per
+step over simulated time, the phases, the awake parts and the real-time line.
+
 ``--mode both`` runs the two modes of ``benchmarks.cell`` one after the other and adds the
 two figures over both (``benchmarks.cell``'s ``rtf`` also sums both modes).
 
@@ -32,6 +35,7 @@ import os
 import statistics
 import sys
 import time
+from pathlib import Path
 
 from benchmarks.cell import MODES, mode_options, parse_overrides
 from diagrams.cell_run import run_cell
@@ -138,7 +142,10 @@ def main(argv=None) -> int:
     ap.add_argument("--chunks", action="store_true", help="also print every chunk's row")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="a CellOptions field, as in benchmarks.cell --set")
+    ap.add_argument("--plot", metavar="FILE.png", help="draw the CPU per step over each run")
     args = ap.parse_args(argv)
+    if args.plot and not args.plot.lower().endswith(".png"):
+        ap.error(f"--plot must name a .png file, got {args.plot!r}")
     for name in ("parts", "cycles", "repeat"):
         if getattr(args, name) < 1:
             ap.error(f"--{name} must be >= 1, got {getattr(args, name)}")
@@ -155,7 +162,14 @@ def main(argv=None) -> int:
         out = {"mode": "both", "sim_time_s": round(sum(o["sim_time_s"] for o, _ in runs), 3),
                **rtf_figures(rows), "modes": {o["mode"]: o for o, _ in runs}}
     else:
-        out, _ = run_mode(args.mode, args, overrides)
+        runs = [run_mode(args.mode, args, overrides)]
+        out = runs[0][0]
+    if args.plot:
+        from diagrams.report import plot_step_cost
+
+        Path(args.plot).parent.mkdir(parents=True, exist_ok=True)
+        out["plot"] = str(plot_step_cost({o["mode"]: rows for o, rows in runs}, Path(args.plot),
+                                         STEP))
     out["machine"] = {"nproc": os.cpu_count(),
                       "load_average_before": [round(v, 2) for v in load]}
     json.dump(out, sys.stdout)

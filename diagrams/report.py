@@ -1,5 +1,5 @@
 """Plots of a cell run: the cycle timeline (Gantt), J_KL and parameter convergence,
-placement errors."""
+placement errors; and where a run's CPU goes (``benchmarks.step_cost --plot``)."""
 
 from __future__ import annotations
 
@@ -143,6 +143,51 @@ def plot_placement(cycles: list[CycleRecord], path: Path) -> Path:
     a2.set_ylabel("grasp angle error [deg]")
     fig.suptitle("Placement errors")
     fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_step_cost(modes: dict[str, list[dict]], path: Path, step_s: float = 0.002) -> Path:
+    """CPU per simulated step over each run (``benchmarks.step_cost`` chunk rows: ``t``,
+    ``phase``, ``awake``, ``diagram_ms_per_step``, ``plant_ms_per_step``): the plant's
+    share and the rest of the Diagram stacked, the phase as a strip below, and the step
+    itself (``step_s``) as the line a real-time run must stay under."""
+    fig, axes = plt.subplots(len(modes), 1, figsize=(11, 2.9 * len(modes) + 0.5),
+                             squeeze=False)
+    phases: dict[str, str] = {}
+    for ax, (mode, rows) in zip(axes[:, 0], modes.items()):
+        t = [r["t"] for r in rows]
+        widths = [b - a for a, b in zip(t, t[1:])] + [0.1]
+        plant = [min(r["plant_ms_per_step"], r["diagram_ms_per_step"]) for r in rows]
+        rest = [r["diagram_ms_per_step"] - p for r, p in zip(rows, plant)]
+        ax.bar(t, plant, widths, align="edge", color="#4e79a7", label="plant's step (SAP)")
+        ax.bar(t, rest, widths, bottom=plant, align="edge", color="#f28e2b",
+               label="rest of the Diagram")
+        ax.axhline(1e3 * step_s, color="k", lw=1.0, ls="--",
+                   label=f"real time ({1e3 * step_s:g} ms a step)")
+        top = max([r["diagram_ms_per_step"] for r in rows] + [2e3 * step_s])
+        for x, w, r in zip(t, widths, rows):
+            phases.setdefault(r["phase"], PHASE_COLOURS.get(r["phase"], "#bab0ac"))
+            ax.add_patch(plt.Rectangle((x, -0.09 * top), w, 0.06 * top, lw=0,
+                                       color=phases[r["phase"]]))
+        awake = [r["awake"] for r in rows]
+        twin = ax.twinx()
+        twin.step(t, awake, where="post", color="0.35", lw=0.8, label="awake parts (right)")
+        twin.legend(fontsize=7, loc="upper left")
+        twin.set_ylabel("awake parts", fontsize=8)
+        twin.set_ylim(0, max(awake + [1]) * 2.2)
+        ax.set_ylim(-0.1 * top, 1.05 * top)
+        ax.set_xlim(0, t[-1] + widths[-1] if t else 1)
+        ax.set_ylabel("CPU ms per step")
+        ax.set_title(f"{mode} mode: CPU per {1e3 * step_s:g} ms step (phase strip below)",
+                     fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("simulated time [s]")
+    fig.legend([plt.Rectangle((0, 0), 1, 1, color=c) for c in phases.values()],
+               list(phases), ncol=min(len(phases), 10), fontsize=7, loc="lower center",
+               title="phase strip", title_fontsize=7)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path

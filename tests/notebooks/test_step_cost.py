@@ -64,10 +64,13 @@ def test_the_real_time_factors_weigh_each_chunk_by_its_steps():
     assert rtf_figures([]) == {"rtf_cpu": None, "rtf_plant_only": None}
 
 
-def test_both_modes_add_up_over_the_two_runs(capsys):
-    argv = ["--mode", "both", "--max-time", "0.3", "--parts", "2", "--cycles", "1", "--chunks"]
+def test_both_modes_add_up_over_the_two_runs(capsys, tmp_path):
+    plot = tmp_path / "cost" / "step_cost.png"
+    argv = ["--mode", "both", "--max-time", "0.3", "--parts", "2", "--cycles", "1", "--chunks",
+            "--plot", str(plot)]
     assert main(argv) == 0
     out = json.loads(capsys.readouterr().out)
+    assert out["plot"] == str(plot) and plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert sorted(out["modes"]) == ["known", "unknown"]
     assert out["sim_time_s"] == pytest.approx(0.6)
     rows = [r for m in out["modes"].values() for r in m["chunks"]]
@@ -79,7 +82,7 @@ def test_both_modes_add_up_over_the_two_runs(capsys):
 
 
 @pytest.mark.parametrize("argv", [["--repeat", "0"], ["--parts", "0"], ["--max-time", "-1"],
-                                  ["--set", "sleep.rest_time=slow"]])
+                                  ["--set", "sleep.rest_time=slow"], ["--plot", "cost.pdf"]])
 def test_bad_arguments_are_refused_by_name(argv, capsys):
     with pytest.raises(SystemExit) as info:
         main(argv)
