@@ -151,8 +151,9 @@ def plot_placement(cycles: list[CycleRecord], path: Path) -> Path:
 def plot_step_cost(modes: dict[str, list[dict]], path: Path, step_s: float = 0.002) -> Path:
     """CPU per simulated step over each run (``benchmarks.step_cost`` chunk rows: ``t``,
     ``phase``, ``awake``, ``diagram_ms_per_step``, ``plant_ms_per_step``): the plant's
-    share and the rest of the Diagram stacked, the phase as a strip below, and the step
-    itself (``step_s``) as the line a real-time run must stay under."""
+    share and the rest of the Diagram stacked (the plant's estimate, timed at the chunk's
+    first state, clipped to the chunk's measured step), the phase as a strip below, and the
+    step itself (``step_s``) as the line a real-time run must stay under."""
     fig, axes = plt.subplots(len(modes), 1, figsize=(11, 2.9 * len(modes) + 0.5),
                              squeeze=False)
     phases: dict[str, str] = {}
