@@ -13,6 +13,7 @@ from systems.motion.ik import (
     solve_ik_or_raise,
 )
 from systems.motion.kinematics import fk_flange, fk_gripper, fk_sensor, make_pose, pose_error
+from tests.motion.test_primitives import Q_NEAR_WRAP_MARGIN
 
 S = RX60
 LO, HI = S.q_lower_array, S.q_upper_array
@@ -149,7 +150,7 @@ def test_solve_ik_or_raise():
 def test_without_wrist_room_the_nearest_solution_is_taken_even_in_the_margin():
     """J6 0.598 rad from its limit (inside WRAP_MARGIN): a target's IK (wrist_room) takes the
     flipped wrist, a path knot's (wrist_room=False) the nearest solution."""
-    q_ref = np.array([1.373725, 0.794702, 1.448331, 0.186702, 1.073697, -4.108683])
+    q_ref = Q_NEAR_WRAP_MARGIN
     q = q_ref.copy()
     q[5] -= 0.006
     X = fk_gripper(q)

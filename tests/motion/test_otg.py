@@ -16,6 +16,7 @@ from systems.motion.otg_core import (
     OtgStatus,
     validate_target,
 )
+from tests.motion.test_primitives import Q_NEAR_WRAP_MARGIN
 
 DT = 0.002
 L = MotionLimits.from_spec()
@@ -264,7 +265,7 @@ def test_targets_and_states_are_immutable_so_context_copies_can_share_them():
 
 # Bin picking seed 10 of a tried variant (session 26): the place line's start, J6 0.603 rad
 # from its limit (WRAP_MARGIN is 0.6), 60 mm straight down.
-_Q_FLIP = np.array([1.373725, 0.794702, 1.448331, 0.186702, 1.073697, -4.108683])
+_Q_FLIP = Q_NEAR_WRAP_MARGIN
 
 
 def _flipped_path():

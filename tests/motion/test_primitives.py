@@ -205,8 +205,8 @@ def test_a_transfer_scaled_below_its_place_entry_speed_enters_the_place_line_slo
 
 # A place line's start (bin picking seed 10 of a session-26 variant): J6 0.603 rad from its
 # -270 deg limit, just outside ik.WRAP_MARGIN (0.6 rad); the line goes 60 mm straight down and
-# takes J6 towards the limit.
-_Q_NEAR_MARGIN = np.array([1.373725, 0.794702, 1.448331, 0.186702, 1.073697, -4.108683])
+# takes J6 towards the limit.  (Also the case of test_ik's and test_otg's wrist-flip tests.)
+Q_NEAR_WRAP_MARGIN = np.array([1.373725, 0.794702, 1.448331, 0.186702, 1.073697, -4.108683])
 
 
 def _down(q0, dz):
@@ -217,8 +217,8 @@ def _down(q0, dz):
 def test_a_line_path_keeps_the_wrist_on_its_branch_past_the_wrap_margin():
     """Past the margin the wrist-room rule of a target's IK prefers the flipped wrist; a
     line's knots must not take it (the spline would turn J4/J6 by pi within 10 mm)."""
-    X0, X1 = _down(_Q_NEAR_MARGIN, 0.06)
-    path = line_path(X0, X1, _Q_NEAR_MARGIN, CFG, "place", v_start=0.05)
+    X0, X1 = _down(Q_NEAR_WRAP_MARGIN, 0.06)
+    path = line_path(X0, X1, Q_NEAR_WRAP_MARGIN, CFG, "place", v_start=0.05)
     assert np.max(np.abs(np.diff(path.q, axis=0))) < 0.05  # rad per 10 mm knot interval
     assert path.q[-1][5] < -4.112  # J6 went on into the margin
     # speed along it as any line this far from a singularity (0.0078 m/s with the flip)
@@ -229,7 +229,7 @@ def test_a_line_path_keeps_the_wrist_on_its_branch_past_the_wrap_margin():
 def test_a_line_whose_branch_leaves_the_joint_limits_is_refused():
     """Starting 0.022 rad from J6's limit, the branch followed passes it within 60 mm: the
     line is unreachable (no flip inside the line)."""
-    q0 = _Q_NEAR_MARGIN.copy()
+    q0 = Q_NEAR_WRAP_MARGIN.copy()
     q0[5] = -4.69
     X0, X1 = _down(q0, 0.06)
     with pytest.raises(UnreachablePoseError, match=r"changes branch .*\(J4 steps"):
